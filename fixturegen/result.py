@@ -1,0 +1,151 @@
+"""What a solve produces, and its ``result.json`` form (interfaces.md §3)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .model import Part
+from .options import SolveOptions
+
+SCHEMA = "fixturegen.result/1"
+
+
+def _r(x: float, nd: int = 6) -> float:
+    """Rounding used everywhere a number is shown (JSON, PDF, DXF labels)."""
+    return round(float(x), nd)
+
+
+def _pt(p, nd: int = 6) -> list[float]:
+    return [_r(p[0], nd), _r(p[1], nd)]
+
+
+@dataclass(frozen=True)
+class Locator:
+    """One frictionless locator: contact ``point`` on ``link`` (1-based) with the
+    unit ``normal`` into the material; ``loop``/``s`` place it on the outline
+    (loop 0 is the outer loop, arclength ``s`` in mm along the loop)."""
+
+    id: str
+    link: int
+    point: tuple[float, float]
+    normal: tuple[float, float]
+    loop: int = 0
+    s: float = 0.0
+    pin_diameter: float | None = None
+    pin_center: tuple[float, float] | None = None
+    tolerance_mm: tuple[float, float] | None = None
+    force: float | None = None
+
+
+@dataclass(frozen=True)
+class LoadCheck:
+    """Locator forces (N) that balance a load with the smallest peak force."""
+
+    load: tuple[float, ...]
+    forces: tuple[float, ...]
+    max_force: float
+    max_locator: str
+    worst_case: bool = False
+
+
+@dataclass(frozen=True)
+class Result:
+    """A solved part: the grasp, its quality and how the search went."""
+
+    part: Part
+    options: SolveOptions
+    reference_point: tuple[float, float]
+    torque_scale: float
+    overrides: tuple[str, ...]
+    locators: tuple[Locator, ...]
+    force_closure: bool
+    quality_initial: float
+    quality_final: float
+    qinf: float
+    worst_direction: tuple[float, ...]
+    max_force_unit_load: float
+    history: tuple[float, ...]
+    iterations: int
+    seconds: float
+    candidates: int
+    tolerance_alpha: float | None = None
+    load_check: LoadCheck | None = None
+    extra: dict[str, Any] = field(default_factory=dict, compare=False)
+
+    @property
+    def seed(self) -> int:
+        return self.options.seed
+
+    @property
+    def strategy(self) -> str:
+        return self.options.strategy
+
+    @property
+    def ratio(self) -> float:
+        return self.quality_final / self.quality_initial if self.quality_initial > 0 else float(
+            "inf")
+
+    def wrenches(self) -> np.ndarray:
+        """``(k, m)`` generalized wrenches of the locators (mechanics.md)."""
+        from .mechanics import wrenches
+
+        pts = np.array([lc.point for lc in self.locators])
+        nrm = np.array([lc.normal for lc in self.locators])
+        link = np.array([lc.link - 1 for lc in self.locators])
+        return wrenches(pts, nrm, link, self.part.hinge_points,
+                        np.array(self.reference_point), self.torque_scale)
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``result.json`` document of interfaces.md §3 (plus extensions)."""
+        part = self.part
+        locs = []
+        for lc in self.locators:
+            d: dict[str, Any] = {"id": lc.id, "link": lc.link, "point": _pt(lc.point, 9),
+                                 "normal": _pt(lc.normal, 12)}
+            if lc.pin_center is not None:
+                d["pin_diameter"] = _r(lc.pin_diameter or 0.0)
+                d["pin_center"] = _pt(lc.pin_center)
+            if lc.tolerance_mm is not None:
+                d["tolerance_mm"] = [_r(lc.tolerance_mm[0], 3), _r(lc.tolerance_mm[1], 3)]
+            if lc.force is not None:
+                d["force"] = _r(lc.force)
+            locs.append(d)
+        doc: dict[str, Any] = {
+            "schema": SCHEMA,
+            "source": part.source or part.name,
+            "units": "mm",
+            "links": [{"index": i + 1, "name": lk.name, "area": _r(lk.area),
+                       "centroid": _pt(lk.centroid), "holes": len(lk.holes)}
+                      for i, lk in enumerate(part.links)],
+            "hinges": [{"index": j + 1, "links": [h.links[0] + 1, h.links[1] + 1],
+                        "point": _pt(h.point, 9)} for j, h in enumerate(part.hinges)],
+            "reference_point": _pt(self.reference_point, 9),
+            "torque_scale": _r(self.torque_scale, 9),
+            "locators": locs,
+            "force_closure": bool(self.force_closure),
+            "quality": {"metric": "ferrari_canny_l1", "initial": _r(self.quality_initial, 9),
+                        "final": _r(self.quality_final, 9), "qinf": _r(self.qinf, 9),
+                        "worst_direction": [_r(v, 9) for v in self.worst_direction],
+                        "max_force_unit_load": _r(self.max_force_unit_load, 6)},
+            "search": {"seed": self.seed, "strategy": self.strategy,
+                       "iterations": self.iterations, "seconds": _r(self.seconds, 4),
+                       "candidates": self.candidates, "restarts": self.options.restarts,
+                       "history": [_r(q, 9) for q in self.history]},
+            "drawing_units": part.source_units,
+        }
+        if self.overrides:
+            doc["overrides"] = list(self.overrides)
+        if self.tolerance_alpha is not None:
+            doc["tolerance_alpha"] = self.tolerance_alpha
+        if self.load_check is not None:
+            lc = self.load_check
+            doc["load_check"] = {"load": [_r(v) for v in lc.load],
+                                 "forces": [_r(v) for v in lc.forces],
+                                 "max_force": _r(lc.max_force), "max_locator": lc.max_locator,
+                                 "worst_case": lc.worst_case}
+        if part.warnings:
+            doc["warnings"] = list(part.warnings)
+        return doc
