@@ -432,7 +432,7 @@ class Part:
         c = self.reference_point if c is None else np.asarray(c, float)
         return max(loop.farthest_distance(c) for lk in self.links for loop in lk.loops)
 
-    @property
+    @cached_property
     def size(self) -> float:
         """Diagonal of the bounding box: the length scale for relative tolerances."""
         b = shapely.bounds(shapely.union_all([lk.polygon for lk in self.links]))

@@ -1,0 +1,195 @@
+"""Candidate contacts: where a locator may touch the part, with its normal.
+
+Each loop is sampled piece by piece at the midpoints of equal sub-intervals,
+so the candidate set moves with the part under translation, rotation,
+mirroring and scaling, and the normal comes from the piece's own tangent
+(exact on arcs and sampled curves). Candidates are then filtered: sharp
+corners (no normal), hinge pin holes, keep-outs, unreachable regions, and pins
+that would overlap the part.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from .model import Part
+from .options import SolveOptions
+
+__all__ = ["Candidates", "CandidateFilter", "sample_candidates"]
+
+
+def _ro(a) -> np.ndarray:
+    a = np.ascontiguousarray(a)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True)
+class Candidates:
+    """Named arrays of candidate contacts.
+
+    points, normals : (N, 2); link, loop : (N,) int (0-based link, loop 0 =
+    outer); s : (N,) arclength along the loop, mm.
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    link: np.ndarray
+    loop: np.ndarray
+    s: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in ("points", "normals", "link", "loop", "s"):
+            object.__setattr__(self, name, _ro(getattr(self, name)))
+
+    def __len__(self) -> int:
+        return len(self.s)
+
+    def take(self, idx) -> Candidates:
+        return Candidates(self.points[idx], self.normals[idx], self.link[idx],
+                          self.loop[idx], self.s[idx])
+
+    @staticmethod
+    def concat(parts: list[Candidates]) -> Candidates:
+        return Candidates(*(np.concatenate([getattr(p, f) for p in parts])
+                            for f in ("points", "normals", "link", "loop", "s")))
+
+    def pin_centers(self, diameter: float) -> np.ndarray:
+        """Centres ``(N, 2)`` of round pins of ``diameter`` tangent at each contact."""
+        return self.points - 0.5 * diameter * self.normals
+
+
+class CandidateFilter:
+    """Decides which contacts are usable; shared by the global sampling and by
+    the local refinement of the search so both obey the same rules."""
+
+    def __init__(self, part: Part, options: SolveOptions, spacing: float) -> None:
+        self.part = part
+        self.options = options
+        size = part.size
+        self.corner_clear = (options.corner_clearance if options.corner_clearance is not None
+                             else 0.005 * size)
+        angle = np.radians(options.corner_angle_deg)
+        self.corners = {(i, j): loop.corners(angle)
+                        for i, lk in enumerate(part.links) for j, loop in enumerate(lk.loops)}
+        self.allowed_loops: set[tuple[int, int]] = set()
+        allowed_links = (set(range(part.n)) if options.allowed_links is None
+                         else {a - 1 for a in options.allowed_links})
+        for i, lk in enumerate(part.links):
+            if i not in allowed_links:
+                continue
+            hinge_holes = part.hinge_holes(i)
+            for j in range(len(lk.loops)):
+                if j == 0 or (options.use_holes and j not in hinge_holes):
+                    self.allowed_loops.add((i, j))
+        keep = list(part.keepouts) + [Polygon(p) for p in options.keepouts]
+        self.keepout = shapely.union_all(keep) if keep else None
+        self.reachable = (shapely.union_all([Polygon(p) for p in options.reachable])
+                          if options.reachable else None)
+        self.polygons = [lk.polygon for lk in part.links]
+        self.flat_tol = max(lk.flatten_tol for lk in part.links)
+        self.spacing = spacing
+
+    def mask(self, c: Candidates) -> np.ndarray:
+        """Boolean ``(N,)``: which candidates every rule allows."""
+        ok = np.array([(int(a), int(b)) in self.allowed_loops for a, b in zip(c.link, c.loop)],
+                      dtype=bool) if len(c) else np.zeros(0, bool)
+        for key, corners in self.corners.items():
+            if len(corners) == 0:
+                continue
+            sel = (c.link == key[0]) & (c.loop == key[1])
+            if not sel.any():
+                continue
+            L = self.part.links[key[0]].loops[key[1]].length
+            d = np.abs(c.s[sel, None] - corners[None, :])
+            d = np.minimum(d, L - d).min(axis=1)
+            ok[sel] &= d >= self.corner_clear
+        opt = self.options
+        r = 0.5 * opt.pin_diameter
+        if self.keepout is not None:
+            centres = shapely.points(c.pin_centers(opt.pin_diameter))
+            ok &= shapely.distance(centres, self.keepout) > r
+        if self.reachable is not None:
+            ok &= shapely.covers(self.reachable, shapely.points(c.points))
+        if opt.check_pins and r > 0:
+            ok &= self._pins_fit(c)
+        return ok
+
+    def _pins_fit(self, c: Candidates) -> np.ndarray:
+        """A pin tangent at the contact (grown by the clearance) must not cut
+        into its own link, and must keep the clearance from every other link."""
+        opt = self.options
+        r = 0.5 * opt.pin_diameter
+        rc = r + opt.pin_clearance
+        slack = 2.0 * self.flat_tol + 1e-9 * self.part.size
+        ok = np.ones(len(c), bool)
+        own_centres = shapely.points(c.points - rc * c.normals)
+        centres = shapely.points(c.pin_centers(opt.pin_diameter))
+        for i, poly in enumerate(self.polygons):
+            own = c.link == i
+            if own.any():
+                ok[own] &= shapely.distance(own_centres[own], poly) >= rc - slack
+            other = ~own
+            if other.any():
+                ok[other] &= shapely.distance(centres[other], poly) >= rc - slack
+        return ok
+
+    def at(self, link: int, loop: int, s: np.ndarray) -> Candidates:
+        """Usable candidates at arclengths ``s`` of one loop (local refinement)."""
+        lp = self.part.links[link].loops[loop]
+        s = np.mod(np.asarray(s, float), lp.length)
+        pts, nrm = lp.normals(s)
+        cand = Candidates(pts, nrm, np.full(len(s), link), np.full(len(s), loop), s)
+        return cand.take(np.nonzero(self.mask(cand))[0])
+
+
+def default_spacing(part: Part, options: SolveOptions) -> float:
+    """Spacing giving about ``options.candidates`` samples over all outlines."""
+    if options.spacing is not None:
+        return options.spacing
+    total = sum(loop.length for lk in part.links for loop in lk.loops)
+    return total / options.candidates
+
+
+def _sample_loop(loop, spacing: float) -> np.ndarray:
+    """Arclengths of piece-wise midpoint samples (invariant under reversal)."""
+    out = []
+    for k, piece in enumerate(loop.pieces):
+        count = max(1, int(np.ceil(piece.length / spacing - 1e-9)))
+        out.append(loop.offsets[k] + (np.arange(count) + 0.5) * piece.length / count)
+    return np.concatenate(out)
+
+
+def sample_candidates(part: Part, options: SolveOptions, c: np.ndarray,
+                      rho: float) -> tuple[Candidates, CandidateFilter]:
+    """All usable candidate contacts of a part, in a canonical order.
+
+    The order depends only on quantities invariant under similarity transforms
+    (link, distance to c, normal offset), so a seeded search makes the same
+    choices on a moved, rotated, mirrored or scaled copy of the part.
+    """
+    spacing = default_spacing(part, options)
+    filt = CandidateFilter(part, options, spacing)
+    chunks = []
+    for i, lk in enumerate(part.links):
+        for j, loop in enumerate(lk.loops):
+            if (i, j) not in filt.allowed_loops:
+                continue
+            s = _sample_loop(loop, spacing)
+            pts, nrm = loop.normals(s)
+            chunks.append(Candidates(pts, nrm, np.full(len(s), i), np.full(len(s), j), s))
+    if not chunks:
+        empty = np.zeros((0, 2))
+        return Candidates(empty, empty, np.zeros(0, int), np.zeros(0, int), np.zeros(0)), filt
+    cand = Candidates.concat(chunks)
+    cand = cand.take(np.nonzero(filt.mask(cand))[0])
+    rel = (cand.points - c) / rho
+    dist = np.round(np.hypot(rel[:, 0], rel[:, 1]), 9)
+    along = np.round(np.einsum("ij,ij->i", rel, cand.normals), 9)
+    across = np.round(np.abs(rel[:, 0] * cand.normals[:, 1] - rel[:, 1] * cand.normals[:, 0]), 9)
+    order = np.lexsort((across, along, dist, cand.link))
+    return cand.take(order), filt

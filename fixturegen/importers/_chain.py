@@ -1,0 +1,162 @@
+"""Hinges between links, and the serial chain they must form.
+
+Link 1 is a chain end: the end link with the larger material area; on a tie
+(within 1e-9 relative) the one whose centroid is further left, then lower.
+``base_link`` names it instead.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from ..errors import ChainError, DuplicateHinge, HingeError
+from ._loops import cluster_points
+
+
+@dataclass(frozen=True)
+class LinkInfo:
+    """What chain building needs to know about a link."""
+
+    name: str
+    shell: Polygon  # the outer outline, holes ignored
+    area: float  # material area
+    centroid: np.ndarray
+
+
+def _at(p: np.ndarray) -> str:
+    return f"({p[0]:.1f}, {p[1]:.1f})"
+
+
+def _names(links, idx, limit: int = 8) -> str:
+    names = [links[i].name for i in idx]
+    more = f" and {len(names) - limit} more" if len(names) > limit else ""
+    return ", ".join(names[:limit]) + more
+
+
+def merge_marks(points: np.ndarray, tol: float) -> np.ndarray:
+    """Hinge marks within ``tol`` of each other are one hinge (their mean),
+    sorted by position so the numbering is deterministic."""
+    if len(points) == 0:
+        return np.empty((0, 2))
+    k, label = cluster_points(points, tol)
+    out = np.zeros((k, 2))
+    np.add.at(out, label, points)
+    out /= np.bincount(label, minlength=k)[:, None]
+    return out[np.lexsort((out[:, 1], out[:, 0]))]
+
+
+def hinges_from_marks(points: np.ndarray, links: list[LinkInfo], source: str
+                      ) -> list[tuple[np.ndarray, tuple[int, int]]]:
+    """Each hinge joins the two links whose outer outlines contain it."""
+    shells = np.array([lk.shell for lk in links], dtype=object)
+    out = []
+    for p in points:
+        inside = np.nonzero(shapely.intersects_xy(shells, p[0], p[1]))[0]
+        if len(inside) == 2:
+            out.append((p, (int(inside[0]), int(inside[1]))))
+            continue
+        if len(inside) == 0:
+            why = "lies in no link"
+        elif len(inside) == 1:
+            why = f"lies only in link {links[inside[0]].name} (a hinge joins two links)"
+        else:
+            why = f"lies in {len(inside)} links ({_names(links, inside)}); a hinge joins two"
+        raise HingeError(f"hinge at {_at(p)} {why}", source=source)
+    return out
+
+
+def hinges_from_holes(holes: list[tuple[int, np.ndarray]], links: list[LinkInfo],
+                      tol: float, source: str) -> list[tuple[np.ndarray, tuple[int, int]]]:
+    """A hinge wherever round pin holes of two links share a centre (within
+    ``tol``); one hole loop shared by two overlapping links counts for both."""
+    if not holes:
+        return []
+    owners = np.array([o for o, _ in holes])
+    centres = np.array([c for _, c in holes])
+    k, label = cluster_points(centres, tol)
+    found = []
+    for c in range(k):
+        sel = label == c
+        who = np.unique(owners[sel])
+        if len(who) < 2:
+            continue
+        p = centres[sel].mean(axis=0)
+        if len(who) > 2:
+            raise HingeError(f"pin hole at {_at(p)} is shared by {len(who)} links "
+                             f"({_names(links, who)}); a hinge joins two", source=source)
+        found.append((p, (int(who[0]), int(who[1]))))
+    found.sort(key=lambda h: (h[0][0], h[0][1]))
+    return found
+
+
+def chain_order(links: list[LinkInfo], hinges, base: str | None, source: str
+                ) -> tuple[list[int], list[int]]:
+    """Link indices in chain order, and the hinge index between each
+    consecutive pair. Raises unless links and hinges form one path."""
+    n = len(links)
+    seen: dict[tuple[int, int], int] = {}
+    adj: dict[int, list[tuple[int, int]]] = {i: [] for i in range(n)}
+    for h, (p, (i, j)) in enumerate(hinges):
+        key = (min(i, j), max(i, j))
+        if key in seen:
+            q = hinges[seen[key]][0]
+            raise DuplicateHinge(f"hinges at {_at(q)} and {_at(p)} both join links "
+                                 f"{links[i].name} and {links[j].name}", source=source)
+        seen[key] = h
+        adj[i].append((j, h))
+        adj[j].append((i, h))
+    for i in range(n):
+        if len(adj[i]) > 2:
+            raise ChainError(f"not a serial chain (a tree): link {links[i].name} is "
+                             f"joined to {len(adj[i])} links "
+                             f"({_names(links, [j for j, _ in adj[i]])})", source=source)
+    # components by flood fill (degrees are <= 2, so this is cheap)
+    comp = -np.ones(n, int)
+    for s in range(n):
+        if comp[s] >= 0:
+            continue
+        stack, comp[s] = [s], s
+        while stack:
+            u = stack.pop()
+            for v, _ in adj[u]:
+                if comp[v] < 0:
+                    comp[v] = s
+                    stack.append(v)
+    for c in np.unique(comp):
+        members = np.nonzero(comp == c)[0]
+        edges = sum(len(adj[i]) for i in members) // 2
+        if edges >= len(members) and len(members) > 1:
+            raise ChainError(f"not a serial chain (a cycle): links "
+                             f"{_names(links, members)} form a closed loop", source=source)
+    if len(np.unique(comp)) > 1:
+        groups = [np.nonzero(comp == c)[0] for c in np.unique(comp)]
+        groups.sort(key=len, reverse=True)
+        others = [i for g in groups[1:] for i in g]
+        raise ChainError(f"not one serial chain (disconnected): {len(groups)} separate "
+                         f"groups; links {_names(links, others)} are not joined to "
+                         f"{_names(links, groups[0])}", source=source)
+    ends = [i for i in range(n) if len(adj[i]) <= 1]
+    if base is not None:
+        match = [i for i in range(n) if links[i].name.upper() == base.upper()]
+        if not match:
+            raise ChainError(f"base link {base!r} not found (links: "
+                             f"{_names(links, range(n), 20)})", source=source)
+        if match[0] not in ends:
+            raise ChainError(f"base link {base!r} is not a chain end (ends: "
+                             f"{_names(links, ends)})", source=source)
+        first = match[0]
+    else:
+        top = max(links[i].area for i in ends)
+        best = [i for i in ends if links[i].area >= top * (1 - 1e-9)]
+        first = min(best, key=lambda i: (links[i].centroid[0], links[i].centroid[1]))
+    order, via = [first], []
+    while len(order) < n:
+        nxt = [(v, h) for v, h in adj[order[-1]] if v not in order]
+        v, h = nxt[0]
+        order.append(v)
+        via.append(h)
+    return order, via

@@ -1,0 +1,379 @@
+"""DXF entities to exact boundary pieces (in millimetres), block references expanded.
+
+Lines become :class:`Segment`, arcs and polyline bulges :class:`Arc` (exact
+centre and radius), ellipses and splines :class:`Curve` sampled from the curve
+itself with tangents from its derivative, so contact normals never come from a
+flattened polygon. Each piece remembers the entity it came from, for messages.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from fnmatch import fnmatchcase
+
+import numpy as np
+from ezdxf.math import BSpline, bulge_center
+
+from ..model import Arc, Curve, Loop, Segment
+
+Piece = Segment | Arc | Curve
+
+#: Tangent turn allowed between neighbouring curve samples; the interpolated
+#: tangent between them is then within half of it of the true one.
+MAX_TURN = math.radians(0.5)
+_MAX_DEPTH = 16  # nested INSERTs deeper than this are a reference cycle
+_TAU = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class Origin:
+    """The entity a piece came from: ``handle`` is a path through INSERTs."""
+
+    kind: str
+    handle: str
+    layer: str
+
+    def __str__(self) -> str:
+        return f"{self.kind} #{self.handle}"
+
+
+@dataclass(frozen=True)
+class Roles:
+    """Which layers hold what (fnmatch patterns, case-insensitive).
+
+    Hinge and keep-out layers are never link layers, so ``links="*"`` does not
+    turn a hinge mark or a keep-out into a link.
+    """
+
+    links: str
+    hinges: str
+    keepout: str
+    _cache: dict[str, str | None] = field(default_factory=dict, compare=False)
+
+    def of(self, layer: str) -> str | None:
+        role = self._cache.get(layer, "?")
+        if role == "?":
+            up = layer.upper()
+            if fnmatchcase(up, self.hinges.upper()):
+                role = "hinge"
+            elif fnmatchcase(up, self.keepout.upper()):
+                role = "keepout"
+            elif fnmatchcase(up, self.links.upper()):
+                role = "link"
+            else:
+                role = None
+            self._cache[layer] = role
+        return role
+
+
+@dataclass
+class Collected:
+    """Everything read from the modelspace, by layer."""
+
+    open_pieces: dict[str, list[tuple[Piece, int]]] = field(default_factory=dict)
+    closed: dict[str, list[tuple[Loop, int]]] = field(default_factory=dict)
+    marks: list[tuple[np.ndarray, int]] = field(default_factory=list)
+    origins: list[Origin] = field(default_factory=list)
+    layers: set[str] = field(default_factory=set)
+    skipped: Counter = field(default_factory=Counter)
+    problems: list[str] = field(default_factory=list)
+
+
+def _xy(v) -> np.ndarray:
+    return np.array((v[0], v[1]), dtype=float)
+
+
+def _flat(extrusion) -> float:
+    """+1 or -1 for an entity in a plane parallel to XY, 0 for a tilted one."""
+    z = float(extrusion[2]) if extrusion is not None else 1.0
+    return math.copysign(1.0, z) if abs(abs(z) - 1.0) < 1e-9 else 0.0
+
+
+def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """Normalised derivatives; where one vanishes (a cusp, doubled control
+    points) the local secant stands in."""
+    n = np.linalg.norm(d, axis=1)
+    bad = n <= 1e-12 * max(float(n.max(initial=0.0)), 1e-300)
+    if bad.any():
+        d = d.copy()
+        d[bad] = fallback[bad]
+        n = np.linalg.norm(d, axis=1)
+    return d / np.where(n > 0, n, 1.0)[:, None]
+
+
+def _secants(p: np.ndarray) -> np.ndarray:
+    s = np.empty_like(p)
+    s[1:-1] = p[2:] - p[:-2]
+    s[0] = p[1] - p[0]
+    s[-1] = p[-1] - p[-2]
+    return s
+
+
+def sample_bspline(spline: BSpline, rel: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points and unit tangents along a B-spline, refined until the chord error
+    is below ``rel`` times the curve's size and the tangent turns less than
+    MAX_TURN between neighbours. Tangents are the spline's own derivative."""
+    ctrl = np.array([(p[0], p[1]) for p in spline.control_points])
+    size = float(np.hypot(*(ctrl.max(axis=0) - ctrl.min(axis=0)))) or 1.0
+    tol = rel * size
+    knots = np.unique(np.clip(np.asarray(spline.knots(), float), 0.0, spline.max_t))
+    per = max(4, 2 * spline.degree)
+    t = np.unique(np.concatenate(
+        [np.linspace(a, b, per + 1) for a, b in zip(knots[:-1], knots[1:], strict=False)]
+        or [np.array([0.0, spline.max_t])]))
+
+    def ev(params):
+        d = np.array(list(spline.derivatives(params, n=1)), dtype=float)
+        return d[:, 0, :2], d[:, 1, :2]
+
+    pts, der = ev(t)
+    for _ in range(24):
+        mid = 0.5 * (t[:-1] + t[1:])
+        mp, md = ev(mid)
+        chord = pts[1:] - pts[:-1]
+        clen = np.hypot(chord[:, 0], chord[:, 1])
+        off = mp - pts[:-1]
+        cross = np.abs(chord[:, 0] * off[:, 1] - chord[:, 1] * off[:, 0])
+        err = np.where(clen > 0, cross / np.where(clen > 0, clen, 1.0), np.hypot(*off.T))
+        u = _unit(der, _secants(pts))
+        turn = np.arccos(np.clip(np.einsum("ij,ij->i", u[:-1], u[1:]), -1.0, 1.0))
+        bad = ((err > tol) | (turn > MAX_TURN)) & (np.diff(t) > 1e-12 * max(spline.max_t, 1))
+        if not bad.any():
+            break
+        t = np.concatenate([t, mid[bad]])
+        order = np.argsort(t, kind="stable")
+        t = t[order]
+        pts = np.concatenate([pts, mp[bad]])[order]
+        der = np.concatenate([der, md[bad]])[order]
+    return pts, _unit(der, _secants(pts))
+
+
+def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[Piece, bool]:
+    """An ELLIPSE (ezdxf ConstructionEllipse, WCS) as one piece, and whether it
+    is a full ellipse. A circular one becomes an exact Arc."""
+    span = float(ce.param_span)
+    full = span >= _TAU - 1e-9
+    a = float(np.hypot(ce.major_axis[0], ce.major_axis[1]))
+    b = a * float(ce.ratio)
+    centre = _xy(ce.center)
+    if abs(ce.ratio - 1.0) < 1e-9:
+        p0 = _xy(ce.start_point) - centre
+        return Arc(centre, a, math.atan2(p0[1], p0[0]), (_TAU if full else span) * sign), full
+    dt = min(math.sqrt(8.0 * rel), MAX_TURN * b / a)
+    n = max(3, int(math.ceil(span / dt)) + 1)
+    params = float(ce.start_param) + np.linspace(0.0, span, n)
+    pts = np.array([(v[0], v[1]) for v in ce.vertices(params)])
+    tan = np.array([(v[0], v[1]) for v in ce.tangents(params)])
+    if full:
+        pts[-1] = pts[0]
+    return Curve(pts, _unit(tan, _secants(pts))), full
+
+
+def _bulge_pieces(pts: np.ndarray, bulges: np.ndarray, closed: bool, sign: float,
+                  min_len: float) -> list[Piece]:
+    """Polyline vertices (WCS, mm) with bulges as segments and exact arcs."""
+    n = len(pts)
+    out: list[Piece] = []
+    for i in range(n if closed else n - 1):
+        p, q = pts[i], pts[(i + 1) % n]
+        if np.hypot(*(q - p)) <= min_len:
+            continue
+        b = float(bulges[i]) * sign
+        if abs(b) < 1e-12:
+            out.append(Segment(p, q))
+            continue
+        c = _xy(bulge_center(p, q, b))
+        r = float(np.hypot(*(p - c)))
+        out.append(Arc(c, r, math.atan2(p[1] - c[1], p[0] - c[0]), 4.0 * math.atan(b)))
+    return out
+
+
+class Reader:
+    """Walks the modelspace, expanding INSERTs, into a :class:`Collected`."""
+
+    def __init__(self, roles: Roles, scale: float, flatten_rel: float,
+                 min_len: float) -> None:
+        self.roles = roles
+        self.s = scale
+        self.rel = flatten_rel
+        self.min_len = min_len
+        self.out = Collected()
+        self.handlers: dict[str, Callable] = {
+            "LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
+            "ELLIPSE": self._ellipse, "SPLINE": self._spline,
+            "LWPOLYLINE": self._lwpolyline, "POLYLINE": self._polyline,
+            "POINT": self._point,
+        }
+
+    # -- bookkeeping -------------------------------------------------------
+    def _origin(self, e, layer: str, path: str) -> int:
+        own = e.dxf.get("handle") or (e.source_of_copy.dxf.get("handle")
+                                      if getattr(e, "source_of_copy", None) else None)
+        handle = f"{path}>{own or '?'}" if path else (own or "?")
+        self.out.origins.append(Origin(e.dxftype(), handle, layer))
+        return len(self.out.origins) - 1
+
+    def _open(self, layer: str, pieces: Iterable[Piece], oid: int) -> None:
+        self.out.open_pieces.setdefault(layer, []).extend((p, oid) for p in pieces)
+
+    def _loop(self, layer: str, pieces: list[Piece], oid: int) -> None:
+        if pieces:
+            self.out.closed.setdefault(layer, []).append((Loop(tuple(pieces)), oid))
+
+    def _skip(self, why: str) -> None:
+        self.out.skipped[why] += 1
+
+    # -- traversal ---------------------------------------------------------
+    def read(self, entities, parent_layer: str | None = None, path: str = "",
+             depth: int = 0) -> Collected:
+        for e in entities:
+            kind = e.dxftype()
+            layer = e.dxf.get("layer", "0") or "0"
+            if parent_layer is not None and layer == "0":
+                layer = parent_layer  # layer 0 inside a block takes the INSERT's layer
+            self.out.layers.add(layer)
+            try:
+                if kind == "INSERT":
+                    self._insert(e, layer, path, depth)
+                    continue
+                handler = self.handlers.get(kind)
+                if handler is None:
+                    continue  # TEXT, HATCH, DIMENSION, ...: not outline geometry
+                role = self.roles.of(layer)
+                if role is None or (role == "hinge") != (kind in ("POINT", "CIRCLE")) and (
+                        kind != "CIRCLE"):
+                    continue  # hinge layers hold marks, other layers outlines
+                handler(e, layer, path, role)
+            except Exception as exc:  # noqa: BLE001 - one bad entity must not stop the rest
+                handle = e.dxf.get("handle") or "?"
+                self.out.problems.append(f"{kind} #{handle} on layer {layer} skipped "
+                                         f"({type(exc).__name__}: {exc})")
+        return self.out
+
+    def _insert(self, e, layer: str, path: str, depth: int) -> None:
+        handle = e.dxf.get("handle") or "?"
+        if self.roles.of(layer) == "hinge":
+            oid = self._origin(e, layer, path)
+            self.out.marks.append((_xy(e.ocs().to_wcs(e.dxf.insert)) * self.s, oid))
+        if depth >= _MAX_DEPTH:
+            self.out.problems.append(f"INSERT #{handle}: blocks nested deeper than "
+                                     f"{_MAX_DEPTH} (a reference cycle?) not expanded")
+            return
+        here = f"{path}>{handle}" if path else handle
+        for ref in e.multi_insert():  # MINSERT arrays; a plain INSERT yields itself
+            skipped: list[str] = []
+            children = list(ref.virtual_entities(
+                skipped_entity_callback=lambda ent, why: skipped.append(
+                    f"{ent.dxftype()} in block {e.dxf.name!r} skipped ({why})")))
+            self.out.problems.extend(skipped)
+            self.read(children, layer, here, depth + 1)
+
+    # -- entity kinds --------------------------------------------------------
+    def _line(self, e, layer, path, role):
+        a, b = e.dxf.start, e.dxf.end
+        if abs(a[2] - b[2]) > 1e-9 * max(1.0, abs(a[2]), abs(b[2])):
+            return self._skip("3D LINE not parallel to XY")
+        p, q = _xy(a) * self.s, _xy(b) * self.s
+        if np.hypot(*(q - p)) > self.min_len:
+            self._open(layer, [Segment(p, q)], self._origin(e, layer, path))
+
+    def _arc(self, e, layer, path, role):
+        sign = _flat(e.dxf.extrusion)
+        if not sign:
+            return self._skip("ARC not parallel to XY")
+        c = _xy(e.ocs().to_wcs(e.dxf.center)) * self.s
+        r = float(e.dxf.radius) * self.s
+        sweep = math.radians((e.dxf.end_angle - e.dxf.start_angle) % 360.0)
+        if r <= self.min_len or sweep * r <= self.min_len:
+            return
+        p0 = _xy(e.start_point) * self.s - c
+        self._open(layer, [Arc(c, r, math.atan2(p0[1], p0[0]), sweep * sign)],
+                   self._origin(e, layer, path))
+
+    def _circle(self, e, layer, path, role):
+        sign = _flat(e.dxf.extrusion)
+        c = _xy(e.ocs().to_wcs(e.dxf.center)) * self.s
+        if role == "hinge":
+            self.out.marks.append((c, self._origin(e, layer, path)))
+            return
+        if not sign:
+            return self._skip("CIRCLE not parallel to XY")
+        r = float(e.dxf.radius) * self.s
+        if r > self.min_len:
+            self._loop(layer, [Arc(c, r, 0.0, _TAU * sign)], self._origin(e, layer, path))
+
+    def _point(self, e, layer, path, role):
+        self.out.marks.append((_xy(e.dxf.location) * self.s, self._origin(e, layer, path)))
+
+    def _ellipse(self, e, layer, path, role):
+        if not _flat(e.dxf.extrusion):
+            return self._skip("ELLIPSE not parallel to XY")
+        ce = e.construction_tool()
+        ce.transform(_scale_matrix(self.s))
+        sign = _flat(ce.extrusion)
+        piece, full = _ellipse_pieces(ce, self.rel, sign)
+        if full:
+            self._loop(layer, [piece], self._origin(e, layer, path))
+        else:
+            self._open(layer, [piece], self._origin(e, layer, path))
+
+    def _spline(self, e, layer, path, role):
+        bs = e.construction_tool().transform(_scale_matrix(self.s))
+        pts, tan = sample_bspline(bs, self.rel)
+        curve = Curve(pts, tan)
+        if curve.length > self.min_len:
+            self._open(layer, [curve], self._origin(e, layer, path))
+
+    def _lwpolyline(self, e, layer, path, role):
+        sign = _flat(e.dxf.extrusion)
+        if not sign:
+            return self._skip("LWPOLYLINE not parallel to XY")
+        xyb = np.array(e.get_points("xyb"), dtype=float).reshape(-1, 3)
+        if len(xyb) < 2:
+            return
+        elev = float(e.dxf.get("elevation", 0.0) or 0.0)
+        ocs = e.ocs()
+        pts = np.array([_xy(v) for v in ocs.points_to_wcs(
+            [(x, y, elev) for x, y in xyb[:, :2]])]) * self.s
+        self._poly(layer, path, e, pts, xyb[:, 2], bool(e.closed), sign)
+
+    def _polyline(self, e, layer, path, role):
+        if e.is_2d_polyline:
+            sign = _flat(e.dxf.extrusion)
+            if not sign:
+                return self._skip("POLYLINE not parallel to XY")
+            # spline-fit polylines mix frame and fit vertices: draw the fit ones
+            verts = [v for v in e.vertices if not v.is_spline_frame_control_point]
+            if len(verts) < 2:
+                return
+            ocs = e.ocs()
+            elev = float(e.dxf.elevation[2]) if e.dxf.hasattr("elevation") else 0.0
+            pts = np.array([_xy(ocs.to_wcs((v.dxf.location[0], v.dxf.location[1], elev)))
+                            for v in verts]) * self.s
+            bulges = np.array([float(v.dxf.get("bulge", 0.0) or 0.0) for v in verts])
+            self._poly(layer, path, e, pts, bulges, bool(e.is_closed), sign)
+        elif e.is_3d_polyline:
+            pts = np.array([_xy(v.dxf.location) for v in e.vertices]) * self.s
+            if len(pts) >= 2:
+                self._poly(layer, path, e, pts, np.zeros(len(pts)), bool(e.is_closed), 1.0)
+        else:
+            self._skip("POLYLINE mesh or polyface")
+
+    def _poly(self, layer, path, e, pts, bulges, closed, sign):
+        if not closed and len(pts) > 2 and np.hypot(*(pts[-1] - pts[0])) <= self.min_len:
+            closed = True  # ends on its start: closed in all but the flag
+        pieces = _bulge_pieces(pts, bulges, closed, sign, self.min_len)
+        oid = self._origin(e, layer, path)
+        if closed:
+            self._loop(layer, pieces, oid)
+        else:
+            self._open(layer, pieces, oid)
+
+
+def _scale_matrix(s: float):
+    from ezdxf.math import Matrix44
+
+    return Matrix44.scale(s, s, s)

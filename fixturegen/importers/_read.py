@@ -1,0 +1,142 @@
+"""Opening a DXF file: tell drawings from non-drawings, survive damaged files,
+and find the drawing's units.
+
+Plain ``ezdxf.readfile`` keeps the most geometry (``recover`` audits, and an
+audit may delete entities that share a handle), so it goes first; ``recover``
+is the fallback for files the strict loader rejects.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import ezdxf
+import ezdxf.units
+from ezdxf import recover
+from ezdxf.document import Drawing
+
+from ..errors import ImportFailure, NotADrawing
+
+_DWG = re.compile(rb"^AC1\d{3}")
+_BINARY = b"AutoCAD Binary DXF"
+
+#: Unit names accepted by ``ImportSettings.units`` -> $INSUNITS code.
+UNIT_CODES: dict[str, int] = {
+    "mm": ezdxf.units.MM, "millimeter": 4, "millimeters": 4, "millimetre": 4,
+    "cm": ezdxf.units.CM, "centimeter": 5, "centimeters": 5,
+    "m": ezdxf.units.M, "meter": 6, "meters": 6, "metre": 6,
+    "in": ezdxf.units.IN, "inch": 1, "inches": 1,
+    "ft": ezdxf.units.FT, "foot": 2, "feet": 2,
+    "um": 13, "µm": 13, "micron": 13, "microns": 13,
+    "dm": ezdxf.units.DM, "yd": ezdxf.units.YD, "yard": 10, "km": ezdxf.units.KM,
+    "nm": 12,
+}
+
+
+@dataclass(frozen=True)
+class Units:
+    """How drawing units map to millimetres."""
+
+    name: str
+    scale: float  # mm per drawing unit
+    warning: str | None = None
+
+
+@contextmanager
+def _quiet_ezdxf():
+    """ezdxf logs every repaired handle; the importer reports what matters itself."""
+    log = logging.getLogger("ezdxf")
+    level = log.level
+    log.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
+def _sniff(data: bytes, name: str) -> None:
+    """Reject what is certainly not a DXF before ezdxf guesses at it."""
+    if not data.strip():
+        raise NotADrawing("empty file, not a DXF drawing", source=name)
+    if _DWG.match(data):
+        raise NotADrawing(f"a DWG file ({data[:6].decode('ascii')}), not DXF: save or "
+                          "export it as DXF", source=name)
+    if data.startswith(_BINARY):
+        if b"EOF" not in data[-32:]:
+            raise NotADrawing("truncated binary DXF: the file ends without EOF",
+                              source=name)
+        return
+    head = data[:4096].decode("latin-1", errors="replace").splitlines()
+    tags = [s.strip() for s in head if s.strip()]
+    # A text DXF is pairs of lines: an integer group code, then a value; the
+    # first structure tag is "0 / SECTION" (after optional 999 comments).
+    ok = False
+    for code, value in zip(tags[0::2], tags[1::2], strict=False):
+        if not code.lstrip("-").isdigit():
+            break
+        if code == "999":
+            continue
+        ok = code == "0" and value.upper() == "SECTION"
+        break
+    if not ok:
+        raise NotADrawing("not a DXF file (no DXF section at the start)", source=name)
+    tail = data[-64:].decode("latin-1", errors="replace").split()
+    if not tail or tail[-1].upper() != "EOF":
+        raise NotADrawing("truncated DXF: the file ends without the EOF marker",
+                          source=name)
+
+
+def open_document(path: Path) -> tuple[Drawing, bytes, list[str]]:
+    """The document, the raw bytes and any repair notes; NotADrawing otherwise."""
+    name = path.name
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise NotADrawing(f"cannot read file: {exc.strerror or exc}", source=name) from exc
+    _sniff(data, name)
+    notes: list[str] = []
+    errors: list[str] = []
+    with _quiet_ezdxf():
+        try:
+            return ezdxf.readfile(path), data, notes
+        except Exception as exc:  # noqa: BLE001 - any reader failure means: try recover
+            errors.append(f"{type(exc).__name__}: {exc}")
+        try:
+            doc, auditor = recover.readfile(path)
+        except Exception as exc:  # noqa: BLE001
+            errors.append(f"{type(exc).__name__}: {exc}")
+            raise NotADrawing(f"unreadable DXF ({errors[-1][:120]})", source=name) from exc
+    if auditor.has_errors:
+        notes.append(f"damaged DXF repaired on reading ({len(auditor.errors)} problems)")
+    return doc, data, notes
+
+
+def drawing_units(doc: Drawing, data: bytes, override: str | None, name: str) -> Units:
+    """Units from $INSUNITS (only when the file really has it: ezdxf invents a
+    default header for files without one) or from the override."""
+    if override is not None:
+        code = UNIT_CODES.get(override.strip().lower())
+        if code is None:
+            raise ImportFailure(f"unknown units {override!r} (known: "
+                                f"{', '.join(sorted(set(UNIT_CODES)))})", source=name)
+        return Units(ezdxf.units.unit_name(code).lower(),
+                     ezdxf.units.conversion_factor(code, ezdxf.units.MM))
+    code = 0
+    if b"$INSUNITS" in data:
+        try:
+            code = int(doc.header.get("$INSUNITS", 0) or 0)
+        except (TypeError, ValueError):
+            code = 0
+    try:
+        scale = ezdxf.units.conversion_factor(code, ezdxf.units.MM) if code else 1.0
+    except Exception:  # noqa: BLE001 - codes ezdxf cannot convert (8, 9, 21+)
+        code = 0
+        scale = 1.0
+    if not code:
+        return Units("mm", 1.0, "drawing has no units ($INSUNITS unset): read as millimetres")
+    # conversion_factor carries float noise (25.400000000101603); round it off.
+    return Units(ezdxf.units.unit_name(code).lower(), float(f"{scale:.12g}"))

@@ -1,0 +1,356 @@
+"""Search for the k = m + 1 contacts with the largest Q1.
+
+Both strategies work on a simplex of k wrenches and its inverse augmented
+matrix ``B = [W^T; 1]^-1``. Replacing contact j by a candidate with augmented
+wrench ``a`` is a rank-one change, so with ``y = B a`` the new inverse is
+
+    row j:      B_j / y_j
+    row i != j: B_i - (y_i / y_j) B_j
+
+which gives the quality of *every* candidate in *every* slot from one matrix
+product (:func:`swap_qualities`); no Python loop runs over candidates.
+
+- ``paper``: Algorithm 1 of the paper (nearest facet F_Q, candidates beyond its
+  hyperplane, replace a vertex of F_Q, first improvement, stop when none).
+- ``default``: best improvement over all candidates and slots, several seeded
+  restarts, then a continuous refinement of each contact along its outline.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import SolverError
+from .mechanics import FC_EPS, simplex_quality
+
+__all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search",
+           "best_improvement", "Pool"]
+
+_CHUNK = 4096
+
+
+def _inverse(Aug: np.ndarray) -> np.ndarray | None:
+    """Inverse of the augmented matrix ``[W^T; 1]`` of a simplex, or None."""
+    A = Aug.T
+    try:
+        B = np.linalg.inv(A)
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(B)) or np.linalg.cond(A) > 1e12:
+        return None
+    return B
+
+
+def _signed_quality(B: np.ndarray) -> float:
+    """min_i lambda_i(0) / |grad lambda_i|: Q1 inside, negative outside."""
+    m = B.shape[0] - 1
+    return float(np.min(B[:, m] / np.linalg.norm(B[:, :m], axis=1)))
+
+
+def swap_qualities(B: np.ndarray, aug: np.ndarray, signed: bool = False,
+                   slots: np.ndarray | None = None) -> np.ndarray:
+    """Quality ``(N, len(slots))`` of the grasp after putting candidate c in slot j.
+
+    B : (k, k) inverse augmented matrix of the current grasp
+    aug : (N, k) augmented candidate wrenches ``[w, 1]``
+    slots : which slots to try (default all k)
+    Non-FC results score 0 (or, with ``signed``, their negative facet distance,
+    which guides the search toward force closure). Degenerate swaps score -inf.
+    """
+    k = B.shape[0]
+    m = k - 1
+    slots = np.arange(k) if slots is None else np.asarray(slots)
+    lam0 = B[:, m]
+    G = B[:, :m]
+    gram = G @ G.T
+    gn2 = np.diag(gram).copy()
+    out = np.empty((len(aug), len(slots)))
+    col = np.arange(len(slots))
+    for lo in range(0, len(aug), _CHUNK):
+        Y = aug[lo:lo + _CHUNK] @ B.T  # (n, k): Y[c, i] = B_i . a_c
+        Yj = Y[:, slots]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            R = Y[:, None, :] / Yj[:, :, None]  # R[c, j, i] = y_i / y_j
+            lam = lam0[None, None, :] - R * lam0[slots][None, :, None]
+            g2 = gn2[None, None, :] - 2.0 * R * gram[slots][None, :, :] \
+                + R * R * gn2[slots][None, :, None]
+            lam[:, col, slots] = lam0[slots][None, :] / Yj
+            g2[:, col, slots] = gn2[slots][None, :] / (Yj * Yj)
+            q = (lam / np.sqrt(np.maximum(g2, 1e-300))).min(axis=2)
+        bad = ~np.isfinite(q) | (np.abs(Yj) < 1e-12)
+        if not signed:
+            q = np.where(q > FC_EPS, q, 0.0)
+        out[lo:lo + _CHUNK] = np.where(bad, -np.inf, q)
+    return out
+
+
+def _nearest_facet(B: np.ndarray) -> tuple[int, np.ndarray, float]:
+    """Index f of the vertex opposite the facet nearest the origin, that facet's
+    outward unit normal u and its distance d."""
+    m = B.shape[0] - 1
+    g = B[:, :m]
+    gn = np.linalg.norm(g, axis=1)
+    dist = B[:, m] / gn
+    f = int(np.argmin(dist))
+    return f, -g[f] / gn[f], float(dist[f])
+
+
+@dataclass
+class Pool:
+    """Candidate wrenches and the spacing rule between pins.
+
+    aug : (N, m+1) augmented wrenches; centres : (N, 2) pin centres;
+    min_dist : smallest allowed distance between two pin centres.
+    """
+
+    aug: np.ndarray
+    centres: np.ndarray
+    min_dist: float
+
+    def __len__(self) -> int:
+        return len(self.aug)
+
+    def slot_allowed(self, idx: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:
+        """``(N, k)``: may candidate c (of ``among``, default all) go into slot j,
+        given the other contacts?"""
+        close = self._close(idx, among)
+        count = close.sum(axis=1)
+        return (count[:, None] - close) == 0
+
+    def allowed_in(self, idx: np.ndarray, j: int) -> np.ndarray:
+        """``(N,)``: may candidate c replace contact j?"""
+        return ~self._close(np.delete(idx, j)).any(axis=1)
+
+    def _close(self, idx: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:
+        centres = self.centres if among is None else self.centres[among]
+        d = centres[:, None, :] - self.centres[idx][None, :, :]
+        return np.einsum("nkd,nkd->nk", d, d) < max(self.min_dist, 1e-9) ** 2
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Indices of the chosen candidates (into the pool) and how the search went."""
+
+    indices: np.ndarray
+    quality_initial: float
+    quality: float
+    history: tuple[float, ...]
+    iterations: int
+    init_iterations: int
+
+
+def _random_grasp(pool: Pool, k: int, rng: np.random.Generator) -> np.ndarray | None:
+    """k distinct candidates drawn at random that respect the pin spacing."""
+    order = rng.permutation(len(pool))
+    chosen: list[int] = []
+    for c in order:
+        if not chosen or np.all(np.linalg.norm(pool.centres[chosen] - pool.centres[c], axis=1)
+                                >= max(pool.min_dist, 1e-9)):
+            chosen.append(int(c))
+            if len(chosen) == k:
+                return np.array(chosen)
+    return None
+
+
+def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int = 60,
+                  max_draws: int = 40) -> tuple[np.ndarray, int]:
+    """The paper's initial force-closure grasp.
+
+    Draw a random grasp; while it is not force closure, take a failing facet
+    (one whose hyperplane separates the origin from the hull), and replace a
+    vertex shared by the failing facets with a random candidate lying beyond
+    the parallel hyperplane through the origin. Redraw after ``max_steps``.
+    Falls back to a guided repair (best signed-quality swap) before giving up.
+    """
+    m = k - 1
+    steps = 0
+    for _ in range(max_draws):
+        idx = _random_grasp(pool, k, rng)
+        if idx is None:
+            break
+        for _ in range(max_steps):
+            steps += 1
+            B = _inverse(pool.aug[idx])
+            if B is None:
+                idx[rng.integers(k)] = rng.integers(len(pool))
+                continue
+            lam = B[:, m]
+            g = np.linalg.norm(B[:, :m], axis=1)
+            if np.all(lam > 0) and np.min(lam / g) > FC_EPS:
+                return idx, steps
+            failing = np.nonzero(lam <= 0)[0]
+            if len(failing) == 0:  # inside but on the FC threshold: nudge at random
+                failing = np.array([int(np.argmin(lam / g))])
+            i_star = int(rng.choice(failing))
+            shared = np.setdiff1d(np.arange(k), failing)
+            j = int(rng.choice(shared)) if len(shared) else int(
+                rng.choice(np.setdiff1d(np.arange(k), [i_star])))
+            beyond = pool.aug[:, :m] @ B[i_star, :m] < 0
+            beyond &= pool.allowed_in(idx, j)
+            options = np.nonzero(beyond)[0]
+            if len(options) == 0:
+                break
+            # among the candidates beyond H', take the one that moves the hull
+            # furthest toward containing the origin
+            score = swap_qualities(B, pool.aug[options], signed=True, slots=[j])[:, 0]
+            idx = idx.copy()
+            idx[j] = int(options[int(np.argmax(score))])
+    # guided repair: maximise the signed quality until force closure
+    idx = _random_grasp(pool, k, rng)
+    if idx is None:
+        raise SolverError("not enough candidate contacts for the required pin spacing")
+    for _ in range(10 * k):
+        steps += 1
+        B = _inverse(pool.aug[idx])
+        if B is None:
+            idx = _random_grasp(pool, k, rng)
+            continue
+        if _signed_quality(B) > FC_EPS:
+            return idx, steps
+        q = swap_qualities(B, pool.aug, signed=True)
+        q[~pool.slot_allowed(idx)] = -np.inf
+        c, j = np.unravel_index(int(np.argmax(q)), q.shape)
+        if q[c, j] <= _signed_quality(B):
+            break
+        idx = idx.copy()
+        idx[j] = c
+    raise SolverError("no force-closure grasp found from the candidates (try more candidates "
+                      "or a smaller pin spacing)")
+
+
+def _quality_of(pool: Pool, idx: np.ndarray) -> float:
+    return simplex_quality(pool.aug[idx, :-1])
+
+
+def paper_search(pool: Pool, idx: np.ndarray, max_iter: int) -> SearchResult:
+    """Algorithm 1 as published, first improvement in candidate order."""
+    k = len(idx)
+    m = k - 1
+    idx = idx.copy()
+    q = _quality_of(pool, idx)
+    history = [q]
+    it = 0
+    while it < max_iter:
+        B = _inverse(pool.aug[idx])
+        if B is None:
+            break
+        f, u, d = _nearest_facet(B)  # F_Q is the facet opposite vertex f
+        beyond = np.nonzero(pool.aug[:, :m] @ u > d)[0]  # open half-space past H_Q
+        if len(beyond) == 0:
+            break
+        qs = swap_qualities(B, pool.aug[beyond])
+        qs[:, f] = -np.inf  # only the vertices of F_Q are replaced
+        qs[~pool.slot_allowed(idx, beyond)] = -np.inf
+        better = np.argwhere(qs > q * (1 + 1e-12))  # row-major: candidate, then vertex
+        if len(better) == 0:
+            break
+        c, j = better[0]
+        trial = idx.copy()
+        trial[j] = beyond[c]
+        q_new = _quality_of(pool, trial)
+        if q_new <= q:
+            break
+        idx, q = trial, q_new
+        history.append(q)
+        it += 1
+    return SearchResult(idx, history[0], q, tuple(history), it, 0)
+
+
+def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
+                     history: list[float] | None = None) -> tuple[np.ndarray, float, int]:
+    """Swap in the best (candidate, slot) pair until no swap improves Q1."""
+    idx = idx.copy()
+    q = _quality_of(pool, idx)
+    it = 0
+    while it < max_iter:
+        B = _inverse(pool.aug[idx])
+        if B is None:
+            break
+        # only a candidate beyond the nearest facet's hyperplane, put in a
+        # vertex of that facet, can raise Q1 (every other hull stays inside
+        # the half-space u.x <= d), so the exact best swap is found among them
+        f, u, d = _nearest_facet(B)
+        beyond = np.nonzero(pool.aug[:, :-1] @ u > d)[0]
+        if len(beyond) == 0:
+            break
+        qs = swap_qualities(B, pool.aug[beyond])
+        qs[:, f] = -np.inf
+        qs[~pool.slot_allowed(idx, beyond)] = -np.inf
+        c, j = np.unravel_index(int(np.argmax(qs)), qs.shape)
+        if qs[c, j] <= q * (1 + 1e-12):
+            break
+        c = beyond[c]
+        trial = idx.copy()
+        trial[j] = c
+        q_new = _quality_of(pool, trial)
+        if q_new <= q:
+            break
+        idx, q = trial, q_new
+        it += 1
+        if history is not None:
+            history.append(q)
+    return idx, q, it
+
+
+def _kick(pool: Pool, idx: np.ndarray, rng: np.random.Generator,
+          tries: int = 20) -> np.ndarray | None:
+    """The grasp with one or two contacts moved to random candidates, still
+    force closure and respecting the pin spacing; None when none was found."""
+    k = len(idx)
+    for _ in range(tries):
+        trial = idx.copy()
+        for j in rng.choice(k, size=int(rng.integers(1, 3)), replace=False):
+            allowed = np.nonzero(pool.allowed_in(trial, int(j)))[0]
+            if len(allowed):
+                trial[j] = int(rng.choice(allowed))
+        if _quality_of(pool, trial) > 0:
+            return trial
+    return None
+
+
+def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
+                   kicks: int = 0,
+                   refine: Callable[[np.ndarray, float, list[float]], tuple[np.ndarray, float, int]]
+                   | None = None) -> SearchResult:
+    """Best improvement from ``restarts`` seeded starts, then refinement of the best.
+
+    Start 0 uses the same random stream as ``paper``, so both begin from the
+    same initial grasp and ``quality_initial`` is comparable.
+    """
+    best: tuple[float, np.ndarray, list[float], int, int] | None = None
+    q_init: float | None = None  # quality of the first start that succeeded
+    for r in range(restarts):
+        rng = np.random.default_rng([seed, r])
+        try:
+            idx0, init_steps = initial_grasp(pool, k, rng)
+        except SolverError:
+            if r == restarts - 1 and best is None:
+                raise
+            continue
+        hist = [_quality_of(pool, idx0)]
+        if q_init is None:
+            q_init = hist[0]
+        idx, q, it = best_improvement(pool, idx0, max_iter, hist)
+        if best is None or q > best[0]:
+            best = (q, idx, hist, it, init_steps)
+    assert best is not None and q_init is not None
+    q, idx, hist, it, init_steps = best
+    # iterated local search: kick one or two contacts of the best grasp to
+    # random candidates, descend again, keep the result when it is better
+    rng = np.random.default_rng([seed, restarts, 1])
+    for _ in range(kicks):
+        trial = _kick(pool, idx, rng)
+        if trial is None:
+            continue
+        trial, q_t, it_t = best_improvement(pool, trial, max_iter)
+        it += it_t
+        if q_t > q * (1 + 1e-12):
+            idx, q = trial, q_t
+            hist.append(q)
+    if refine is not None:
+        idx, q, more = refine(idx, q, hist)
+        it += more
+    return SearchResult(idx, q_init, q, tuple(hist), it, init_steps)

@@ -1,0 +1,155 @@
+"""``solve(part, options) -> Result``: candidates, certificate, search, checks."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .candidates import Candidates, CandidateFilter, sample_candidates
+from .errors import NoForceClosure
+from .mechanics import FC_EPS, fc_certificate, hull_quality, qinf, simplex_quality, wrenches
+from .model import Part
+from .options import SolveOptions
+from .result import Locator, Result
+from .search import Pool, best_improvement, default_search, initial_grasp, paper_search
+
+__all__ = ["solve", "frame"]
+
+
+def frame(part: Part, options: SolveOptions) -> tuple[np.ndarray, float, tuple[str, ...]]:
+    """Reference point c, torque scale rho and which of them were overridden."""
+    overrides = []
+    if options.reference_point is not None:
+        c = np.asarray(options.reference_point, float)
+        overrides.append("reference_point")
+    else:
+        c = part.reference_point
+    if options.torque_scale is not None:
+        rho = float(options.torque_scale)
+        overrides.append("torque_scale")
+    else:
+        rho = part.torque_scale(c)
+    return c, rho, tuple(overrides)
+
+
+def _describe_certificate(part: Part, cert, n_cand: int) -> str:
+    """Say in words which generalized direction no candidate can push against."""
+    v = cert.direction
+    names = ["force x", "force y", "moment about c"] + [
+        f"torque at hinge {j + 1}" for j in range(part.n - 1)]
+    main = int(np.argmax(np.abs(v)))
+    what = names[main] if abs(v[main]) > 0.99 else "a combined direction"
+    return (f"no force-closure grasp exists: the origin is not strictly inside the hull of all "
+            f"{n_cand} candidate wrenches (rank {cert.rank} of {part.dof}; no contact resists "
+            f"{what}, max v.w = {cert.margin:.3g})")
+
+
+class _Refiner:
+    """Continuous refinement: re-search each contact on a fine grid of its own
+    outline stretch, shrinking the grid each round (a pattern search in
+    arclength that keeps every feasibility rule)."""
+
+    def __init__(self, cand: Candidates, filt: CandidateFilter, wrench_of, pin_dist: float,
+                 diameter: float, max_iter: int) -> None:
+        self.cand, self.filt, self.wrench_of = cand, filt, wrench_of
+        self.pin_dist, self.diameter, self.max_iter = pin_dist, diameter, max_iter
+        self.chosen: Candidates | None = None
+
+    def __call__(self, idx, q, history):
+        current = self.cand.take(idx)
+        iterations = 0
+        step = self.filt.spacing
+        offsets = np.linspace(-1.0, 1.0, 17)
+        for _ in range(4):
+            local = [self.filt.at(int(current.link[i]), int(current.loop[i]),
+                                  current.s[i] + step * offsets) for i in range(len(current))]
+            pool_c = Candidates.concat([current] + local)
+            pool = Pool(_augment(self.wrench_of(pool_c)), pool_c.pin_centers(self.diameter),
+                        self.pin_dist)
+            sel, q_new, it = best_improvement(pool, np.arange(len(current)), self.max_iter,
+                                              history)
+            iterations += it
+            if q_new > q:
+                current, q = pool_c.take(sel), q_new
+            step /= 4.0
+        self.chosen = current
+        return idx, q, iterations
+
+
+def _augment(W: np.ndarray) -> np.ndarray:
+    return np.column_stack([W, np.ones(len(W))])
+
+
+def solve(part: Part, options: SolveOptions | None = None) -> Result:
+    """Find k = n + 3 frictionless locators with the largest Ferrari-Canny Q1.
+
+    Raises :class:`NoForceClosure` with an LP certificate when no grasp of the
+    candidates can be force closure.
+    """
+    options = options or SolveOptions()
+    t0 = time.perf_counter()
+    c, rho, overrides = frame(part, options)
+    k = part.dof + 1
+    cand, filt = sample_candidates(part, options, c, rho)
+    hinges = part.hinge_points
+
+    def wrench_of(cs: Candidates) -> np.ndarray:
+        return wrenches(cs.points, cs.normals, cs.link, hinges, c, rho)
+
+    if len(cand) < k:
+        raise NoForceClosure(f"no force-closure grasp exists: only {len(cand)} usable candidate "
+                             f"contacts for {k} locators (pins, keep-outs or reach exclude the "
+                             f"rest)")
+    W = wrench_of(cand)
+    cert = fc_certificate(W)
+    if cert is not None:
+        raise NoForceClosure(_describe_certificate(part, cert, len(cand)),
+                             direction=cert.direction, margin=cert.margin)
+    pin_dist = options.pin_diameter + options.min_pin_gap
+    pool = Pool(_augment(W), cand.pin_centers(options.pin_diameter), pin_dist)
+    if options.strategy == "paper":
+        idx0, init_steps = initial_grasp(pool, k, np.random.default_rng([options.seed, 0]))
+        found = paper_search(pool, idx0, options.max_iterations)
+        chosen = cand.take(found.indices)
+    else:
+        refiner = (_Refiner(cand, filt, wrench_of, pin_dist, options.pin_diameter,
+                            options.max_iterations) if options.refine else None)
+        found = default_search(pool, k, options.seed, options.restarts, options.max_iterations,
+                               options.kicks, refiner)
+        chosen = refiner.chosen if refiner is not None else cand.take(found.indices)
+    return _assemble(part, options, c, rho, overrides, chosen, wrench_of, found, len(cand),
+                     time.perf_counter() - t0, filt)
+
+
+def _assemble(part, options, c, rho, overrides, chosen: Candidates, wrench_of, found,
+              n_cand, seconds, filt) -> Result:
+    """Order the locators, verify force closure independently, add the extras."""
+    order = np.lexsort((chosen.s, chosen.loop, chosen.link))
+    chosen = chosen.take(order)
+    Wk = wrench_of(chosen)
+    q_closed = simplex_quality(Wk)
+    q_hull, u = hull_quality(Wk)  # independent check with Qhull
+    fc = q_hull > FC_EPS and q_closed > FC_EPS
+    if fc and abs(q_hull - q_closed) > 1e-7 * max(q_closed, 1e-12):
+        raise NoForceClosure(f"internal check failed: closed-form Q1 {q_closed} != Qhull {q_hull}")
+    q_inf = qinf(Wk)
+    locators = tuple(
+        Locator(id=f"L{i + 1}", link=int(chosen.link[i]) + 1,
+                point=(float(chosen.points[i, 0]), float(chosen.points[i, 1])),
+                normal=(float(chosen.normals[i, 0]), float(chosen.normals[i, 1])),
+                loop=int(chosen.loop[i]), s=float(chosen.s[i]),
+                pin_diameter=options.pin_diameter,
+                pin_center=tuple(map(float, chosen.pin_centers(options.pin_diameter)[i])))
+        for i in range(len(chosen)))
+    result = Result(
+        part=part, options=options, reference_point=(float(c[0]), float(c[1])),
+        torque_scale=float(rho), overrides=overrides, locators=locators, force_closure=fc,
+        quality_initial=float(found.quality_initial), quality_final=float(q_closed),
+        qinf=float(q_inf), worst_direction=tuple(map(float, u)) if u is not None else (),
+        max_force_unit_load=1.0 / q_inf if q_inf > 0 else float("inf"),
+        history=tuple(found.history), iterations=int(found.iterations), seconds=seconds,
+        candidates=int(n_cand))
+    from .fixture import finish  # tolerances and the load check
+
+    return finish(result, filt, wrench_of)
