@@ -31,7 +31,8 @@ class SolveOptions:
         continuous refinement) or ``paper`` (Algorithm 1 as published).
     seed: seed of every random choice; same seed, same result.
     restarts: independent starts of the default strategy (best one kept).
-    kicks: perturbations of the best grasp (iterated local search) after the starts.
+    kicks: perturbed copies of the best grasps climbed again, per round (two
+        rounds of iterated local search after the starts).
     candidates: target number of candidate contacts when ``spacing`` is unset
         (spacing = total outline length / candidates).
     spacing: distance between candidate contacts along the outline, mm.
@@ -57,8 +58,8 @@ class SolveOptions:
 
     strategy: str = "default"
     seed: int = 0
-    restarts: int = 8
-    kicks: int = 24
+    restarts: int = 32
+    kicks: int = 32
     candidates: int = 2000
     spacing: float | None = None
     corner_angle_deg: float = 20.0

@@ -39,7 +39,7 @@ def _inverse(Aug: np.ndarray) -> np.ndarray | None:
         B = np.linalg.inv(A)
     except np.linalg.LinAlgError:
         return None
-    if not np.all(np.isfinite(B)) or np.linalg.cond(A) > 1e12:
+    if not np.all(np.isfinite(B)) or np.abs(B).max() > 1e12:
         return None
     return B
 
@@ -263,12 +263,12 @@ def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
                      history: list[float] | None = None) -> tuple[np.ndarray, float, int]:
     """Swap in the best (candidate, slot) pair until no swap improves Q1."""
     idx = idx.copy()
-    q = _quality_of(pool, idx)
+    B = _inverse(pool.aug[idx])
+    if B is None:
+        return idx, 0.0, 0
+    q = _signed_quality(B)
     it = 0
-    while it < max_iter:
-        B = _inverse(pool.aug[idx])
-        if B is None:
-            break
+    while it < max_iter and q > FC_EPS:
         # only a candidate beyond the nearest facet's hyperplane, put in a
         # vertex of that facet, can raise Q1 (every other hull stays inside
         # the half-space u.x <= d), so the exact best swap is found among them
@@ -282,74 +282,158 @@ def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
         c, j = np.unravel_index(int(np.argmax(qs)), qs.shape)
         if qs[c, j] <= q * (1 + 1e-12):
             break
-        c = beyond[c]
         trial = idx.copy()
-        trial[j] = c
-        q_new = _quality_of(pool, trial)
+        trial[j] = beyond[c]
+        B_new = _inverse(pool.aug[trial])
+        if B_new is None:
+            break
+        q_new = _signed_quality(B_new)  # exact, not the rank-one estimate
         if q_new <= q:
             break
-        idx, q = trial, q_new
+        idx, q, B = trial, q_new, B_new
         it += 1
         if history is not None:
             history.append(q)
-    return idx, q, it
+    return idx, max(q, 0.0), it
 
 
 def _kick(pool: Pool, idx: np.ndarray, rng: np.random.Generator,
-          tries: int = 20) -> np.ndarray | None:
+          tries: int = 30) -> np.ndarray | None:
     """The grasp with one or two contacts moved to random candidates, still
     force closure and respecting the pin spacing; None when none was found."""
     k = len(idx)
+    lim = max(pool.min_dist, 1e-9) ** 2
     for _ in range(tries):
         trial = idx.copy()
         for j in rng.choice(k, size=int(rng.integers(1, 3)), replace=False):
-            allowed = np.nonzero(pool.allowed_in(trial, int(j)))[0]
-            if len(allowed):
-                trial[j] = int(rng.choice(allowed))
-        if _quality_of(pool, trial) > 0:
+            c = int(rng.integers(len(pool)))
+            d = pool.centres[np.delete(trial, j)] - pool.centres[c]
+            if np.all(np.einsum("ij,ij->i", d, d) >= lim):
+                trial[j] = c
+        if not np.array_equal(trial, idx) and _quality_of(pool, trial) > 0:
             return trial
     return None
+
+
+def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int) -> tuple[
+        np.ndarray, np.ndarray]:
+    """Many grasps ``idx (R, k)`` climbed at once on the signed quality (so
+    grasps that are not yet force closure climb too).
+
+    Each step screens, per grasp, the ``width`` candidates furthest beyond its
+    nearest facet (only candidates beyond it can raise the quality of a
+    force-closure grasp), scores them in every slot with one batched rank-one
+    evaluation and applies the best swap. Screening by reach rather than by
+    the exact best swap keeps the climb from greedily locking into the first
+    basin it meets (measured: better optima than exact best improvement).
+    """
+    R, k = idx.shape
+    m = k - 1
+    idx = idx.copy()
+    active = np.ones(R, bool)
+    q = np.full(R, -np.inf)
+    lim = max(pool.min_dist, 1e-9) ** 2
+    rows = np.arange(R)
+    eye = np.arange(k)
+    P = min(width, len(pool))
+    for _ in range(max_iter):
+        A = np.transpose(pool.aug[idx], (0, 2, 1))  # (R, k, k)
+        ok = np.abs(np.linalg.det(A)) > 1e-300
+        B = np.zeros_like(A)
+        B[ok] = np.linalg.inv(A[ok])
+        lam, G = B[:, :, m], B[:, :, :m]
+        gram = np.einsum("rim,rjm->rij", G, G)
+        g2d = np.einsum("rii->ri", gram)
+        gn = np.sqrt(g2d)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(gn > 0, lam / gn, -np.inf)
+        f = np.argmin(ratio, axis=1)
+        q_now = np.where(ok, ratio[rows, f], -np.inf)
+        active &= q_now > q
+        q = np.maximum(q, q_now)
+        if not active.any():
+            break
+        u = -G[rows, f] / np.where(gn[rows, f] > 0, gn[rows, f], 1.0)[:, None]
+        excess = pool.aug[:, :m] @ u.T - q[None, :]  # (N, R)
+        top = np.argpartition(-excess, P - 1, axis=0)[:P].T  # (R, P)
+        valid = np.take_along_axis(excess.T, top, axis=1) > 0
+        Y = np.einsum("rpc,rkc->rpk", pool.aug[top], B)  # Y[r, p, i] = B_i . a_p
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            Rt = Y[:, :, None, :] / Y[:, :, :, None]  # (R, P, j, i)
+            lam_n = lam[:, None, None, :] - Rt * lam[:, None, :, None]
+            g2 = (g2d[:, None, None, :] - 2 * Rt * gram[:, None, :, :]
+                  + Rt * Rt * g2d[:, None, :, None])
+            lam_n[:, :, eye, eye] = lam[:, None, :] / Y
+            g2[:, :, eye, eye] = g2d[:, None, :] / (Y * Y)
+            score = (lam_n / np.sqrt(np.maximum(g2, 1e-300))).min(axis=3)  # (R, P, j)
+        score[~np.isfinite(score) | (np.abs(Y) < 1e-12)] = -np.inf
+        score[rows, :, f] = -np.inf
+        score[~valid] = -np.inf
+        d = pool.centres[top][:, :, None, :] - pool.centres[idx][:, None, :, :]
+        close = np.einsum("rpkd,rpkd->rpk", d, d) < lim
+        score[(close.sum(axis=2)[:, :, None] - close) > 0] = -np.inf
+        flat = score.reshape(R, -1)
+        best = np.argmax(flat, axis=1)
+        with np.errstate(invalid="ignore"):
+            gain = flat[rows, best] > q + 1e-12 * np.abs(np.where(np.isfinite(q), q, 0.0))
+        active &= gain
+        p, j = np.divmod(best, k)
+        upd = np.nonzero(active)[0]
+        idx[upd, j[upd]] = top[upd, p[upd]]
+    return idx, q
 
 
 def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                    kicks: int = 0,
                    refine: Callable[[np.ndarray, float, list[float]], tuple[np.ndarray, float, int]]
-                   | None = None) -> SearchResult:
-    """Best improvement from ``restarts`` seeded starts, then refinement of the best.
+                   | None = None, width: int = 64, polish: int = 3, rounds: int = 2) -> SearchResult:
+    """Many starts climbed together, the best few polished exactly, then refined.
 
-    Start 0 uses the same random stream as ``paper``, so both begin from the
-    same initial grasp and ``quality_initial`` is comparable.
+    Start 0 is the paper's initial grasp from the same random stream as
+    ``paper``, so both report the same ``quality_initial``; the other starts
+    are random grasps that climb through infeasibility on the signed quality.
     """
-    best: tuple[float, np.ndarray, list[float], int, int] | None = None
-    q_init: float | None = None  # quality of the first start that succeeded
-    for r in range(restarts):
-        rng = np.random.default_rng([seed, r])
-        try:
-            idx0, init_steps = initial_grasp(pool, k, rng)
-        except SolverError:
-            if r == restarts - 1 and best is None:
-                raise
-            continue
-        hist = [_quality_of(pool, idx0)]
-        if q_init is None:
-            q_init = hist[0]
-        idx, q, it = best_improvement(pool, idx0, max_iter, hist)
-        if best is None or q > best[0]:
-            best = (q, idx, hist, it, init_steps)
-    assert best is not None and q_init is not None
-    q, idx, hist, it, init_steps = best
-    # iterated local search: kick one or two contacts of the best grasp to
-    # random candidates, descend again, keep the result when it is better
+    rng = np.random.default_rng([seed, 0])
+    idx0, init_steps = initial_grasp(pool, k, rng)
+    q_init = _quality_of(pool, idx0)
+    starts = [idx0]
+    for r in range(1, restarts):
+        g = _random_grasp(pool, k, np.random.default_rng([seed, r]))
+        if g is not None:
+            starts.append(g)
+    ends, qs = _batched_ascent(pool, np.array(starts), max_iter, width)
+    # batched iterated local search: kick one to three contacts of the elite
+    # grasps to random candidates and climb all the children at once
     rng = np.random.default_rng([seed, restarts, 1])
-    for _ in range(kicks):
-        trial = _kick(pool, idx, rng)
-        if trial is None:
+    lim = max(pool.min_dist, 1e-9) ** 2
+    for _ in range(rounds):
+        if kicks <= 0:
+            break
+        elite = np.argsort(-qs, kind="stable")[:max(1, polish * 2)]
+        children = ends[rng.choice(elite, size=kicks)].copy()
+        for child in children:
+            for j in rng.choice(k, size=int(rng.integers(1, 4)), replace=False):
+                c = int(rng.integers(len(pool)))
+                dd = pool.centres[np.delete(child, j)] - pool.centres[c]
+                if np.all(np.einsum("ij,ij->i", dd, dd) >= lim):
+                    child[j] = c
+        c_ends, c_qs = _batched_ascent(pool, children, max_iter, width)
+        ends, qs = np.concatenate([ends, c_ends]), np.concatenate([qs, c_qs])
+    order = np.argsort(-qs, kind="stable")
+    best: tuple[float, np.ndarray, list[float], int] | None = None
+    it = 0
+    for r in order[:polish]:
+        if qs[r] <= FC_EPS:
             continue
-        trial, q_t, it_t = best_improvement(pool, trial, max_iter)
-        it += it_t
-        if q_t > q * (1 + 1e-12):
-            idx, q = trial, q_t
-            hist.append(q)
+        hist = [q_init] if r == 0 else [q_init, float(qs[r])]
+        idx, q, n_it = best_improvement(pool, ends[r], max_iter, hist)
+        it += n_it
+        if best is None or q > best[0]:
+            best = (q, idx, hist, n_it)
+    if best is None:  # no start reached force closure: fall back to the paper's grasp
+        idx, q, n_it = best_improvement(pool, idx0, max_iter)
+        best = (q, idx, [q_init, q], n_it)
+    q, idx, hist, _ = best
     if refine is not None:
         idx, q, more = refine(idx, q, hist)
         it += more

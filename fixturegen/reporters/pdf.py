@@ -1,0 +1,429 @@
+"""``PART.report.pdf``: a two-page fixture report a shop can build from.
+
+Page 1: the part to a standard scale with a scale bar, links shaded and named,
+hinges, holes, keep-outs (hatched red), pins to scale, normals and labels, and
+the metrics box. Page 2: the locator table, links and hinges, and the
+convergence plot. Every number is printed from the value ``result.json``
+holds, so a text search for a coordinate finds it in both files.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from pathlib import Path
+from xml.sax.saxutils import escape
+
+import numpy as np
+from shapely.geometry import Point as ShapelyPoint
+from shapely.geometry import box as shapely_box
+from shapely.ops import polylabel
+
+from ..atomic import atomic_path
+from ..result import Result
+from . import ReportContext
+from ._draw import (
+    Scene,
+    arrow,
+    facts,
+    hatch,
+    leader,
+    place_labels,
+    scale_label,
+    scene,
+    standard_scale,
+    ticks,
+)
+
+__all__ = ["PdfReporter", "sheet_drawing", "footer_painter", "MM", "LINK_FILLS"]
+
+MM = 72.0 / 25.4  # points per paper millimetre
+#: Light fills, one per link in chain order (repeats after eight).
+LINK_FILLS = ("#cfe2f3", "#d9ead3", "#fff2cc", "#f4cccc", "#d9d2e9", "#fce5cd", "#d0e0e3",
+              "#ead1dc")
+PIN, NORMAL, TOLERANCE, KEEPOUT = "#cc0000", "#1c4fb8", "#2e8b2e", "#d01010"
+
+
+class PdfReporter:
+    """The fixture report."""
+
+    name = "pdf"
+    suffix = ".report.pdf"
+
+    def write(self, result: Result, out_path: Path, context: ReportContext) -> None:
+        from reportlab.lib.pagesizes import A4, landscape
+        from reportlab.platypus import PageBreak, SimpleDocTemplate
+
+        page = landscape(A4)
+        margin = 12 * MM
+        source = _source_name(result, context)
+        with atomic_path(out_path) as tmp:
+            doc = SimpleDocTemplate(str(tmp), pagesize=page, leftMargin=margin,
+                                    rightMargin=margin, topMargin=margin,
+                                    bottomMargin=margin + 6 * MM,
+                                    title=f"Fixture report: {source}", author="fixturegen",
+                                    subject="force-closure fixture", creator="fixturegen")
+            story = _first_page(result, context, doc.width, doc.height)
+            story += [PageBreak()] + _second_page(result, context, doc.width)
+            paint = footer_painter(_footer_text(result, context))
+            doc.build(story, onFirstPage=paint, onLaterPages=paint)
+
+
+def _source_name(result: Result, context: ReportContext) -> str:
+    if context.source_path is not None:
+        return Path(context.source_path).name
+    return result.part.source or result.part.name
+
+
+def _footer_text(result: Result, context: ReportContext) -> str:
+    """Source, its SHA-256, config hash and version: ties the paper to the inputs."""
+    digest = "no source drawing"
+    if context.source_path is not None and Path(context.source_path).is_file():
+        digest = hashlib.sha256(Path(context.source_path).read_bytes()).hexdigest()
+    return (f"{_source_name(result, context)}   sha256 {digest}   config "
+            f"{context.config_hash or '-'}   fixturegen {context.version or '-'}")
+
+
+def footer_painter(text: str):
+    """A platypus page callback drawing ``text`` and the page number at the foot."""
+
+    def paint(canvas, doc) -> None:
+        canvas.saveState()
+        canvas.setFont("Helvetica", 6.5)
+        canvas.setFillColorRGB(0.3, 0.3, 0.3)
+        y = doc.bottomMargin - 6 * MM
+        canvas.drawString(doc.leftMargin, y, text)
+        canvas.drawRightString(doc.leftMargin + doc.width, y, f"page {doc.page}")
+        canvas.setStrokeColorRGB(0.6, 0.6, 0.6)
+        canvas.setLineWidth(0.4)
+        canvas.line(doc.leftMargin, y + 8, doc.leftMargin + doc.width, y + 8)
+        canvas.restoreState()
+
+    return paint
+
+
+def _styles():
+    from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
+
+    base = getSampleStyleSheet()
+    return {
+        "title": ParagraphStyle("t", parent=base["Title"], fontSize=15, leading=18,
+                                alignment=0, spaceAfter=2),
+        "h": ParagraphStyle("h", parent=base["Heading3"], fontSize=10.5, leading=13,
+                            spaceBefore=6, spaceAfter=3, keepWithNext=1),
+        "cell": ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=10),
+        "key": ParagraphStyle("k", parent=base["BodyText"], fontSize=8, leading=10,
+                              fontName="Helvetica-Bold"),
+        "small": ParagraphStyle("s", parent=base["BodyText"], fontSize=7, leading=8.5,
+                                textColor="#444444"),
+    }
+
+
+def _first_page(result: Result, context: ReportContext, width: float, height: float) -> list:
+    """Title and the drawing to scale over the whole sheet, with its legend."""
+    from reportlab.platypus import Paragraph
+
+    st = _styles()
+    title = Paragraph(escape(f"Fixture report: {_source_name(result, context)}"), st["title"])
+    drawing, scale = sheet_drawing(scene(result), width, height - 22 * MM, pad=10 * MM)
+    legend = Paragraph(
+        f"Scale {scale_label(scale)} on A4, print at 100 %; lengths in mm. "
+        f'<font color="{PIN}">Red circles</font>: locator pins to scale, tangent at the '
+        f'contact; <font color="{NORMAL}">blue arrows</font>: contact normals into the part; '
+        f'<font color="{TOLERANCE}">green</font>: tolerance stretch along the outline; '
+        f'<font color="{KEEPOUT}">red hatch</font>: keep-out; crossed circles: hinges; '
+        f"c: reference point. Coordinates and metrics: page 2.", st["small"])
+    return [title, drawing, legend]
+
+
+def _metrics(result: Result, context: ReportContext, width: float):
+    """The metrics box: every fact of the result, from its JSON values."""
+    from reportlab.platypus import Paragraph, Table, TableStyle
+
+    st = _styles()
+    rows = [[Paragraph(escape(f.label), st["key"]), Paragraph(escape(f.value), st["cell"])]
+            for f in facts(result, context.version)]
+    metrics = Table(rows, colWidths=[34 * MM, width - 34 * MM], hAlign="LEFT")
+    metrics.setStyle(TableStyle([
+        ("VALIGN", (0, 0), (-1, -1), "TOP"),
+        ("BOX", (0, 0), (-1, -1), 0.6, "#555555"),
+        ("LINEBELOW", (0, 0), (-1, -2), 0.25, "#bbbbbb"),
+        ("BACKGROUND", (0, 0), (0, -1), "#f2f2f2"),
+        ("TOPPADDING", (0, 0), (-1, -1), 1.5), ("BOTTOMPADDING", (0, 0), (-1, -1), 1.5),
+    ]))
+    return metrics
+
+
+def _table(rows: list[list], widths: list[float], text_cols: tuple[int, ...] = (0,)):
+    """A compact ruled table; numbers stay one token each (no wrapping)."""
+    from reportlab.platypus import Table, TableStyle
+
+    t = Table(rows, colWidths=widths, repeatRows=1, hAlign="LEFT")
+    t.setStyle(TableStyle([
+        ("FONT", (0, 0), (-1, 0), "Helvetica-Bold", 8),
+        ("FONT", (0, 1), (-1, -1), "Helvetica", 8),
+        ("BACKGROUND", (0, 0), (-1, 0), "#e6e6e6"),
+        ("GRID", (0, 0), (-1, -1), 0.3, "#999999"),
+        ("ALIGN", (0, 1), (-1, -1), "RIGHT"),
+        *[("ALIGN", (c, 1), (c, -1), "LEFT") for c in text_cols],
+        ("TOPPADDING", (0, 0), (-1, -1), 1.5), ("BOTTOMPADDING", (0, 0), (-1, -1), 2),
+    ]))
+    return t
+
+
+def _second_page(result: Result, context: ReportContext, width: float) -> list:
+    """Metrics and convergence plot, locator table, links and hinges."""
+    from reportlab.platypus import Paragraph, Spacer
+
+    st = _styles()
+    doc = result.to_json()
+    rows = [["id", "link", "x (mm)", "y (mm)", "normal (deg)", "pin centre (mm)",
+             "pin dia.", "tolerance -/+ (mm)", "force"]]
+    for lc in doc["locators"]:
+        x, y = lc["point"]
+        nx, ny = lc["normal"]
+        pc = lc.get("pin_center")
+        tol = lc.get("tolerance_mm")
+        rows.append([lc["id"], f"{lc['link']}", f"{x}", f"{y}",
+                     f"{math.degrees(math.atan2(ny, nx)):.3f}",
+                     f"({pc[0]}, {pc[1]})" if pc else "",
+                     f"{lc['pin_diameter']}" if "pin_diameter" in lc else "",
+                     f"-{tol[0]} / +{tol[1]}" if tol else "",
+                     f"{lc['force']}" if "force" in lc else ""])
+    widths = [m * MM for m in (12, 12, 33, 33, 24, 58, 16, 38, 28)]
+    metrics_w = 125 * MM
+    story: list = [
+        _side_by_side([Paragraph("Metrics", st["h"]), _metrics(result, context, metrics_w)],
+                      [Paragraph("Convergence", st["h"]),
+                       convergence_plot(result.history, width - metrics_w - 8 * MM, 58 * MM)]),
+        Paragraph("Locators", st["h"]), _table(rows, widths)]
+    notes = ("Point: contact on the outline; normal: direction into the material; the pin "
+             "centre sits one pin radius outside along the normal. Tolerance: how far the "
+             "contact may move back (-) and forward (+, counter-clockwise round an outer "
+             "outline) along the outline")
+    if result.tolerance_alpha is not None:
+        notes += f" while Q1 stays at least {result.tolerance_alpha} x the final Q1"
+    notes += ". Force: locator force for the load of the load check (metrics)."
+    story += [Paragraph(escape(notes), st["small"]), Spacer(1, 3 * MM)]
+    links = [["link", "name", "area (mm2)", "centroid (mm)", "holes"]]
+    links += [[f"{lk['index']}", lk["name"], f"{lk['area']}",
+               f"({lk['centroid'][0]}, {lk['centroid'][1]})", f"{lk['holes']}"]
+              for lk in doc["links"]]
+    hinges = [["hinge", "links", "point (mm)"]]
+    hinges += [[f"{h['index']}", f"{h['links'][0]} - {h['links'][1]}",
+                f"({h['point'][0]}, {h['point'][1]})"] for h in doc["hinges"]]
+    story += [Paragraph("Links and hinges", st["h"]),
+              _side_by_side(_table(links, [m * MM for m in (12, 40, 28, 58, 14)], (0, 1)),
+                            _table(hinges, [m * MM for m in (14, 16, 58)])
+                            if doc["hinges"] else Spacer(1, 1))]
+    return story
+
+
+def _side_by_side(left, right):
+    from reportlab.platypus import Table, TableStyle
+
+    t = Table([[left, right]], hAlign="LEFT")
+    t.setStyle(TableStyle([("VALIGN", (0, 0), (-1, -1), "TOP"),
+                           ("LEFTPADDING", (0, 0), (-1, -1), 0),
+                           ("RIGHTPADDING", (0, 0), (0, -1), 8 * MM)]))
+    return t
+
+
+def convergence_plot(history, width: float, height: float):
+    """Q1 after each improvement step of the search (a LinePlot)."""
+    from reportlab.graphics.charts.lineplots import LinePlot
+    from reportlab.graphics.shapes import Drawing, String
+    from reportlab.lib import colors
+
+    d = Drawing(width, height)
+    values = [float(q) for q in history] or [0.0]
+    lp = LinePlot()
+    lp.x, lp.y = 48, 30
+    lp.width, lp.height = width - 60, height - 42
+    lp.data = [list(enumerate(values))]
+    lp.lines[0].strokeColor = colors.HexColor(NORMAL)
+    lp.lines[0].strokeWidth = 1.2
+    lp.xValueAxis.valueMin = 0
+    lp.xValueAxis.valueMax = max(1, len(values) - 1)
+    lo, hi = min(values), max(values)
+    span = (hi - lo) or abs(hi) or 1.0
+    lp.yValueAxis.valueMin = lo - 0.08 * span
+    lp.yValueAxis.valueMax = hi + 0.08 * span
+    lp.xValueAxis.labels.fontSize = lp.yValueAxis.labels.fontSize = 7
+    digits = max(0, 1 - math.floor(math.log10(span / 5)))
+    lp.yValueAxis.labelTextFormat = f"%.{digits}f"
+    lp.xValueAxis.labelTextFormat = "%d"
+    d.add(lp)
+    d.add(String(lp.x + lp.width / 2, 6, "improvement step", fontSize=8, textAnchor="middle"))
+    d.add(String(lp.x, lp.y + lp.height + 5, "Q1 (Ferrari-Canny L1)", fontSize=8))
+    return d
+
+
+def sheet_drawing(sc: Scene, width: float, height: float, *, pad: float = 0.0,
+                  detail: bool = True):
+    """The part and fixture as a reportlab Drawing of ``width x height`` points.
+
+    With ``detail`` the drawing uses a standard scale (returned, paper mm per
+    part mm) and adds normals, tolerances, labels, names and a scale bar;
+    without it (a thumbnail) it just fits the box. ``pad`` keeps room for labels.
+    """
+    from reportlab.graphics.shapes import Drawing
+
+    x0, y0, x1, y1 = sc.bounds
+    room = ((width - 2 * pad) / MM, (height - 2 * pad) / MM)
+    extent = (x1 - x0, y1 - y0)
+    if detail:
+        scale = standard_scale(extent, room)
+    else:
+        scale = min(room[0] / max(extent[0], 1e-9), room[1] / max(extent[1], 1e-9))
+    k = scale * MM  # points per part mm
+    cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+
+    def to_pt(p) -> tuple[float, float]:
+        return ((float(p[0]) - cx) * k + width / 2, (float(p[1]) - cy) * k + height / 2)
+
+    d = Drawing(width, height)
+    _Sheet(d, sc, k, to_pt, detail).draw(width, height, scale)
+    return d, scale
+
+
+class _Sheet:
+    """Draws one scene into a reportlab Drawing through ``to_pt``."""
+
+    def __init__(self, d, sc: Scene, k: float, to_pt, detail: bool) -> None:
+        self.d, self.sc, self.k, self.to_pt, self.detail = d, sc, k, to_pt, detail
+
+    def path(self, rings, **kw):
+        from reportlab.graphics.shapes import Path
+
+        p = Path(fillMode=0, **kw)  # even-odd: holes stay open
+        for ring in rings:
+            pts = [self.to_pt(q) for q in ring]
+            p.moveTo(*pts[0])
+            for q in pts[1:]:
+                p.lineTo(*q)
+            if len(ring) > 2 and kw.get("fillColor") is not None:
+                p.closePath()
+        self.d.add(p)
+
+    def draw(self, width: float, height: float, scale: float) -> None:
+        from reportlab.graphics.shapes import Circle, Line, Polygon, Rect
+        from reportlab.lib import colors
+
+        sc, d, to_pt = self.sc, self.d, self.to_pt
+        thin = 0.6 if self.detail else 0.35
+        if self.detail:
+            d.add(Rect(0, 0, width, height, strokeColor=colors.HexColor("#888888"),
+                       strokeWidth=0.5, fillColor=None))
+        for lk in sc.links:
+            fill = colors.HexColor(LINK_FILLS[(lk.index - 1) % len(LINK_FILLS)])
+            self.path([lk.outer, *lk.holes], fillColor=fill, strokeColor=colors.black,
+                      strokeWidth=thin)
+        red = colors.HexColor(KEEPOUT)
+        for ring in sc.keepouts:
+            self.path([ring], fillColor=None, strokeColor=red, strokeWidth=thin)
+            for seg in hatch(ring, 2.0 * MM / self.k):
+                self.path([seg], fillColor=None, strokeColor=red, strokeWidth=0.4)
+        r_mark = (1.6 if self.detail else 0.7) * MM
+        for h in sc.hinges:
+            x, y = to_pt(h)
+            d.add(Circle(x, y, r_mark, strokeColor=colors.black, strokeWidth=0.6,
+                         fillColor=colors.white))
+            d.add(Line(x - r_mark, y, x + r_mark, y, strokeWidth=0.5))
+            d.add(Line(x, y - r_mark, x, y + r_mark, strokeWidth=0.5))
+        pin = colors.HexColor(PIN)
+        pin_fill = colors.Color(0.8, 0.0, 0.0, alpha=0.18)
+        for m in sc.locators:
+            x, y = to_pt(m.pin_center)
+            d.add(Circle(x, y, max(m.pin_radius * self.k, 0.8), strokeColor=pin,
+                         strokeWidth=0.8 if self.detail else 0.5, fillColor=pin_fill))
+        if not self.detail:
+            return
+        blue, green = colors.HexColor(NORMAL), colors.HexColor(TOLERANCE)
+        for m in sc.locators:
+            if m.tolerance is not None:
+                self.path([m.tolerance], fillColor=None, strokeColor=green, strokeWidth=1.8)
+                for t in ticks(m, 1.2 * MM / self.k):
+                    self.path([t], fillColor=None, strokeColor=green, strokeWidth=0.8)
+            shaft, head = arrow(m.point, m.normal, 7 * MM / self.k, 2 * MM / self.k)
+            self.path([shaft], fillColor=None, strokeColor=blue, strokeWidth=0.8)
+            d.add(Polygon([c for q in head for c in to_pt(q)], fillColor=blue,
+                          strokeColor=blue, strokeWidth=0.3))
+            px, py = to_pt(m.point)
+            d.add(Circle(px, py, 0.9, fillColor=colors.black, strokeColor=None))
+        self._reference_mark()
+        self._link_names()
+        self._labels(width, height)
+        self._scale_bar(scale)
+
+    def _reference_mark(self) -> None:
+        """The reference point c of mechanics.md, as a small cross."""
+        from reportlab.graphics.shapes import Line, String
+
+        x, y = self.to_pt(self.sc.reference)
+        s = 2.2 * MM
+        self.d.add(Line(x - s, y, x + s, y, strokeWidth=0.5))
+        self.d.add(Line(x, y - s, x, y + s, strokeWidth=0.5))
+        self.d.add(String(x + 1.2 * MM, y + 1.0 * MM, "c", fontSize=7))
+
+    def _link_names(self) -> None:
+        """Each link's name at its pole of inaccessibility (always inside)."""
+        from reportlab.graphics.shapes import String
+
+        for lk, poly in zip(self.sc.links, self.sc.polygons(), strict=True):
+            p = polylabel(poly, tolerance=max(poly.length * 1e-3, 1e-6))
+            x, y = self.to_pt((p.x, p.y))
+            self.d.add(String(x, y - 3, lk.name, fontSize=7, fontName="Helvetica-Oblique",
+                              textAnchor="middle", fillColor="#333333"))
+
+    def _labels(self, width: float, height: float) -> None:
+        """``L1``.. placed clear of each other, the part and the pins."""
+        from reportlab.graphics.shapes import Line, String
+        from reportlab.pdfbase.pdfmetrics import stringWidth
+
+        sc, k = self.sc, self.k
+        font, size = "Helvetica-Bold", 8.5
+        sizes = [((stringWidth(m.id, font, size) + 3) / k, (size + 2) / k)
+                 for m in sc.locators]
+        obstacles = sc.polygons() + [ShapelyPoint(m.pin_center).buffer(m.pin_radius)
+                                     for m in sc.locators]
+        # the drawing box in part mm, so labels are kept on the sheet
+        lo = self._inverse(2, 2)
+        hi = self._inverse(width - 2, height - 2)
+        sheet = shapely_box(lo[0], lo[1], hi[0], hi[1])
+        centres = place_labels([m.pin_center for m in sc.locators],
+                               [-m.normal for m in sc.locators], sizes,
+                               gap=max(m.pin_radius for m in sc.locators) + 0.8 * MM / k,
+                               obstacles=obstacles, keep=sheet.contains)
+        for m, c, sz in zip(sc.locators, centres, sizes, strict=True):
+            a, b = leader(m.pin_center, m.pin_radius, c, sz)
+            if np.linalg.norm(b - a) * k > 2.5:
+                (ax, ay), (bx, by) = self.to_pt(a), self.to_pt(b)
+                self.d.add(Line(ax, ay, bx, by, strokeWidth=0.4, strokeColor="#666666"))
+            x, y = self.to_pt(c)
+            self.d.add(String(x, y - size * 0.35, m.id, fontName=font, fontSize=size,
+                              textAnchor="middle", fillColor="#000000"))
+
+    def _inverse(self, x: float, y: float) -> tuple[float, float]:
+        ox, oy = self.to_pt((0.0, 0.0))
+        return ((x - ox) / self.k, (y - oy) / self.k)
+
+    def _scale_bar(self, scale: float) -> None:
+        """A bar of a round length in part mm, with the scale stated beside it."""
+        from reportlab.graphics.shapes import Rect, String
+        from reportlab.lib import colors
+
+        target = 35.0 / scale  # about 35 paper mm
+        exp = 10 ** math.floor(math.log10(target))
+        length = max(m * exp for m in (1, 2, 5, 10) if m * exp <= target)
+        x, y = 4 * MM, 4 * MM
+        seg = length * self.k / 4
+        for i in range(4):
+            self.d.add(Rect(x + i * seg, y, seg, 1.6 * MM, strokeColor=colors.black,
+                            strokeWidth=0.4,
+                            fillColor=colors.black if i % 2 == 0 else colors.white))
+        self.d.add(String(x, y + 2.4 * MM, "0", fontSize=7))
+        self.d.add(String(x + 4 * seg, y + 2.4 * MM, f"{length:g} mm", fontSize=7,
+                          textAnchor="middle"))
+        self.d.add(String(x + 4 * seg + 6 * MM, y + 0.3 * MM, f"scale {scale_label(scale)}",
+                          fontSize=8, fontName="Helvetica-Bold"))

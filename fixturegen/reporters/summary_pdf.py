@@ -1,0 +1,87 @@
+"""The production-run summary PDF: one row per part, thumbnails, errors in full.
+
+Called by the batch runner after every part has been tried; failed parts keep
+their whole error message (wrapped), so the sheet alone says what to fix.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+from xml.sax.saxutils import escape
+
+from ..atomic import atomic_path
+from ._draw import report_date, scene
+from .pdf import MM, footer_painter, sheet_drawing
+
+__all__ = ["write_summary_pdf"]
+
+_STATUS_COLOURS = {"ok": "#1e7b1e", "failed": "#c00000", "skipped": "#8a6d00"}
+
+
+def _num(v: Any) -> str:
+    """Numbers as ``result.json`` / ``summary.json`` print them; blanks for None."""
+    return "" if v is None else f"{v}"
+
+
+def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str,
+                      thumbnails: bool = True) -> None:
+    """Write the summary of a production run.
+
+    rows: one mapping per part with ``source``, ``status`` (ok / failed /
+        skipped), ``links``, ``quality_initial``, ``quality``, ``seconds``,
+        ``error`` and optionally ``result`` (a Result, for the thumbnail).
+    thumbnails: draw each solved part with its pins in the first column.
+    """
+    from reportlab.lib.pagesizes import A4
+    from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
+    from reportlab.platypus import Paragraph, SimpleDocTemplate, Spacer, Table, TableStyle
+
+    rows = list(rows)
+    base = getSampleStyleSheet()
+    cell = ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=10)
+    err = ParagraphStyle("e", parent=cell, textColor="#900000", fontSize=7.5, leading=9)
+    counts = {s: sum(1 for r in rows if r.get("status") == s) for s in _STATUS_COLOURS}
+    thumb_w, thumb_h = 34 * MM, 22 * MM
+    header = ["part", "status", "links", "Q1 initial", "Q1 final", "seconds", "error"]
+    widths = [m * MM for m in (32, 16, 10, 19, 19, 14, 44 if thumbnails else 80)]
+    if thumbnails:
+        header.insert(0, "")
+        widths.insert(0, thumb_w + 2 * MM)
+    table_rows: list[list[Any]] = [header]
+    style = [("FONT", (0, 0), (-1, 0), "Helvetica-Bold", 8),
+             ("FONT", (0, 1), (-1, -1), "Helvetica", 8),
+             ("BACKGROUND", (0, 0), (-1, 0), "#e6e6e6"),
+             ("GRID", (0, 0), (-1, -1), 0.3, "#999999"),
+             ("VALIGN", (0, 0), (-1, -1), "MIDDLE")]
+    for i, r in enumerate(rows, start=1):
+        status = str(r.get("status", ""))
+        line: list[Any] = [
+            Paragraph(escape(str(r.get("source", ""))), cell),
+            Paragraph(f'<font color="{_STATUS_COLOURS.get(status, "#000000")}"><b>'
+                      f"{escape(status)}</b></font>", cell),
+            _num(r.get("links")), _num(r.get("quality_initial")), _num(r.get("quality")),
+            _num(r.get("seconds")),
+            Paragraph(escape(str(r.get("error") or "")), err),
+        ]
+        if thumbnails:
+            result = r.get("result")
+            line.insert(0, sheet_drawing(scene(result), thumb_w, thumb_h, pad=1 * MM,
+                                         detail=False)[0] if result is not None else "")
+        table_rows.append(line)
+        if status == "failed":
+            style.append(("BACKGROUND", (0, i), (-1, i), "#fbeaea"))
+    table = Table(table_rows, colWidths=widths, repeatRows=1, hAlign="LEFT")
+    table.setStyle(TableStyle(style))
+    summary = (f"{len(rows)} parts: {counts['ok']} ok, {counts['failed']} failed, "
+               f"{counts['skipped']} skipped. {report_date()}.")
+    out_path = Path(out_path)
+    with atomic_path(out_path) as tmp:
+        doc = SimpleDocTemplate(str(tmp), pagesize=A4, leftMargin=10 * MM,
+                                rightMargin=10 * MM, topMargin=12 * MM,
+                                bottomMargin=18 * MM, title=title, author="fixturegen")
+        paint = footer_painter(f"{title}   {out_path.name}")
+        doc.build([Paragraph(escape(title), base["Title"]),
+                   Paragraph(escape(summary), cell), Spacer(1, 4 * MM), table],
+                  onFirstPage=paint, onLaterPages=paint)

@@ -1,0 +1,118 @@
+"""The PDF report: numbers exactly as in result.json, a drawing with ink where
+the part is, and the footer that ties the paper to its inputs."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pypdf import PdfReader
+
+from fixturegen import SolveOptions, solve
+from fixturegen.reporters import ReportContext
+from fixturegen.reporters.json import JsonReporter
+from fixturegen.reporters.pdf import PdfReporter
+from fixturegen.testing import bar_chain, plate_with_hole
+
+FAST = SolveOptions(restarts=2, kicks=4, candidates=600)
+PARTS = {"plate": plate_with_hole, "chain3": lambda: bar_chain(3),
+         "chain5": lambda: bar_chain(5)}
+
+
+@pytest.fixture(scope="module", params=sorted(PARTS))
+def report(request, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp(request.param)
+    result = solve(PARTS[request.param](), FAST)
+    src = tmp / f"{request.param}.dxf"
+    src.write_bytes(b"a stand-in source drawing\n")
+    ctx = ReportContext(source_path=src, config_hash="cfg-0123abcd", version="9.8.7")
+    pdf = tmp / f"{request.param}.report.pdf"
+    PdfReporter().write(result, pdf, ctx)
+    JsonReporter().write(result, tmp / f"{request.param}.result.json", ctx)
+    doc = json.loads((tmp / f"{request.param}.result.json").read_text())
+    return pdf, doc, src, result
+
+
+def _text(pdf: Path) -> str:
+    return "\n".join(page.extract_text() for page in PdfReader(pdf).pages)
+
+
+def _has_number(text: str, value) -> bool:
+    """``value`` printed as JSON prints it, as a whole token (not a prefix)."""
+    return re.search(rf"(?<![\d.]){re.escape(json.dumps(value))}(?![\d])", text) is not None
+
+
+def test_json_reporter_writes_to_json(report):
+    _, doc, _, result = report
+    assert doc == json.loads(json.dumps(result.to_json()))
+
+
+def test_every_locator_coordinate_and_quality_as_in_json(report):
+    pdf, doc, _, _ = report
+    text = _text(pdf)
+    for lc in doc["locators"]:
+        assert lc["id"] in text
+        for v in lc["point"]:
+            assert _has_number(text, v), (lc["id"], v)
+        for v in lc["pin_center"]:
+            assert _has_number(text, v), (lc["id"], v)
+    assert _has_number(text, doc["quality"]["final"])
+    assert _has_number(text, doc["quality"]["initial"])
+    assert _has_number(text, doc["torque_scale"])
+
+
+def test_metrics_and_footer(report):
+    pdf, doc, src, _ = report
+    reader = PdfReader(pdf)
+    assert len(reader.pages) >= 2
+    digest = hashlib.sha256(src.read_bytes()).hexdigest()
+    for page in reader.pages:
+        t = page.extract_text()
+        assert digest in t and "cfg-0123abcd" in t and "9.8.7" in t and src.name in t
+    text = _text(pdf)
+    assert "recomputed with Qhull" in text and "force closure" in text
+    assert re.search(r"scale (1|2|5|10):1|scale 1:(2|5|10|20|50|100)\b", text)
+    assert "Convergence" in text and "Locators" in text
+
+
+def _render(pdf: Path, page: int, dpi: int = 40) -> np.ndarray:
+    from PIL import Image
+
+    stem = pdf.with_name(f"{pdf.stem}-p{page}")
+    subprocess.run(["pdftoppm", "-png", "-r", str(dpi), "-f", str(page), "-l", str(page),
+                    "-singlefile", str(pdf), str(stem)], check=True, timeout=60)
+    return np.asarray(Image.open(f"{stem}.png").convert("RGB")).astype(int)
+
+
+@pytest.mark.skipif(shutil.which("pdftoppm") is None, reason="pdftoppm (poppler) not installed")
+def test_drawing_page_has_ink_in_the_frame(report):
+    pytest.importorskip("PIL", reason="Pillow reads the rendered page")
+    pdf, *_ = report
+    img = _render(pdf, 1)
+    h, w, _ = img.shape
+    inner = img[int(0.2 * h): int(0.8 * h), int(0.15 * w): int(0.85 * w)]
+    ink = (inner.sum(axis=2) < 600).mean()
+    assert 0.01 < ink < 0.9, ink  # the part is drawn, the page is not a black box
+    red = (img[..., 0] > 150) & (img[..., 1] < 90) & (img[..., 2] < 90)
+    assert red.sum() > 20  # the pin outlines
+
+
+def test_report_of_a_sample_drawing(tmp_path):
+    """A real drawing from the samples, when the importer has produced them."""
+    sample = Path(__file__).parents[1] / "samples" / "pliers.dxf"
+    if not sample.exists():
+        pytest.skip("samples/pliers.dxf not generated")
+    from fixturegen.importers import load_part
+
+    result = solve(load_part(sample), FAST)
+    out = tmp_path / "pliers.report.pdf"
+    PdfReporter().write(result, out, ReportContext(source_path=sample))
+    text = _text(out)
+    for lc in result.to_json()["locators"]:
+        assert all(_has_number(text, v) for v in lc["point"])
