@@ -434,9 +434,9 @@ class Part:
 
     @cached_property
     def size(self) -> float:
-        """Diagonal of the bounding box: the length scale for relative tolerances."""
-        b = shapely.bounds(shapely.union_all([lk.polygon for lk in self.links]))
-        return float(np.hypot(b[2] - b[0], b[3] - b[1]))
+        """Twice the largest distance from c to the outline: the length scale
+        for relative tolerances (unlike a bounding box, unchanged by rotation)."""
+        return 2.0 * self.torque_scale()
 
     def hinge_holes(self, link_index: int) -> frozenset[int]:
         """Loop indices (1-based among ``loops``) of the holes of a link that hold

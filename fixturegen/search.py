@@ -32,6 +32,19 @@ __all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search",
 _CHUNK = 4096
 
 
+def _gain(new, old):
+    """Does ``new`` improve on ``old`` by more than rounding noise? A tie never
+    counts, whatever the noise of a moved copy of the part says."""
+    return new > old + np.maximum(1e-11, 1e-9 * np.abs(old))
+
+
+def _snap(x: np.ndarray) -> np.ndarray:
+    """Round scores to 1e-12 before they decide anything, so rounding noise of
+    a moved, rotated or mirrored copy of the part cannot change a choice; ties
+    then go to the lowest index of the canonical candidate order."""
+    return np.round(x, 12)
+
+
 def _inverse(Aug: np.ndarray) -> np.ndarray | None:
     """Inverse of the augmented matrix ``[W^T; 1]`` of a simplex, or None."""
     A = Aug.T
@@ -39,7 +52,9 @@ def _inverse(Aug: np.ndarray) -> np.ndarray | None:
         B = np.linalg.inv(A)
     except np.linalg.LinAlgError:
         return None
-    if not np.all(np.isfinite(B)) or np.abs(B).max() > 1e12:
+    # a nearly singular simplex (e.g. no contact beyond some hinge) has an
+    # inverse made of rounding noise: treat it as degenerate
+    if not np.all(np.isfinite(B)) or np.abs(B).max() * np.abs(A).max() > 1e9:
         return None
     return B
 
@@ -47,7 +62,7 @@ def _inverse(Aug: np.ndarray) -> np.ndarray | None:
 def _signed_quality(B: np.ndarray) -> float:
     """min_i lambda_i(0) / |grad lambda_i|: Q1 inside, negative outside."""
     m = B.shape[0] - 1
-    return float(np.min(B[:, m] / np.linalg.norm(B[:, :m], axis=1)))
+    return float(np.min(_snap(B[:, m]) / np.linalg.norm(B[:, :m], axis=1)))
 
 
 def swap_qualities(B: np.ndarray, aug: np.ndarray, signed: bool = False,
@@ -79,7 +94,7 @@ def swap_qualities(B: np.ndarray, aug: np.ndarray, signed: bool = False,
                 + R * R * gn2[slots][None, :, None]
             lam[:, col, slots] = lam0[slots][None, :] / Yj
             g2[:, col, slots] = gn2[slots][None, :] / (Yj * Yj)
-            q = (lam / np.sqrt(np.maximum(g2, 1e-300))).min(axis=2)
+            q = (_snap(lam) / np.sqrt(np.maximum(g2, 1e-300))).min(axis=2)
         bad = ~np.isfinite(q) | (np.abs(Yj) < 1e-12)
         if not signed:
             q = np.where(q > FC_EPS, q, 0.0)
@@ -93,8 +108,8 @@ def _nearest_facet(B: np.ndarray) -> tuple[int, np.ndarray, float]:
     m = B.shape[0] - 1
     g = B[:, :m]
     gn = np.linalg.norm(g, axis=1)
-    dist = B[:, m] / gn
-    f = int(np.argmin(dist))
+    dist = _snap(B[:, m]) / gn
+    f = int(np.argmin(_snap(dist)))
     return f, -g[f] / gn[f], float(dist[f])
 
 
@@ -177,7 +192,7 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
             if B is None:
                 idx[rng.integers(k)] = rng.integers(len(pool))
                 continue
-            lam = B[:, m]
+            lam = _snap(B[:, m])  # structural zeros (origin on a facet) stay zero
             g = np.linalg.norm(B[:, :m], axis=1)
             if np.all(lam > 0) and np.min(lam / g) > FC_EPS:
                 return idx, steps
@@ -188,14 +203,14 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
             shared = np.setdiff1d(np.arange(k), failing)
             j = int(rng.choice(shared)) if len(shared) else int(
                 rng.choice(np.setdiff1d(np.arange(k), [i_star])))
-            beyond = pool.aug[:, :m] @ B[i_star, :m] < 0
+            beyond = _snap(pool.aug[:, :m] @ B[i_star, :m]) < 0
             beyond &= pool.allowed_in(idx, j)
             options = np.nonzero(beyond)[0]
             if len(options) == 0:
                 break
             # among the candidates beyond H', take the one that moves the hull
             # furthest toward containing the origin
-            score = swap_qualities(B, pool.aug[options], signed=True, slots=[j])[:, 0]
+            score = _snap(swap_qualities(B, pool.aug[options], signed=True, slots=[j])[:, 0])
             idx = idx.copy()
             idx[j] = int(options[int(np.argmax(score))])
     # guided repair: maximise the signed quality until force closure
@@ -210,7 +225,7 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
             continue
         if _signed_quality(B) > FC_EPS:
             return idx, steps
-        q = swap_qualities(B, pool.aug, signed=True)
+        q = _snap(swap_qualities(B, pool.aug, signed=True))
         q[~pool.slot_allowed(idx)] = -np.inf
         c, j = np.unravel_index(int(np.argmax(q)), q.shape)
         if q[c, j] <= _signed_quality(B):
@@ -238,20 +253,20 @@ def paper_search(pool: Pool, idx: np.ndarray, max_iter: int) -> SearchResult:
         if B is None:
             break
         f, u, d = _nearest_facet(B)  # F_Q is the facet opposite vertex f
-        beyond = np.nonzero(pool.aug[:, :m] @ u > d)[0]  # open half-space past H_Q
+        beyond = np.nonzero(_snap(pool.aug[:, :m] @ u - d) > 0)[0]  # open half-space past H_Q
         if len(beyond) == 0:
             break
-        qs = swap_qualities(B, pool.aug[beyond])
+        qs = _snap(swap_qualities(B, pool.aug[beyond]))
         qs[:, f] = -np.inf  # only the vertices of F_Q are replaced
         qs[~pool.slot_allowed(idx, beyond)] = -np.inf
-        better = np.argwhere(qs > q * (1 + 1e-12))  # row-major: candidate, then vertex
+        better = np.argwhere(_gain(qs, q))  # row-major: candidate, then vertex
         if len(better) == 0:
             break
         c, j = better[0]
         trial = idx.copy()
         trial[j] = beyond[c]
         q_new = _quality_of(pool, trial)
-        if q_new <= q:
+        if not _gain(q_new, q):
             break
         idx, q = trial, q_new
         history.append(q)
@@ -273,14 +288,14 @@ def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
         # vertex of that facet, can raise Q1 (every other hull stays inside
         # the half-space u.x <= d), so the exact best swap is found among them
         f, u, d = _nearest_facet(B)
-        beyond = np.nonzero(pool.aug[:, :-1] @ u > d)[0]
+        beyond = np.nonzero(_snap(pool.aug[:, :-1] @ u - d) > 0)[0]
         if len(beyond) == 0:
             break
-        qs = swap_qualities(B, pool.aug[beyond])
+        qs = _snap(swap_qualities(B, pool.aug[beyond]))
         qs[:, f] = -np.inf
         qs[~pool.slot_allowed(idx, beyond)] = -np.inf
         c, j = np.unravel_index(int(np.argmax(qs)), qs.shape)
-        if qs[c, j] <= q * (1 + 1e-12):
+        if not _gain(qs[c, j], q):
             break
         trial = idx.copy()
         trial[j] = beyond[c]
@@ -288,7 +303,7 @@ def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
         if B_new is None:
             break
         q_new = _signed_quality(B_new)  # exact, not the rank-one estimate
-        if q_new <= q:
+        if not _gain(q_new, q):
             break
         idx, q, B = trial, q_new, B_new
         it += 1
@@ -341,21 +356,22 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int) -> t
         ok = np.abs(np.linalg.det(A)) > 1e-300
         B = np.zeros_like(A)
         B[ok] = np.linalg.inv(A[ok])
-        lam, G = B[:, :, m], B[:, :, :m]
+        lam, G = _snap(B[:, :, m]), B[:, :, :m]
         gram = np.einsum("rim,rjm->rij", G, G)
         g2d = np.einsum("rii->ri", gram)
         gn = np.sqrt(g2d)
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(gn > 0, lam / gn, -np.inf)
-        f = np.argmin(ratio, axis=1)
+        f = np.argmin(_snap(ratio), axis=1)
         q_now = np.where(ok, ratio[rows, f], -np.inf)
-        active &= q_now > q
-        q = np.maximum(q, q_now)
+        with np.errstate(invalid="ignore"):
+            active &= ~np.isfinite(q) | (q_now > q)
+        q = np.where(active, q_now, q)
         if not active.any():
             break
         u = -G[rows, f] / np.where(gn[rows, f] > 0, gn[rows, f], 1.0)[:, None]
-        excess = pool.aug[:, :m] @ u.T - q[None, :]  # (N, R)
-        top = np.argpartition(-excess, P - 1, axis=0)[:P].T  # (R, P)
+        excess = _snap(pool.aug[:, :m] @ u.T - q[None, :])  # (N, R)
+        top = np.sort(np.argpartition(-excess, P - 1, axis=0)[:P].T, axis=1)  # (R, P)
         valid = np.take_along_axis(excess.T, top, axis=1) > 0
         Y = np.einsum("rpc,rkc->rpk", pool.aug[top], B)  # Y[r, p, i] = B_i . a_p
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
@@ -365,18 +381,17 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int) -> t
                   + Rt * Rt * g2d[:, None, :, None])
             lam_n[:, :, eye, eye] = lam[:, None, :] / Y
             g2[:, :, eye, eye] = g2d[:, None, :] / (Y * Y)
-            score = (lam_n / np.sqrt(np.maximum(g2, 1e-300))).min(axis=3)  # (R, P, j)
+            score = (_snap(lam_n) / np.sqrt(np.maximum(g2, 1e-300))).min(axis=3)  # (R, P, j)
         score[~np.isfinite(score) | (np.abs(Y) < 1e-12)] = -np.inf
         score[rows, :, f] = -np.inf
         score[~valid] = -np.inf
         d = pool.centres[top][:, :, None, :] - pool.centres[idx][:, None, :, :]
         close = np.einsum("rpkd,rpkd->rpk", d, d) < lim
         score[(close.sum(axis=2)[:, :, None] - close) > 0] = -np.inf
-        flat = score.reshape(R, -1)
+        flat = _snap(score.reshape(R, -1))
         best = np.argmax(flat, axis=1)
         with np.errstate(invalid="ignore"):
-            gain = flat[rows, best] > q + 1e-12 * np.abs(np.where(np.isfinite(q), q, 0.0))
-        active &= gain
+            active &= _gain(flat[rows, best], np.where(np.isfinite(q), q, -1e300))
         p, j = np.divmod(best, k)
         upd = np.nonzero(active)[0]
         idx[upd, j[upd]] = top[upd, p[upd]]
@@ -409,7 +424,7 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     for _ in range(rounds):
         if kicks <= 0:
             break
-        elite = np.argsort(-qs, kind="stable")[:max(1, polish * 2)]
+        elite = np.argsort(-_snap(qs), kind="stable")[:max(1, polish * 2)]
         children = ends[rng.choice(elite, size=kicks)].copy()
         for child in children:
             for j in rng.choice(k, size=int(rng.integers(1, 4)), replace=False):
@@ -419,7 +434,7 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                     child[j] = c
         c_ends, c_qs = _batched_ascent(pool, children, max_iter, width)
         ends, qs = np.concatenate([ends, c_ends]), np.concatenate([qs, c_qs])
-    order = np.argsort(-qs, kind="stable")
+    order = np.argsort(-_snap(qs), kind="stable")
     best: tuple[float, np.ndarray, list[float], int] | None = None
     it = 0
     for r in order[:polish]:
@@ -428,7 +443,7 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
         hist = [q_init] if r == 0 else [q_init, float(qs[r])]
         idx, q, n_it = best_improvement(pool, ends[r], max_iter, hist)
         it += n_it
-        if best is None or q > best[0]:
+        if best is None or _gain(q, best[0]):
             best = (q, idx, hist, n_it)
     if best is None:  # no start reached force closure: fall back to the paper's grasp
         idx, q, n_it = best_improvement(pool, idx0, max_iter)

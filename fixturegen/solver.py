@@ -7,6 +7,7 @@ import time
 import numpy as np
 
 from .candidates import Candidates, CandidateFilter, sample_candidates
+from .canonical import CanonicalFrame
 from .errors import NoForceClosure
 from .mechanics import FC_EPS, fc_certificate, hull_quality, qinf, simplex_quality, wrenches
 from .model import Part
@@ -50,9 +51,9 @@ class _Refiner:
     outline stretch, shrinking the grid each round (a pattern search in
     arclength that keeps every feasibility rule)."""
 
-    def __init__(self, cand: Candidates, filt: CandidateFilter, wrench_of, pin_dist: float,
+    def __init__(self, cand: Candidates, filt: CandidateFilter, wrench_of, order, pin_dist: float,
                  diameter: float, max_iter: int) -> None:
-        self.cand, self.filt, self.wrench_of = cand, filt, wrench_of
+        self.cand, self.filt, self.wrench_of, self.order = cand, filt, wrench_of, order
         self.pin_dist, self.diameter, self.max_iter = pin_dist, diameter, max_iter
         self.chosen: Candidates | None = None
 
@@ -65,6 +66,10 @@ class _Refiner:
             local = [self.filt.at(int(current.link[i]), int(current.loop[i]),
                                   current.s[i] + step * offsets) for i in range(len(current))]
             pool_c = Candidates.concat([current] + local)
+            # the current contacts first, the local ones in the canonical order
+            # (a mirrored outline runs the other way)
+            tail = pool_c.take(np.arange(len(current), len(pool_c)))
+            pool_c = Candidates.concat([current, tail.take(self.order(tail))])
             pool = Pool(_augment(self.wrench_of(pool_c)), pool_c.pin_centers(self.diameter),
                         self.pin_dist)
             sel, q_new, it = best_improvement(pool, np.arange(len(current)), self.max_iter,
@@ -93,9 +98,12 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
     k = part.dof + 1
     cand, filt = sample_candidates(part, options, c, rho)
     hinges = part.hinge_points
+    canon = CanonicalFrame.of(cand.points, c, rho) if len(cand) > 2 else None
+    if canon is not None:
+        cand = cand.take(canon.order(cand.points, cand.link))
 
     def wrench_of(cs: Candidates) -> np.ndarray:
-        return wrenches(cs.points, cs.normals, cs.link, hinges, c, rho)
+        return canon.wrenches(cs.points, cs.normals, cs.link, hinges)
 
     if len(cand) < k:
         raise NoForceClosure(f"no force-closure grasp exists: only {len(cand)} usable candidate "
@@ -113,7 +121,8 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
         found = paper_search(pool, idx0, options.max_iterations)
         chosen = cand.take(found.indices)
     else:
-        refiner = (_Refiner(cand, filt, wrench_of, pin_dist, options.pin_diameter,
+        refiner = (_Refiner(cand, filt, wrench_of, lambda cs: canon.order(cs.points, cs.link),
+                            pin_dist, options.pin_diameter,
                             options.max_iterations) if options.refine else None)
         found = default_search(pool, k, options.seed, options.restarts, options.max_iterations,
                                options.kicks, refiner)

@@ -90,13 +90,14 @@ def random_chain(n: int, rng: np.random.Generator, scale: float = 100.0) -> Part
         pts = centre + np.column_stack([radii * np.cos(angles), radii * np.sin(angles)])
         # replace the first edge by an outward arc through its endpoints
         p, q = pts[0], pts[1]
-        mid, chord = (p + q) / 2, np.linalg.norm(q - p)
-        out = (mid - centre) / (np.linalg.norm(mid - centre) or 1.0)
+        d = q - p
+        chord = float(np.hypot(*d))
+        outward = np.array([d[1], -d[0]]) / chord  # right of p->q on a CCW outline
         sag = 0.15 * chord
         r = (chord ** 2 / 4 + sag ** 2) / (2 * sag)
-        c_arc = mid + out * (sag - r)
-        a0 = math.atan2(*(p - c_arc)[::-1])
-        a1 = math.atan2(*(q - c_arc)[::-1])
+        c_arc = (p + q) / 2 - outward * (r - sag)
+        a0 = math.atan2(p[1] - c_arc[1], p[0] - c_arc[0])
+        a1 = math.atan2(q[1] - c_arc[1], q[0] - c_arc[0])
         sweep = (a1 - a0) % (2 * math.pi)
         pieces = [Arc(c_arc, r, a0, sweep)] + [Segment(pts[j], pts[(j + 1) % count])
                                                 for j in range(1, count)]
