@@ -34,15 +34,23 @@ class CanonicalFrame:
     R: np.ndarray
 
     @classmethod
-    def of(cls, points: np.ndarray, c: np.ndarray, rho: float) -> CanonicalFrame:
-        """The frame of a point cloud ``(N, 2)`` (the candidate contacts)."""
+    def of(cls, points: np.ndarray, link: np.ndarray, c: np.ndarray,
+           rho: float) -> CanonicalFrame:
+        """The frame of the candidate contacts ``points (N, 2)`` on ``link (N,)``.
+
+        Each axis points toward the higher links of the chain (first moment of
+        the link index along it), which a symmetric drawing cannot flip; the
+        third moment decides where the link index says nothing (one link).
+        """
         rel = (points - c) / rho
         rel = rel - rel.mean(axis=0)
         _, vecs = np.linalg.eigh(rel.T @ rel / len(rel))
         R = vecs[:, ::-1].T  # major axis first
         proj = rel @ R.T
-        skew = np.sum(proj ** 3, axis=0)
-        R = R * np.where(skew < 0, -1.0, 1.0)[:, None]
+        by_link = (link - link.mean()) @ proj / len(rel)
+        skew = np.sum(proj ** 3, axis=0) / len(rel)
+        sign = np.where(np.abs(by_link) > 1e-9, np.sign(by_link), np.sign(skew))
+        R = R * np.where(sign < 0, -1.0, 1.0)[:, None]
         return cls(np.asarray(c, float), float(rho), R)
 
     def points(self, p: np.ndarray) -> np.ndarray:

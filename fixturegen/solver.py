@@ -98,7 +98,7 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
     k = part.dof + 1
     cand, filt = sample_candidates(part, options, c, rho)
     hinges = part.hinge_points
-    canon = CanonicalFrame.of(cand.points, c, rho) if len(cand) > 2 else None
+    canon = CanonicalFrame.of(cand.points, cand.link, c, rho) if len(cand) > 2 else None
     if canon is not None:
         cand = cand.take(canon.order(cand.points, cand.link))
 

@@ -1,0 +1,155 @@
+"""The search: force closure, independent re-computation, invariance, strategies."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial import ConvexHull
+
+from fixturegen import NoForceClosure, SolveOptions, solve
+from fixturegen.candidates import sample_candidates
+from fixturegen.testing import bar_chain, disc_on_hinge, plate_with_hole, random_chain
+
+FAST = SolveOptions(candidates=500, restarts=8, kicks=8, tolerances=False)
+
+PARTS = {
+    "plate": plate_with_hole,
+    "chain2": lambda: bar_chain(2),
+    "chain3": lambda: bar_chain(3),
+    "random4": lambda: random_chain(4, np.random.default_rng(2)),
+}
+
+
+def recompute_q1(doc: dict) -> float:
+    """Q1 from result.json alone, with mechanics.md's formula written out again
+    and Qhull instead of the closed form."""
+    c = np.array(doc["reference_point"])
+    rho = doc["torque_scale"]
+    hinges = [np.array(h["point"]) for h in doc["hinges"]]
+    rows = []
+    for loc in doc["locators"]:
+        p, n, i = np.array(loc["point"]), np.array(loc["normal"]), loc["link"]
+        cross = lambda a, b: a[0] * b[1] - a[1] * b[0]  # noqa: E731
+        row = [n[0], n[1], cross(p - c, n) / rho]
+        row += [cross(p - h, n) / rho if i > j + 1 else 0.0 for j, h in enumerate(hinges)]
+        rows.append(row)
+    hull = ConvexHull(np.array(rows))
+    return float((-hull.equations[:, -1]).min())
+
+
+@pytest.mark.parametrize("name", PARTS)
+def test_result_is_force_closure_and_recomputable(name):
+    part = PARTS[name]()
+    result = solve(part, FAST)
+    doc = result.to_json()
+    assert doc["force_closure"] is True
+    assert len(doc["locators"]) == part.n + 3
+    assert recompute_q1(doc) == pytest.approx(doc["quality"]["final"], rel=1e-6)
+    assert doc["quality"]["final"] >= doc["quality"]["initial"] > 0
+    # every locator sits on its link's outline with the outline's normal
+    for loc in doc["locators"]:
+        link = part.links[loc["link"] - 1]
+        d = link.polygon.exterior.distance(__import__("shapely").Point(loc["point"]))
+        assert d < 1e-3 * part.size
+        assert math.hypot(*loc["normal"]) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_no_force_closure_certificate_for_disc_on_hinge():
+    with pytest.raises(NoForceClosure) as err:
+        solve(disc_on_hinge(), FAST)
+    assert "torque at hinge 1" in str(err.value)
+    assert err.value.direction is not None
+    # the certificate: no candidate wrench has a component along it
+    part = disc_on_hinge()
+    opts = FAST
+    cand, _ = sample_candidates(part, opts, part.reference_point, part.torque_scale())
+    from fixturegen.mechanics import wrenches
+
+    W = wrenches(cand.points, cand.normals, cand.link, part.hinge_points,
+                 part.reference_point, part.torque_scale())
+    assert np.all(W @ err.value.direction <= 1e-9)
+
+
+def test_generic_parts_have_no_certificate():
+    from fixturegen.mechanics import fc_certificate, wrenches
+
+    for name in PARTS:
+        part = PARTS[name]()
+        cand, _ = sample_candidates(part, FAST, part.reference_point, part.torque_scale())
+        W = wrenches(cand.points, cand.normals, cand.link, part.hinge_points,
+                     part.reference_point, part.torque_scale())
+        assert fc_certificate(W) is None, name
+
+
+def test_same_seed_same_result_other_seed_other_search():
+    part = bar_chain(3)
+    a = solve(part, FAST.with_changes(seed=4)).to_json()
+    b = solve(part, FAST.with_changes(seed=4)).to_json()
+    c = solve(part, FAST.with_changes(seed=5)).to_json()
+    for d in (a, b, c):
+        d["search"].pop("seconds")
+    assert a == b
+    assert a["locators"] != c["locators"]
+
+
+@pytest.mark.parametrize("name", PARTS)
+def test_default_strategy_beats_paper(name):
+    part = PARTS[name]()
+    paper = solve(part, FAST.with_changes(strategy="paper"))
+    best = solve(part, FAST)
+    assert best.quality_initial == pytest.approx(paper.quality_initial)  # same start
+    assert best.quality_final >= paper.quality_final * (1 - 1e-9)
+
+
+@pytest.mark.parametrize("n", [6, 10])
+def test_long_chains_solve(n):
+    part = bar_chain(n, length=40.0, width=14.0)
+    result = solve(part, SolveOptions(candidates=1200, restarts=8, kicks=8, tolerances=False))
+    assert result.force_closure
+    assert len(result.locators) == n + 3
+    assert recompute_q1(result.to_json()) == pytest.approx(result.quality_final, rel=1e-6)
+
+
+def test_overrides_are_reported():
+    part = bar_chain(2)
+    r = solve(part, FAST.with_changes(torque_scale=50.0, reference_point=(1.0, 2.0)))
+    doc = r.to_json()
+    assert doc["torque_scale"] == 50.0 and doc["reference_point"] == [1.0, 2.0]
+    assert set(doc["overrides"]) == {"torque_scale", "reference_point"}
+    assert recompute_q1(doc) == pytest.approx(doc["quality"]["final"], rel=1e-6)
+
+
+def _similarity(angle: float, scale: float, mirror: bool, dx: float, dy: float):
+    c, s = math.cos(angle), math.sin(angle)
+    m = scale * np.array([[c, -s], [s, c]])
+    if mirror:
+        m = m @ np.diag([1.0, -1.0])
+    return m, np.array([dx, dy])
+
+
+INVARIANT_PARTS = {
+    "random3": random_chain(3, np.random.default_rng(7)),
+    "random5": random_chain(5, np.random.default_rng(1)),
+    "chain4": bar_chain(4),
+    "plate": plate_with_hole(),
+}
+_BASE = {}
+
+
+@settings(max_examples=40, deadline=None)
+@given(name=st.sampled_from(sorted(INVARIANT_PARTS)),
+       angle=st.floats(-math.pi, math.pi), scale=st.floats(0.2, 5.0), mirror=st.booleans(),
+       dx=st.floats(-500, 500), dy=st.floats(-500, 500))
+def test_quality_invariant_under_similarity(name, angle, scale, mirror, dx, dy):
+    part = INVARIANT_PARTS[name]
+    # pins scale with the part, so feasibility is the same after scaling
+    opts = FAST.with_changes(pin_diameter=2.0)
+    if name not in _BASE:
+        _BASE[name] = solve(part, opts).quality_final
+    m, off = _similarity(angle, scale, mirror, dx, dy)
+    moved = solve(part.transformed(m, off), opts.with_changes(pin_diameter=2.0 * scale))
+    assert moved.quality_final == pytest.approx(_BASE[name], rel=1e-9, abs=1e-12)
