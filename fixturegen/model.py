@@ -256,6 +256,12 @@ class Loop:
         pieces = tuple(p for p in self.pieces if p.length > 0)
         if not pieces:
             raise ModelError("a loop needs at least one piece of positive length")
+        total = sum(p.length for p in pieces)
+        for a, b in zip(pieces, pieces[1:] + pieces[:1]):
+            gap = float(np.hypot(*(_piece_end(a) - _piece_start(b))))
+            if gap > 1e-6 * total + 1e-9:
+                raise ModelError(f"loop is not closed: gap of {gap:.3g} mm at "
+                                 f"({_piece_end(a)[0]:.3f}, {_piece_end(a)[1]:.3f})")
         object.__setattr__(self, "pieces", pieces)
 
     @cached_property

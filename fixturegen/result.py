@@ -141,11 +141,11 @@ class Result:
         if self.tolerance_alpha is not None:
             doc["tolerance_alpha"] = self.tolerance_alpha
         if self.load_check is not None:
-            lc = self.load_check
-            doc["load_check"] = {"load": [_r(v) for v in lc.load],
-                                 "forces": [_r(v) for v in lc.forces],
-                                 "max_force": _r(lc.max_force), "max_locator": lc.max_locator,
-                                 "worst_case": lc.worst_case}
+            chk = self.load_check
+            doc["load_check"] = {"load": [_r(v) for v in chk.load],
+                                 "forces": [_r(v) for v in chk.forces],
+                                 "max_force": _r(chk.max_force),
+                                 "max_locator": chk.max_locator, "worst_case": chk.worst_case}
         if part.warnings:
             doc["warnings"] = list(part.warnings)
         return doc

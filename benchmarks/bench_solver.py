@@ -1,0 +1,104 @@
+"""Solver benchmark: the paper's Algorithm 1 against the default strategy.
+
+Prints three tables (markdown):
+1. per part: paper (median of 5 seeds) vs default: initial Q1, final Q1, ratio
+   to the paper, iterations, seconds, and the gap to the default strategy with
+   20x its restarts;
+2. time vs candidate count (500 -> 20,000) with the cost per iteration;
+3. time vs number of links (1 -> 8).
+
+Run: ``python benchmarks/bench_solver.py [--quick]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import statistics
+import time
+
+import numpy as np
+
+from fixturegen import SolveOptions, solve
+from fixturegen.testing import bar_chain, plate_with_hole, random_chain
+
+
+def parts():
+    out = [plate_with_hole()]
+    for n in range(1, 7):
+        out.append(random_chain(n, np.random.default_rng(100 + n)))
+    out += [bar_chain(2), bar_chain(3), bar_chain(5)]
+    return out
+
+
+def timed(part, opts):
+    t = time.perf_counter()
+    r = solve(part, opts)
+    return r, time.perf_counter() - t
+
+
+def table_strategies(seeds: int, big: int) -> None:
+    base = SolveOptions(tolerances=False)
+    print("| part | n | cand. | paper Q1 init | paper Q1 final (median) | paper s | default Q1 "
+          "| default s | iters | ratio | 20x restarts Q1 | gap |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    ratios, gaps, times = [], [], []
+    for part in parts():
+        paper = [timed(part, base.with_changes(strategy="paper", seed=s)) for s in range(seeds)]
+        pq = statistics.median(r.quality_final for r, _ in paper)
+        ps = statistics.median(t for _, t in paper)
+        d, ds = timed(part, base)
+        ref, _ = timed(part, base.with_changes(restarts=base.restarts * big))
+        ratio = d.quality_final / pq
+        gap = 1 - d.quality_final / max(ref.quality_final, d.quality_final)
+        ratios.append(ratio)
+        gaps.append(gap)
+        if part.n <= 5:
+            times.append(ds)
+        worse = " (below paper seed max)" if d.quality_final < max(
+            r.quality_final for r, _ in paper) else ""
+        print(f"| {part.name} | {part.n} | {d.candidates} | {d.quality_initial:.4f} | {pq:.4f} | "
+              f"{ps:.2f} | {d.quality_final:.4f}{worse} | {ds:.2f} | {d.iterations} | "
+              f"{ratio:.2f} | {ref.quality_final:.4f} | {100 * gap:.1f} % |")
+    print()
+    print(f"median ratio to paper: {statistics.median(ratios):.2f}; median gap to {big}x "
+          f"restarts: {100 * statistics.median(gaps):.1f} %; worst gap {100 * max(gaps):.1f} %; "
+          f"median default time (n <= 5): {statistics.median(times):.2f} s")
+    print()
+
+
+def table_candidates(counts) -> None:
+    part = random_chain(4, np.random.default_rng(104))
+    print("| candidates | seconds | iterations | ms per iteration | Q1 |")
+    print("|---|---|---|---|---|")
+    for count in counts:
+        r, t = timed(part, SolveOptions(candidates=count, tolerances=False))
+        print(f"| {r.candidates} | {t:.2f} | {r.iterations} | "
+              f"{1000 * t / max(r.iterations, 1):.2f} | {r.quality_final:.4f} |")
+    print()
+
+
+def table_links(max_n: int) -> None:
+    print("| links | candidates | seconds | iterations | Q1 |")
+    print("|---|---|---|---|---|")
+    for n in range(1, max_n + 1):
+        part = bar_chain(n, length=45.0, width=14.0)
+        r, t = timed(part, SolveOptions(tolerances=False))
+        print(f"| {n} | {r.candidates} | {t:.2f} | {r.iterations} | {r.quality_final:.4f} |")
+    print()
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--quick", action="store_true", help="fewer seeds and sizes")
+    args = ap.parse_args()
+    print(f"machine: {platform.machine()}, {platform.processor() or 'cpu'}, "
+          f"python {platform.python_version()}")
+    print()
+    table_strategies(seeds=2 if args.quick else 5, big=20)
+    table_candidates([500, 2000, 5000] if args.quick else [500, 1000, 2000, 5000, 10000, 20000])
+    table_links(4 if args.quick else 8)
+
+
+if __name__ == "__main__":
+    main()
