@@ -91,6 +91,11 @@ class CandidateFilter:
         self.reachable = (shapely.union_all([Polygon(p) for p in options.reachable])
                           if options.reachable else None)
         self.polygons = [lk.polygon for lk in part.links]
+        # prepared copies: distance tests against them are an order faster
+        self.prepared = [shapely.transform(p, lambda xy: xy) for p in self.polygons]
+        shapely.prepare(self.prepared)
+        if self.keepout is not None:
+            shapely.prepare(self.keepout)
         self.flat_tol = max(lk.flatten_tol for lk in part.links)
         self.spacing = spacing
 
@@ -112,7 +117,7 @@ class CandidateFilter:
         r = 0.5 * opt.pin_diameter
         if self.keepout is not None:
             centres = shapely.points(c.pin_centers(opt.pin_diameter))
-            ok &= shapely.distance(centres, self.keepout) > r
+            ok &= ~shapely.dwithin(self.keepout, centres, r)
         if self.reachable is not None:
             ok &= shapely.covers(self.reachable, shapely.points(c.points))
         if opt.check_pins and r > 0:
@@ -129,13 +134,14 @@ class CandidateFilter:
         ok = np.ones(len(c), bool)
         own_centres = shapely.points(c.points - rc * c.normals)
         centres = shapely.points(c.pin_centers(opt.pin_diameter))
-        for i, poly in enumerate(self.polygons):
+        reach = max(rc - slack, 0.0)
+        for i, poly in enumerate(self.prepared):
             own = c.link == i
             if own.any():
-                ok[own] &= shapely.distance(own_centres[own], poly) >= rc - slack
+                ok[own] &= ~shapely.dwithin(poly, own_centres[own], reach)
             other = ~own
             if other.any():
-                ok[other] &= shapely.distance(centres[other], poly) >= rc - slack
+                ok[other] &= ~shapely.dwithin(poly, centres[other], reach)
         return ok
 
     def at(self, link: int, loop: int, s: np.ndarray) -> Candidates:

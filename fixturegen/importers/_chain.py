@@ -152,7 +152,7 @@ def chain_order(links: list[LinkInfo], hinges, base: str | None, source: str
     else:
         top = max(links[i].area for i in ends)
         best = [i for i in ends if links[i].area >= top * (1 - 1e-9)]
-        first = min(best, key=lambda i: (links[i].centroid[0], links[i].centroid[1]))
+        first = min(best, key=lambda i: tuple(np.round(links[i].centroid, 6)))
     order, via = [first], []
     while len(order) < n:
         nxt = [(v, h) for v, h in adj[order[-1]] if v not in order]

@@ -104,6 +104,19 @@ def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     return d / np.where(n > 0, n, 1.0)[:, None]
 
 
+def make_curve(pts: np.ndarray, der: np.ndarray) -> Curve | None:
+    """A Curve from samples and derivatives: coincident neighbours dropped (a
+    spline with doubled control points samples one spot twice), zero
+    derivatives replaced by the local secant. None when nothing is left."""
+    keep = np.ones(len(pts), bool)
+    keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > 1e-12 * max(
+        float(np.abs(pts).max(initial=0.0)), 1.0)
+    pts, der = pts[keep], der[keep]
+    if len(pts) < 2:
+        return None
+    return Curve(pts, _unit(der, _secants(pts)))
+
+
 def _secants(p: np.ndarray) -> np.ndarray:
     s = np.empty_like(p)
     s[1:-1] = p[2:] - p[:-2]
@@ -113,7 +126,7 @@ def _secants(p: np.ndarray) -> np.ndarray:
 
 
 def sample_bspline(spline: BSpline, rel: float) -> tuple[np.ndarray, np.ndarray]:
-    """Points and unit tangents along a B-spline, refined until the chord error
+    """Points and derivatives along a B-spline, refined until the chord error
     is below ``rel`` times the curve's size and the tangent turns less than
     MAX_TURN between neighbours. Tangents are the spline's own derivative."""
     ctrl = np.array([(p[0], p[1]) for p in spline.control_points])
@@ -148,10 +161,10 @@ def sample_bspline(spline: BSpline, rel: float) -> tuple[np.ndarray, np.ndarray]
         t = t[order]
         pts = np.concatenate([pts, mp[bad]])[order]
         der = np.concatenate([der, md[bad]])[order]
-    return pts, _unit(der, _secants(pts))
+    return pts, der
 
 
-def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[Piece, bool]:
+def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[Piece | None, bool]:
     """An ELLIPSE (ezdxf ConstructionEllipse, WCS) as one piece, and whether it
     is a full ellipse. A circular one becomes an exact Arc."""
     span = float(ce.param_span)
@@ -169,7 +182,7 @@ def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[Piece, bool]:
     tan = np.array([(v[0], v[1]) for v in ce.tangents(params)])
     if full:
         pts[-1] = pts[0]
-    return Curve(pts, _unit(tan, _secants(pts))), full
+    return make_curve(pts, tan), full
 
 
 def _bulge_pieces(pts: np.ndarray, bulges: np.ndarray, closed: bool, sign: float,
@@ -243,8 +256,8 @@ class Reader:
                 if handler is None:
                     continue  # TEXT, HATCH, DIMENSION, ...: not outline geometry
                 role = self.roles.of(layer)
-                if role is None or (role == "hinge") != (kind in ("POINT", "CIRCLE")) and (
-                        kind != "CIRCLE"):
+                if role is None or (role == "hinge" and kind not in ("POINT", "CIRCLE")) or (
+                        role != "hinge" and kind == "POINT"):
                     continue  # hinge layers hold marks, other layers outlines
                 handler(e, layer, path, role)
             except Exception as exc:  # noqa: BLE001 - one bad entity must not stop the rest
@@ -263,12 +276,13 @@ class Reader:
                                      f"{_MAX_DEPTH} (a reference cycle?) not expanded")
             return
         here = f"{path}>{handle}" if path else handle
+        block = e.dxf.get("name", "?")
+
+        def skipped(ent, why: str) -> None:
+            self.out.problems.append(f"{ent.dxftype()} in block {block!r} skipped ({why})")
+
         for ref in e.multi_insert():  # MINSERT arrays; a plain INSERT yields itself
-            skipped: list[str] = []
-            children = list(ref.virtual_entities(
-                skipped_entity_callback=lambda ent, why: skipped.append(
-                    f"{ent.dxftype()} in block {e.dxf.name!r} skipped ({why})")))
-            self.out.problems.extend(skipped)
+            children = list(ref.virtual_entities(skipped_entity_callback=skipped))
             self.read(children, layer, here, depth + 1)
 
     # -- entity kinds --------------------------------------------------------
@@ -315,6 +329,8 @@ class Reader:
         ce.transform(_scale_matrix(self.s))
         sign = _flat(ce.extrusion)
         piece, full = _ellipse_pieces(ce, self.rel, sign)
+        if piece is None:
+            return
         if full:
             self._loop(layer, [piece], self._origin(e, layer, path))
         else:
@@ -322,9 +338,8 @@ class Reader:
 
     def _spline(self, e, layer, path, role):
         bs = e.construction_tool().transform(_scale_matrix(self.s))
-        pts, tan = sample_bspline(bs, self.rel)
-        curve = Curve(pts, tan)
-        if curve.length > self.min_len:
+        curve = make_curve(*sample_bspline(bs, self.rel))
+        if curve is not None and curve.length > self.min_len:
             self._open(layer, [curve], self._origin(e, layer, path))
 
     def _lwpolyline(self, e, layer, path, role):
@@ -346,7 +361,7 @@ class Reader:
             if not sign:
                 return self._skip("POLYLINE not parallel to XY")
             # spline-fit polylines mix frame and fit vertices: draw the fit ones
-            verts = [v for v in e.vertices if not v.is_spline_frame_control_point]
+            verts = [v for v in e.vertices if not v.dxf.get("flags", 0) & 16]
             if len(verts) < 2:
                 return
             ocs = e.ocs()

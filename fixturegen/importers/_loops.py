@@ -61,7 +61,8 @@ def fmt_mm(v: float) -> str:
 
 
 def _ring_of(pieces: list[Piece]) -> np.ndarray:
-    return np.concatenate([p.flatten(ring_tol_len(pieces))[:-1] for p in pieces], axis=0)
+    tol = ring_tol_len(pieces)
+    return np.concatenate([p.flatten(tol)[:-1] for p in pieces], axis=0)
 
 
 def ring_tol_len(pieces) -> float:
@@ -102,8 +103,7 @@ def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
         return [], [], 0
     pieces = [p for p, _ in items]
     oids = np.array([o for _, o in items])
-    n = len(pieces)
-    ends = np.array([(p.start, p.end) for p in pieces], dtype=float)  # (n, 2, 2)
+    ends = np.array([(p.start, p.end) for p in pieces], dtype=float)  # (N, 2, 2)
     pts = ends.reshape(-1, 2)
     k, label = cluster_points(pts, join_tol)
     node_xy = np.zeros((k, 2))
@@ -175,7 +175,9 @@ def _gaps(layer, deg, node_xy, ea, eb, idx, oids) -> list[Gap]:
         return [Gap(layer, math.inf, where[0], owner[int(dangling[0])])]
     dist, near = cKDTree(where).query(where, k=2)
     for i, node in enumerate(dangling):
-        j = near[i, 1]
+        j = int(near[i, 1])
+        if near[j, 1] == i and j < i:
+            continue  # the two ends of one gap: reported once
         out.append(Gap(layer, float(dist[i, 1]), 0.5 * (where[i] + where[j]),
                        owner[int(node)]))
     return out
@@ -205,8 +207,9 @@ def _polygonize(layer, pieces, a, b, node_xy, oids, join_tol) -> list[RawLoop]:
     """Branching linework: shapely finds the faces; the boundary of their union
     is the outline, rebuilt from the pieces that lie on it."""
     lines = []
+    tol = ring_tol_len(pieces)
     for p, x, y in zip(pieces, a, b, strict=True):
-        f = np.array(p.flatten(ring_tol_len(pieces)))
+        f = np.array(p.flatten(tol))
         f[0], f[-1] = node_xy[x], node_xy[y]
         lines.append(LineString(f))
     faces = shapely.get_parts(shapely.polygonize(
@@ -259,13 +262,10 @@ def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float
     n = len(loops)
     if n == 0:
         return [], []
+    dropped = set(_duplicates(polys, join_tol))
     tree = shapely.STRtree(polys)
     inner, outer_ = tree.query(polys, predicate="within")  # polys[inner] within polys[outer]
     pairs = set(zip(inner.tolist(), outer_.tolist(), strict=True))
-    dropped: set[int] = set()
-    for i, j in sorted(pairs):
-        if i < j and (j, i) in pairs:  # equal loops: a duplicated entity
-            dropped.add(j)
     containers: dict[int, list[int]] = {}
     for i, j in pairs:
         if i != j and i not in dropped and j not in dropped and (j, i) not in pairs:
@@ -284,6 +284,21 @@ def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float
     outlines = [Outline(loops[i].layer, i, tuple(sorted(holes.get(i, []))))
                 for i in order if is_outer[i]]
     return outlines, sorted(dropped)
+
+
+def _duplicates(polys: np.ndarray, tol: float) -> list[int]:
+    """Loops drawn twice (a copied entity, a CIRCLE over an equal ELLIPSE):
+    same bounds within ``tol`` and almost no symmetric difference."""
+    bounds = shapely.bounds(polys)
+    out: set[int] = set()
+    for i, j in sorted(map(tuple, cKDTree(bounds).query_pairs(tol, p=np.inf,
+                                                              output_type="ndarray"))):
+        if i in out or j in out:
+            continue
+        small = min(polys[i].area, polys[j].area)
+        if shapely.area(shapely.symmetric_difference(polys[i], polys[j])) <= 1e-3 * small:
+            out.add(max(i, j))
+    return sorted(out)
 
 
 def circle_of(raw: RawLoop) -> tuple[np.ndarray, float] | None:

@@ -47,7 +47,7 @@ class Units:
 
 
 @contextmanager
-def _quiet_ezdxf():
+def quiet_ezdxf():
     """ezdxf logs every repaired handle; the importer reports what matters itself."""
     log = logging.getLogger("ezdxf")
     level = log.level
@@ -84,7 +84,7 @@ def _sniff(data: bytes, name: str) -> None:
         break
     if not ok:
         raise NotADrawing("not a DXF file (no DXF section at the start)", source=name)
-    tail = data[-64:].decode("latin-1", errors="replace").split()
+    tail = data[-64:].rstrip(b"\x00\x1a \t\r\n").decode("latin-1", errors="replace").split()
     if not tail or tail[-1].upper() != "EOF":
         raise NotADrawing("truncated DXF: the file ends without the EOF marker",
                           source=name)
@@ -100,7 +100,7 @@ def open_document(path: Path) -> tuple[Drawing, bytes, list[str]]:
     _sniff(data, name)
     notes: list[str] = []
     errors: list[str] = []
-    with _quiet_ezdxf():
+    with quiet_ezdxf():
         try:
             return ezdxf.readfile(path), data, notes
         except Exception as exc:  # noqa: BLE001 - any reader failure means: try recover
@@ -123,20 +123,26 @@ def drawing_units(doc: Drawing, data: bytes, override: str | None, name: str) ->
         if code is None:
             raise ImportFailure(f"unknown units {override!r} (known: "
                                 f"{', '.join(sorted(set(UNIT_CODES)))})", source=name)
-        return Units(ezdxf.units.unit_name(code).lower(),
-                     ezdxf.units.conversion_factor(code, ezdxf.units.MM))
+        return Units(_symbol(code), _factor(code))
     code = 0
     if b"$INSUNITS" in data:
         try:
             code = int(doc.header.get("$INSUNITS", 0) or 0)
         except (TypeError, ValueError):
             code = 0
-    try:
-        scale = ezdxf.units.conversion_factor(code, ezdxf.units.MM) if code else 1.0
-    except Exception:  # noqa: BLE001 - codes ezdxf cannot convert (8, 9, 21+)
-        code = 0
-        scale = 1.0
-    if not code:
-        return Units("mm", 1.0, "drawing has no units ($INSUNITS unset): read as millimetres")
-    # conversion_factor carries float noise (25.400000000101603); round it off.
-    return Units(ezdxf.units.unit_name(code).lower(), float(f"{scale:.12g}"))
+    if code:
+        try:
+            return Units(_symbol(code), _factor(code))
+        except Exception:  # noqa: BLE001 - codes ezdxf cannot convert (8, 9, 21+)
+            return Units("mm", 1.0, f"drawing units $INSUNITS={code} not convertible: "
+                         "read as millimetres")
+    return Units("mm", 1.0, "drawing has no units ($INSUNITS unset): read as millimetres")
+
+
+def _symbol(code: int) -> str:
+    return (ezdxf.units.decode(code) or "mm").replace("µ", "u")
+
+
+def _factor(code: int) -> float:
+    # conversion_factor carries float noise (25.400000000101603); round it off
+    return float(f"{ezdxf.units.conversion_factor(code, ezdxf.units.MM):.10g}")

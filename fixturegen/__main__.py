@@ -1,0 +1,3 @@
+from fixturegen.cli import main
+
+raise SystemExit(main())

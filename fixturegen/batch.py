@@ -1,0 +1,758 @@
+"""Production runs: many drawings, each isolated, outputs written atomically.
+
+The pipeline of one part (import -> solve -> reporters) runs in a *worker*
+(this process, a worker process or a dask task) that never touches the output
+folder: it gets the drawing's bytes, writes the reports into a private scratch
+folder and sends their bytes back. Only this process writes outputs, each one
+through :mod:`fixturegen.atomic`, the part's ``result.json`` last. So
+
+- a crashed, hung or killed worker can never leave a half-written output;
+- an abandoned task (a dask part past its timeout) can never write late;
+- a dask cluster needs no filesystem shared with this machine.
+
+``result.json`` of a finished part carries ``input_sha256`` and ``config_hash``;
+``resume`` skips a part whose drawing and effective settings still match them.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import hashlib
+import io
+import json
+import math
+import os
+import shutil
+import signal
+import sys
+import tempfile
+import threading
+import time
+import traceback
+from collections import deque
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+from . import __version__
+from .atomic import atomic_path, write_bytes, write_text
+from .config import PartSettings, RunConfig, display_path, settings_hash
+from .errors import ConfigError, FixturegenError, ImportFailure, PartTimeout, SolverError
+
+__all__ = ["Job", "Outcome", "Row", "BatchReport", "plan", "run_batch", "run_part",
+           "TIMING_FIELDS", "SUMMARY_SCHEMA", "strip_timing"]
+
+SUMMARY_SCHEMA = "fixturegen.summary/1"
+CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "seconds", "error")
+#: Fields that measure time and differ from run to run (everything else is
+#: deterministic for the same inputs, settings and seeds): ``search.seconds`` and
+#: ``part_seconds`` in result.json, ``seconds`` in summary.json (top level and
+#: ``parts[].seconds``) and the ``seconds`` column of summary.csv. Paths from the
+#: document root; lists are transparent.
+TIMING_FIELDS = (("search", "seconds"), ("part_seconds",), ("seconds",), ("parts", "seconds"))
+SUMMARY_FILES = ("summary.json", "summary.csv", "summary.pdf")
+# Outputs the default reporters write, for sweeping stale temporary files.
+_SUFFIX_BY_NAME = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf"}
+
+
+@dataclass(frozen=True)
+class Job:
+    """One part to process: everything a worker needs, nothing it must look up.
+
+    ``data`` is the drawing's bytes (filled in just before dispatch, so a
+    long run does not hold every drawing in memory).
+    """
+
+    index: int
+    source: str  # as shown to the user: relative to the config's folder
+    path: str  # absolute path of the drawing
+    stem: str  # output name stem, e.g. "pliers"
+    settings: PartSettings
+    formats: tuple[str, ...]
+    config_hash: str
+    want_result: bool = False
+    data: bytes | None = None
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a worker sends back for one part.
+
+    ``files``: (file name, bytes) per reporter, ``result.json`` last.
+    ``kind``: why a part failed: import, solve, timeout, crash, internal.
+    """
+
+    index: int
+    ok: bool
+    seconds: float
+    error: str | None = None
+    kind: str | None = None
+    files: tuple[tuple[str, bytes], ...] = ()
+    links: int | None = None
+    quality_initial: float | None = None
+    quality: float | None = None
+    input_sha256: str = ""
+    result: Any = None  # the Result object, for summary thumbnails
+    trace: str | None = None
+
+
+@dataclass(frozen=True)
+class Row:
+    """One line of summary.json / summary.csv."""
+
+    source: str
+    status: str
+    result: str | None
+    quality: float | None
+    seconds: float
+    error: str | None
+    links: int | None
+    quality_initial: float | None
+    outputs: tuple[str, ...] = ()
+    error_kind: str | None = None
+    input_sha256: str = ""
+    config_hash: str = ""
+    resumed: bool = field(default=False, compare=False)
+    result_obj: Any = field(default=None, compare=False, repr=False)
+    trace: str | None = field(default=None, compare=False, repr=False)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"source": self.source, "status": self.status, "result": self.result,
+                "quality": self.quality, "seconds": round(self.seconds, 4),
+                "error": self.error, "links": self.links,
+                "quality_initial": self.quality_initial, "outputs": list(self.outputs),
+                "error_kind": self.error_kind, "input_sha256": self.input_sha256,
+                "config_hash": self.config_hash}
+
+
+@dataclass(frozen=True)
+class BatchReport:
+    """How a run went: rows in input order, and the summary files written."""
+
+    rows: tuple[Row, ...]
+    output: Path
+    seconds: float
+    skipped: int = 0
+
+    @property
+    def failed(self) -> tuple[Row, ...]:
+        return tuple(r for r in self.rows if r.status != "ok")
+
+    @property
+    def exit_status(self) -> int:
+        return 1 if self.failed else 0
+
+
+# ---------------------------------------------------------------- the worker side
+
+def _sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _stamp(doc_bytes: bytes, job: Job, sha: str, seconds: float) -> bytes:
+    """Add the resume keys to the JSON reporter's document."""
+    doc = json.loads(doc_bytes)
+    doc["input_sha256"] = sha
+    doc["config_hash"] = job.config_hash
+    doc["part_seconds"] = round(seconds, 4)
+    return (json.dumps(doc, indent=2) + "\n").encode("utf-8")
+
+
+def warm_up() -> None:
+    """Import the heavy modules once per worker, before the first part."""
+    from . import solver  # noqa: F401
+    from .plugins import IMPORTERS, REPORTERS, load_group
+
+    load_group(IMPORTERS)
+    try:
+        load_group(REPORTERS)
+    except Exception:  # noqa: BLE001 - reported per part, with the part's name
+        pass
+
+
+def run_part(job: Job) -> Outcome:
+    """Import, solve and report one part; never raises (the outcome says why)."""
+    t0 = time.perf_counter()
+    data = job.data if job.data is not None else Path(job.path).read_bytes()
+    sha = _sha256(data)
+    scratch = Path(tempfile.mkdtemp(prefix="fixturegen-"))
+    try:
+        from .importers import load_part
+        from .plugins import reporters
+        from .reporters import ReportContext
+        from .solver import solve
+
+        src = scratch / Path(job.path).name
+        src.write_bytes(data)
+        part = load_part(src, job.settings.import_settings)
+        result = solve(part, job.settings.solve_options)
+        ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
+        files: list[tuple[str, bytes]] = []
+        json_file: tuple[str, bytes] | None = None
+        out_dir = scratch / "out"
+        out_dir.mkdir()
+        for rep in reporters(list(job.formats)):
+            name = job.stem + rep.suffix
+            rep.write(result, out_dir / name, ctx)
+            content = (out_dir / name).read_bytes()
+            if rep.name == "json":
+                json_file = (name, content)
+            else:
+                files.append((name, content))
+        seconds = time.perf_counter() - t0
+        if json_file is not None:
+            files.append((json_file[0], _stamp(json_file[1], job, sha, seconds)))
+        return Outcome(index=job.index, ok=True, seconds=seconds, files=tuple(files),
+                       links=part.n, quality_initial=float(result.quality_initial),
+                       quality=float(result.quality_final), input_sha256=sha,
+                       result=result if job.want_result else None)
+    except FixturegenError as exc:
+        kind = ("import" if isinstance(exc, ImportFailure) else "timeout"
+                if isinstance(exc, PartTimeout) else "solve" if isinstance(exc, SolverError)
+                else "error")
+        message = exc.detail if isinstance(exc, ImportFailure) else str(exc)
+        return Outcome(index=job.index, ok=False, seconds=time.perf_counter() - t0,
+                       error=message.splitlines()[0] if message else type(exc).__name__,
+                       kind=kind, input_sha256=sha)
+    except Exception as exc:  # noqa: BLE001 - one part's bug must not stop the run
+        return Outcome(index=job.index, ok=False, seconds=time.perf_counter() - t0,
+                       error=f"internal error: {type(exc).__name__}: {exc}".splitlines()[0],
+                       kind="internal", input_sha256=sha, trace=traceback.format_exc())
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _with_data(job: Job) -> Job:
+    return dataclasses.replace(job, data=Path(job.path).read_bytes())
+
+
+def _failed(job: Job, kind: str, message: str, seconds: float) -> Outcome:
+    return Outcome(index=job.index, ok=False, seconds=seconds, error=message, kind=kind)
+
+
+Work = Callable[[Job], Outcome]
+Done = Callable[[Outcome], None]
+
+
+# ---------------------------------------------------------------- executors
+
+def _run_serial(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
+                workers: int | None = None) -> None:
+    """In this process, one part after another. A timeout interrupts Python code
+    (SIGALRM), not a long call into C; a crash ends the run: use ``process``
+    for isolation."""
+    use_alarm = (timeout is not None and hasattr(signal, "setitimer")
+                 and threading.current_thread() is threading.main_thread())
+
+    def on_alarm(signum, frame):
+        raise PartTimeout(f"timed out after {timeout:g} s")
+
+    for job in jobs:
+        t0 = time.perf_counter()
+        old = signal.signal(signal.SIGALRM, on_alarm) if use_alarm else None
+        try:
+            if use_alarm:
+                signal.setitimer(signal.ITIMER_REAL, timeout)
+            outcome = work(_with_data(job))
+        except PartTimeout as exc:
+            outcome = _failed(job, "timeout", str(exc), time.perf_counter() - t0)
+        finally:
+            if use_alarm:
+                signal.setitimer(signal.ITIMER_REAL, 0)
+                signal.signal(signal.SIGALRM, old)
+        done(outcome)
+
+
+def _set_parent_death_signal() -> None:
+    """Linux: get SIGTERM when the parent dies, so a killed run stops its workers."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except Exception:  # noqa: BLE001 - best effort; EOF on the pipe also stops a worker
+        pass
+
+
+def _worker_main(conn, work: Work) -> None:
+    """A worker process: take a job, send its outcome, until told to stop."""
+    _set_parent_death_signal()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's business
+    # SIGTERM unwinds (finally blocks remove scratch files) instead of dying mid-write.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    warm_up()
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            return
+        outcome = work(job)
+        try:
+            conn.send(outcome)
+        except (BrokenPipeError, EOFError, OSError):
+            return
+        except Exception as exc:  # noqa: BLE001 - e.g. a result that does not pickle
+            conn.send(dataclasses.replace(outcome, result=None, trace=repr(exc)))
+
+
+def _mp_context():
+    import multiprocessing as mp
+
+    methods = mp.get_all_start_methods()
+    if "forkserver" in methods:
+        ctx = mp.get_context("forkserver")
+        # Workers fork from a server that has the heavy modules imported already,
+        # so starting (or replacing) one costs milliseconds, not a second.
+        ctx.set_forkserver_preload(["fixturegen.batch", "fixturegen.solver",
+                                    "fixturegen.importers.dxf", "fixturegen.reporters.json",
+                                    "fixturegen.reporters.dxf", "fixturegen.reporters.pdf"])
+        return ctx
+    return mp.get_context("spawn")
+
+
+_BLAS_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _one_blas_thread():
+    """Workers are the parallelism: a BLAS thread pool in each would only
+    oversubscribe the cores."""
+    saved = {k: os.environ.get(k) for k in _BLAS_ENV}
+    for k in _BLAS_ENV:
+        os.environ.setdefault(k, "1")
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+class _Worker:
+    def __init__(self, ctx, work: Work) -> None:
+        self.conn, child = ctx.Pipe(duplex=True)
+        self.proc = ctx.Process(target=_worker_main, args=(child, work), daemon=True,
+                                name="fixturegen-worker")
+        self.proc.start()
+        child.close()
+        self.job: Job | None = None
+        self.started = 0.0
+
+    def stop(self, kill: bool = False) -> None:
+        if kill:
+            self.proc.kill()
+        else:
+            try:
+                self.conn.send(None)
+            except OSError:
+                pass
+        self.proc.join(timeout=None if kill else 5)
+        if self.proc.is_alive():
+            self.proc.kill()
+            self.proc.join()
+        self.conn.close()
+
+
+def _crash_message(exitcode: int | None) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            name = signal.Signals(-exitcode).name
+        except ValueError:
+            name = f"signal {-exitcode}"
+        return f"worker process crashed ({name}) while processing this part"
+    return f"worker process exited unexpectedly (exit code {exitcode}) while processing this part"
+
+
+def _run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
+                 workers: int | None = None) -> None:
+    """A pool of reused worker processes, one part per worker at a time.
+
+    Unlike ``concurrent.futures.ProcessPoolExecutor``, one worker can be killed
+    (its part timed out) or can die (segfault, ``os._exit``) without breaking
+    the parts running in the others: that part is recorded as failed and a
+    fresh worker takes its place.
+    """
+    from multiprocessing.connection import wait
+
+    pending = deque(jobs)
+    if not pending:
+        return
+    ctx = _mp_context()
+    n = max(1, min(workers or _cores(), len(pending)))
+    with _one_blas_thread():  # the forkserver (and so every worker) inherits it
+        pool = [_Worker(ctx, work) for _ in range(n)]
+    try:
+        while True:
+            for w in pool:
+                if w.job is None and pending:
+                    job = _with_data(pending.popleft())
+                    w.conn.send(job)
+                    w.job, w.started = dataclasses.replace(job, data=None), time.perf_counter()
+            busy = [w for w in pool if w.job is not None]
+            if not busy:
+                break
+            wait_for = None
+            if timeout is not None:
+                wait_for = max(0.0, min(w.started + timeout for w in busy) - time.perf_counter())
+            ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy],
+                             timeout=wait_for))
+            for i, w in enumerate(pool):
+                if w.job is None:
+                    continue
+                job, elapsed = w.job, time.perf_counter() - w.started
+                outcome = None
+                if w.conn in ready:
+                    try:
+                        outcome = w.conn.recv()
+                    except (EOFError, OSError):
+                        outcome = None
+                if outcome is not None:
+                    w.job = None
+                    done(outcome)
+                    continue
+                if w.conn in ready or w.proc.sentinel in ready:
+                    w.proc.join(timeout=5)
+                    message = _crash_message(w.proc.exitcode)
+                    w.stop(kill=True)
+                    pool[i] = _Worker(ctx, work)
+                    done(_failed(job, "crash", message, elapsed))
+                elif timeout is not None and elapsed >= timeout:
+                    w.stop(kill=True)
+                    pool[i] = _Worker(ctx, work)
+                    done(_failed(job, "timeout", f"timed out after {timeout:g} s "
+                                                 "(the worker was stopped)", elapsed))
+    finally:
+        for w in pool:
+            w.stop(kill=w.job is not None)
+
+
+def _run_dask(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
+              workers: int | None = None, address: str | None = None) -> None:
+    """The same parts as tasks on a dask.distributed cluster.
+
+    At most one task per worker thread is in flight, so a part's timeout counts
+    from about when it starts. A task past its timeout is abandoned (dask
+    cannot stop a running thread; its late result is dropped, and it writes
+    nothing since only this process writes outputs). A worker that dies is
+    restarted by its nanny; dask retries the part, then reports KilledWorker.
+    """
+    from dask.distributed import Client, LocalCluster, wait
+
+    pending = deque(jobs)
+    if not pending:
+        return
+    cluster = None
+    if address:
+        client = Client(address, timeout="30s")
+    else:
+        cluster = LocalCluster(n_workers=workers or _cores(), threads_per_worker=1,
+                               processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        client.run(warm_up)
+        slots = max(1, sum(client.nthreads().values()))
+        running: dict[Any, tuple[Job, float]] = {}
+        while pending or running:
+            while pending and len(running) < slots:
+                job = pending.popleft()
+                fut = client.submit(work, _with_data(job), pure=False,
+                                    key=f"fixturegen-part-{job.index}-{os.getpid()}-"
+                                        f"{time.monotonic_ns()}")
+                running[fut] = (job, time.perf_counter())
+            wait_for = None
+            if timeout is not None:
+                wait_for = max(0.01, min(t + timeout for _, t in running.values())
+                               - time.perf_counter())
+            try:
+                wait(list(running), timeout=wait_for, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                pass
+            for fut in list(running):
+                job, t0 = running[fut]
+                elapsed = time.perf_counter() - t0
+                if fut.done():
+                    del running[fut]
+                    try:
+                        done(fut.result())
+                    except Exception as exc:  # noqa: BLE001 - KilledWorker and the like
+                        kind = "crash" if type(exc).__name__ == "KilledWorker" else "internal"
+                        msg = ("worker crashed while processing this part (dask: "
+                               f"{type(exc).__name__})" if kind == "crash" else
+                               f"internal error: {type(exc).__name__}: {exc}")
+                        done(_failed(job, kind, msg.splitlines()[0], elapsed))
+                elif timeout is not None and elapsed >= timeout:
+                    del running[fut]
+                    fut.cancel()
+                    done(_failed(job, "timeout", f"timed out after {timeout:g} s "
+                                                 "(the dask task was abandoned)", elapsed))
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def _cores() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+# ---------------------------------------------------------------- planning
+
+def _suffixes(formats: Sequence[str]) -> dict[str, str]:
+    """Reporter name -> output suffix, without importing the reporters when the
+    built-in names are used."""
+    out = {}
+    unknown = [f for f in formats if f not in _SUFFIX_BY_NAME]
+    if unknown:
+        from .plugins import reporters
+
+        for rep in reporters(unknown):
+            out[rep.name] = rep.suffix
+    for f in formats:
+        out.setdefault(f, _SUFFIX_BY_NAME.get(f, ""))
+    return out
+
+
+def plan(config: RunConfig) -> list[Job]:
+    """One job per input, in sorted input order; output names checked for clashes."""
+    jobs, seen = [], {}
+    for i, path in enumerate(config.inputs):
+        source = display_path(path, config.base_dir)
+        stem = config.naming.format(stem=path.stem, name=path.name, parent=path.parent.name)
+        if stem.lower() in seen:
+            raise ConfigError(f"{config.path or 'config'}: inputs {seen[stem.lower()]} and "
+                              f"{source} would both write {stem}.* into the output folder "
+                              "(set naming: \"{parent}_{stem}\")")
+        seen[stem.lower()] = source
+        settings = config.settings_for(path)
+        jobs.append(Job(index=i, source=source, path=str(path), stem=stem, settings=settings,
+                        formats=config.formats,
+                        config_hash=settings_hash(settings, config.formats, __version__),
+                        want_result=config.summary_pdf and config.thumbnails))
+    return jobs
+
+
+def _resumable(job: Job, output: Path, suffixes: dict[str, str]) -> Row | None:
+    """The row of a part already done with the same drawing and settings, else None."""
+    if "json" not in suffixes:
+        return None
+    result_name = job.stem + suffixes["json"]
+    try:
+        doc = json.loads((output / result_name).read_text(encoding="utf-8"))
+        if doc.get("config_hash") != job.config_hash:
+            return None
+        if doc.get("input_sha256") != _sha256(Path(job.path).read_bytes()):
+            return None
+        names = [job.stem + s for s in suffixes.values()]
+        if not all((output / n).is_file() and (output / n).stat().st_size > 0 for n in names):
+            return None
+        return Row(source=job.source, status="ok", result=result_name,
+                   quality=doc["quality"]["final"], seconds=float(doc.get("part_seconds", 0.0)),
+                   error=None, links=len(doc["links"]),
+                   quality_initial=doc["quality"]["initial"], outputs=tuple(names),
+                   input_sha256=doc["input_sha256"], config_hash=job.config_hash, resumed=True)
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def _sweep_temporaries(output: Path) -> None:
+    """Remove temporary files a killed run left behind (atomic.py's naming)."""
+    if not output.is_dir():
+        return
+    for tmp in output.glob(".*.tmp"):
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+
+
+def _row(job: Job, out: Outcome, suffixes: dict[str, str]) -> Row:
+    names = tuple(job.stem + s for s in suffixes.values()) if out.ok else ()
+    result_name = job.stem + suffixes["json"] if out.ok and "json" in suffixes else None
+    return Row(source=job.source, status="ok" if out.ok else "failed", result=result_name,
+               quality=None if out.quality is None else round(out.quality, 9),
+               seconds=out.seconds, error=out.error, links=out.links,
+               quality_initial=None if out.quality_initial is None
+               else round(out.quality_initial, 9),
+               outputs=names, error_kind=out.kind, input_sha256=out.input_sha256,
+               config_hash=job.config_hash, result_obj=out.result, trace=out.trace)
+
+
+# ---------------------------------------------------------------- summaries
+
+def _num(v: float | None) -> str:
+    return "" if v is None else repr(v) if not isinstance(v, float) else f"{v:.9g}"
+
+
+def summary_json(rows: Sequence[Row], seconds: float, config: RunConfig) -> str:
+    doc = {"schema": SUMMARY_SCHEMA, "version": __version__,
+           "config": config.path.name if config.path else None,
+           "counts": {"parts": len(rows), "ok": sum(r.status == "ok" for r in rows),
+                      "failed": sum(r.status != "ok" for r in rows)},
+           "seconds": round(seconds, 3), "parts": [r.to_json() for r in rows]}
+    return json.dumps(doc, indent=2, ensure_ascii=False) + "\n"
+
+
+def summary_csv(rows: Sequence[Row]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for r in rows:
+        w.writerow([r.source, r.status, "" if r.links is None else r.links,
+                    _num(r.quality_initial), _num(r.quality), f"{r.seconds:.4f}",
+                    r.error or ""])
+    return buf.getvalue()
+
+
+def _summary_pdf(rows: Sequence[Row], target: Path, config: RunConfig, log) -> None:
+    try:
+        from .reporters.summary_pdf import write_summary_pdf
+    except ImportError as exc:
+        log(f"summary.pdf not written: the summary reporter is not available ({exc})")
+        return
+    dict_rows = []
+    for r in rows:
+        d = {"source": r.source, "status": r.status, "links": r.links,
+             "quality_initial": r.quality_initial, "quality": r.quality,
+             "seconds": r.seconds, "error": r.error}
+        if r.result_obj is not None:
+            d["result"] = r.result_obj
+        dict_rows.append(d)
+    title = f"fixturegen run: {config.path.name if config.path else 'batch'}"
+    with atomic_path(target) as tmp:
+        write_summary_pdf(dict_rows, tmp, title=title, thumbnails=config.thumbnails)
+
+
+def strip_timing(doc: Any, fields: Iterable[tuple[str, ...]] = TIMING_FIELDS) -> Any:
+    """A copy of a result.json / summary.json document without its timing fields
+    (:data:`TIMING_FIELDS`), for comparing runs."""
+    fields = [tuple(f) for f in fields]
+    if isinstance(doc, dict):
+        return {k: strip_timing(v, [f[1:] for f in fields if f[0] == k and len(f) > 1])
+                for k, v in doc.items() if (k,) not in fields}
+    if isinstance(doc, list):
+        return [strip_timing(v, fields) for v in doc]
+    return doc
+
+
+# ---------------------------------------------------------------- the run
+
+class _Progress:
+    """tqdm on a terminal, one plain line per part otherwise (logs, CI)."""
+
+    def __init__(self, total: int, stream: TextIO, quiet: bool, verbose: bool) -> None:
+        self.total, self.stream, self.quiet, self.verbose = total, stream, quiet, verbose
+        self.count = 0
+        self.bar = None
+        if not quiet and total and getattr(stream, "isatty", lambda: False)():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, file=stream, unit="part", dynamic_ncols=True)
+
+    def log(self, text: str) -> None:
+        if self.quiet:
+            return
+        if self.bar is not None:
+            self.bar.write(text, file=self.stream)
+        else:
+            print(text, file=self.stream, flush=True)
+
+    def part(self, row: Row) -> None:
+        self.count += 1
+        if row.status == "ok":
+            text = (f"[{self.count}/{self.total}] ok     {row.source}  Q1 {row.quality:.4g}"
+                    f"  ({row.seconds:.2f} s{', resumed' if row.resumed else ''})")
+        else:
+            text = f"[{self.count}/{self.total}] FAILED {row.source}: {row.error}"
+        if self.bar is not None:
+            if row.status != "ok" or self.verbose:
+                self.bar.write(text, file=self.stream)
+            self.bar.update(1)
+        elif not self.quiet:
+            print(text, file=self.stream, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+_EXECUTORS = {"serial": _run_serial, "process": _run_process, "dask": _run_dask}
+
+
+def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | None = None,
+              executor: str | None = None, stream: TextIO | None = None, quiet: bool = False,
+              verbose: bool = False, debug: bool = False, work: Work = run_part) -> BatchReport:
+    """Run every input of ``config``; write the per-part outputs and the summaries.
+
+    ``resume``, ``workers`` and ``executor`` override the config. ``work`` is the
+    per-part function (tests swap in one that crashes or hangs).
+    """
+    t0 = time.perf_counter()
+    stream = stream or sys.stderr
+    resume = config.resume if resume is None else resume
+    kind = executor or config.executor.kind
+    n_workers = workers or config.executor.workers
+    jobs = plan(config)
+    output = config.output
+    output.mkdir(parents=True, exist_ok=True)
+    _sweep_temporaries(output)
+    suffixes = _suffixes(config.formats)
+    rows: dict[int, Row] = {}
+    progress = _Progress(len(jobs), stream, quiet, verbose)
+    todo = []
+    for job in jobs:
+        row = _resumable(job, output, suffixes) if resume else None
+        if row is not None:
+            rows[job.index] = row
+            progress.part(row)
+        else:
+            todo.append(job)
+    by_index = {j.index: j for j in jobs}
+
+    def done(out: Outcome) -> None:
+        job = by_index[out.index]
+        row = _row(job, out, suffixes)
+        if out.ok:
+            for name, content in out.files:  # result.json comes last
+                write_bytes(output / name, content)
+        rows[job.index] = row
+        progress.part(row)
+        if debug and row.trace:
+            progress.log(row.trace.rstrip())
+
+    try:
+        if kind == "dask":
+            _run_dask(todo, work, config.timeout, done, n_workers, config.executor.address)
+        else:
+            _EXECUTORS[kind](todo, work, config.timeout, done, n_workers)
+    finally:
+        progress.close()
+    ordered = tuple(rows[j.index] for j in jobs)
+    seconds = time.perf_counter() - t0
+    write_text(output / "summary.json", summary_json(ordered, seconds, config))
+    write_text(output / "summary.csv", summary_csv(ordered))
+    if config.summary_pdf:
+        try:
+            _summary_pdf(ordered, output / "summary.pdf", config, progress.log)
+        except Exception as exc:  # noqa: BLE001 - the per-part outputs are what matter
+            progress.log(f"summary.pdf not written: {type(exc).__name__}: {exc}")
+    report = BatchReport(ordered, output, seconds, skipped=len(jobs) - len(todo))
+    if not quiet:
+        n_fail = len(report.failed)
+        rate = len(todo) / seconds if seconds > 0 else math.inf
+        print(f"{len(ordered)} parts: {len(ordered) - n_fail} ok, {n_fail} failed"
+              f"{f', {report.skipped} resumed' if report.skipped else ''}"
+              f" in {seconds:.1f} s ({rate:.1f} parts/s); summary: "
+              f"{output / 'summary.json'}", file=stream, flush=True)
+    return report

@@ -1,0 +1,250 @@
+"""The ``fixturegen`` command (interfaces.md §2).
+
+Exit status: 0 success; 1 a part could not be imported or solved (one line
+naming the file and the reason); 2 bad usage or a bad config. Errors are one
+line each; ``--debug`` adds the traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+from collections.abc import Sequence
+from pathlib import Path
+
+from . import __version__
+from .errors import ConfigError, FixturegenError, ImportFailure
+
+__all__ = ["main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+TEMPLATE = "production.yaml"
+
+
+class _Usage(Exception):
+    """Bad usage found after parsing (exit 2)."""
+
+
+def _common() -> argparse.ArgumentParser:
+    """Options accepted both before and after the subcommand."""
+    p = argparse.ArgumentParser(add_help=False)
+    g = p.add_argument_group("output")
+    g.add_argument("-q", "--quiet", action="store_true", default=argparse.SUPPRESS,
+                   help="print errors only")
+    g.add_argument("-v", "--verbose", action="store_true", default=argparse.SUPPRESS,
+                   help="print more (every part, also on a terminal)")
+    g.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                   help="print the traceback of an error")
+    return p
+
+
+def _parser() -> argparse.ArgumentParser:
+    common = _common()
+    p = argparse.ArgumentParser(
+        prog="fixturegen", parents=[common],
+        description="Design force-closure fixtures (locator pins) for hinged parts drawn "
+                    "in DXF.",
+        epilog="Exit status: 0 success, 1 a part could not be imported or solved, "
+               "2 bad usage or config.")
+    p.add_argument("--version", action="version", version=f"fixturegen {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+
+    s = sub.add_parser("solve", parents=[common], help="solve one drawing",
+                       description="Import one drawing, find its locators and write "
+                                   "PART.result.json, PART.fixture.dxf and PART.report.pdf.")
+    s.add_argument("part", metavar="PART.dxf", type=Path)
+    s.add_argument("--out", metavar="DIR", type=Path,
+                   help="output folder (default: beside the drawing)")
+    s.add_argument("--config", metavar="FILE.yaml", type=Path,
+                   help="take import, solver and report settings from a run config "
+                        "(its inputs are ignored)")
+    s.add_argument("--seed", metavar="N", type=int, help="seed of the search")
+
+    r = sub.add_parser("run", parents=[common], help="run a YAML-configured production batch",
+                       description="Solve every input of a production config; write each "
+                                   "part's outputs and summary.json/.csv/.pdf.")
+    r.add_argument("config", metavar="CONFIG.yaml", type=Path)
+    r.add_argument("--resume", action="store_true",
+                   help="skip parts whose drawing and settings match their existing result")
+    r.add_argument("--workers", metavar="N", type=int, help="worker processes (default: "
+                                                            "config, else CPU cores)")
+    r.add_argument("--executor", choices=("serial", "process", "dask"),
+                   help="override the config's executor")
+
+    c = sub.add_parser("check", parents=[common], help="import only: links, hinges, problems",
+                       description="Import a drawing and describe what was found, without "
+                                   "solving.")
+    c.add_argument("part", metavar="PART.dxf", type=Path)
+    c.add_argument("--config", metavar="FILE.yaml", type=Path,
+                   help="take the import settings from a run config")
+
+    i = sub.add_parser("init", parents=[common], help="write a commented production config",
+                       description=f"Write {TEMPLATE} with every option, its default and "
+                                   "a comment.")
+    i.add_argument("dir", metavar="DIR", nargs="?", type=Path, default=Path("."))
+    i.add_argument("--force", action="store_true", help="overwrite an existing file")
+    return p
+
+
+def _settings(config: Path | None, part: Path):
+    """The part's settings from a config (with its overrides), or the defaults."""
+    from .config import DEFAULT_FORMATS, default_part_settings, load_config
+
+    if config is None:
+        return default_part_settings(), DEFAULT_FORMATS
+    cfg = load_config(config, require_inputs=False)
+    return cfg.settings_for(part), cfg.formats
+
+
+def _cmd_solve(args, out) -> int:
+    import dataclasses
+
+    from .batch import Job, run_part
+    from .config import settings_hash
+
+    part: Path = args.part
+    if not part.is_file():
+        raise _Usage(f"{part}: no such file")
+    settings, formats = _settings(args.config, part)
+    if args.seed is not None:
+        if args.seed < 0:
+            raise _Usage(f"--seed must be >= 0 (got {args.seed})")
+        settings = dataclasses.replace(
+            settings, solve_options=settings.solve_options.with_changes(seed=args.seed))
+    out_dir: Path = args.out if args.out is not None else part.parent
+    from .atomic import write_bytes
+
+    job = Job(index=0, source=str(part), path=str(part.resolve()), stem=part.stem,
+              settings=settings, formats=tuple(formats),
+              config_hash=settings_hash(settings, formats, __version__))
+    data = part.read_bytes()
+    outcome = run_part(dataclasses.replace(job, data=data))
+    if not outcome.ok:
+        if args.debug and outcome.trace:
+            print(outcome.trace.rstrip(), file=sys.stderr)
+        print(f"{part}: {outcome.error}", file=sys.stderr)
+        return EXIT_FAILED
+    for name, content in outcome.files:
+        write_bytes(out_dir / name, content)
+    if not args.quiet:
+        files = ", ".join(str(out_dir / n) for n, _ in outcome.files)
+        print(f"{part}: Q1 {outcome.quality:.4g} (initial {outcome.quality_initial:.4g}), "
+              f"{outcome.links} links; wrote {files}", file=out)
+    return EXIT_OK
+
+
+def _describe(part, report=None) -> str:
+    """What ``check`` prints when the importer offers no description of its own."""
+    lines = [f"{part.source or part.name}: {part.n} link(s), {len(part.hinges)} hinge(s), "
+             f"units {part.source_units} (x{part.unit_scale:g} -> mm)"]
+    for i, lk in enumerate(part.links, start=1):
+        c = lk.centroid
+        lines.append(f"  link {i}: {lk.name}  area {lk.area:.2f} mm²  holes {len(lk.holes)}"
+                     f"  centroid ({c[0]:.2f}, {c[1]:.2f})")
+    for j, h in enumerate(part.hinges, start=1):
+        lines.append(f"  hinge {j}: links {h.links[0] + 1}-{h.links[1] + 1} at "
+                     f"({h.point[0]:.3f}, {h.point[1]:.3f})")
+    if part.keepouts:
+        lines.append(f"  keep-outs: {len(part.keepouts)}")
+    lines.append("  chain order: " + " - ".join(lk.name for lk in part.links))
+    for w in part.warnings:
+        lines.append(f"  warning: {w}")
+    return "\n".join(lines)
+
+
+def _cmd_check(args, out) -> int:
+    from .plugins import importer_for
+
+    part_path: Path = args.part
+    if not part_path.is_file():
+        raise _Usage(f"{part_path}: no such file")
+    settings, _ = _settings(args.config, part_path)
+    imp = importer_for(part_path)
+    try:
+        if hasattr(imp, "load_with_report"):
+            part, report = imp.load_with_report(part_path, settings.import_settings)
+        else:
+            part, report = imp.load(part_path, settings.import_settings), None
+    except ImportFailure as exc:
+        raise ImportFailure(exc.detail, source=str(part_path)) from exc
+    try:
+        from .importers.describe import describe
+    except ImportError:
+        describe = _describe
+    print(describe(part, report), file=out)
+    return EXIT_OK
+
+
+def _cmd_run(args, out) -> int:
+    from .batch import run_batch
+    from .config import load_config
+
+    if args.workers is not None and args.workers < 1:
+        raise _Usage(f"--workers must be >= 1 (got {args.workers})")
+    config = load_config(args.config)
+    report = run_batch(config, resume=True if args.resume else None, workers=args.workers,
+                       executor=args.executor, quiet=args.quiet, verbose=args.verbose,
+                       debug=args.debug)
+    return report.exit_status
+
+
+def template_text() -> str:
+    """The commented config that ``init`` writes (package data)."""
+    from importlib.resources import files
+
+    return (files("fixturegen") / "templates" / TEMPLATE).read_text(encoding="utf-8")
+
+
+def _cmd_init(args, out) -> int:
+    from .atomic import write_text
+
+    target = args.dir / TEMPLATE
+    if target.exists() and not args.force:
+        raise _Usage(f"{target}: already exists (use --force to overwrite)")
+    write_text(target, template_text())
+    if not args.quiet:
+        print(f"wrote {target}: edit 'inputs' and 'output', then run: fixturegen run {target}",
+              file=out)
+    return EXIT_OK
+
+
+_COMMANDS = {"solve": _cmd_solve, "run": _cmd_run, "check": _cmd_check, "init": _cmd_init}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``fixturegen`` script; returns the exit status."""
+    parser = _parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, usage errors
+        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+    for flag in ("quiet", "verbose", "debug"):
+        if not hasattr(args, flag):
+            setattr(args, flag, False)
+    if args.command is None:
+        parser.print_usage(sys.stderr)
+        print("fixturegen: error: a command is required (solve, run, check, init)",
+              file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        return _COMMANDS[args.command](args, sys.stdout)
+    except KeyboardInterrupt:
+        print("fixturegen: interrupted", file=sys.stderr)
+        return 130
+    except (ConfigError, _Usage) as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(str(exc), file=sys.stderr)
+        return EXIT_USAGE
+    except FixturegenError as exc:
+        if args.debug:
+            traceback.print_exc()
+        print(str(exc).splitlines()[0] if str(exc) else type(exc).__name__, file=sys.stderr)
+        return EXIT_FAILED
+    except Exception as exc:  # noqa: BLE001 - one line for people, traceback on request
+        if args.debug:
+            traceback.print_exc()
+        print(f"fixturegen: internal error: {type(exc).__name__}: {exc}".splitlines()[0],
+              file=sys.stderr)
+        return EXIT_FAILED

@@ -1,0 +1,92 @@
+# fixturegen production run. Run it with:   fixturegen run production.yaml
+#
+# Every option is listed with its default; delete what you do not change.
+# Paths are relative to this file. Lengths are millimetres. docs/config.md
+# describes every key; docs/production-runs.md the run itself.
+
+# Drawings to solve: globs ("**" recurses), folders (every .dxf in them) or files.
+inputs: ["*.dxf"]
+# One folder for every output: PART.result.json, PART.fixture.dxf,
+# PART.report.pdf per part, and summary.json, summary.csv, summary.pdf.
+output: out
+# Output name per part. Fields: {stem} (pliers), {name} (pliers.dxf),
+# {parent} (the drawing's folder); use "{parent}_{stem}" when two folders
+# hold drawings of the same name.
+naming: "{stem}"
+
+# ---------------------------------------------------------------- import
+# Layer name patterns (fnmatch, case-insensitive).
+layers:
+  links: "LINK*"        # closed outlines: one link per outermost loop
+  hinges: "HINGE*"      # POINT, CIRCLE centre or INSERT point: one hinge each
+  keepout: "KEEPOUT*"   # closed outlines no locator may touch
+# Where hinges come from: layer (marks on the hinge layers) or holes
+# (coincident round pin holes of two links; no hinge layer needed).
+hinge_source: layer
+# Drawing units: null honours $INSUNITS (none: millimetres, with a warning);
+# or one of mm, cm, m, inch, in, ft, um to override it.
+units: null
+# Largest gap closed when chaining open LINE/ARC/polyline pieces, mm.
+join_tol: 0.01
+# hinge_source holes: largest distance between two pin-hole centres, mm.
+hole_tol: 0.05
+# Curve flattening error, relative to the part's size.
+flatten_rel: 1.0e-05
+# Name of the link to make link 1 (a chain end); null: the documented default end.
+base_link: null
+
+# ---------------------------------------------------------------- search
+solver:
+  strategy: default      # default (restarts + refinement) or paper (Algorithm 1)
+  seed: 0                # same seed, same result
+  restarts: 32           # independent starts (best one kept), >= 1
+  kicks: 32              # perturbations of the best grasp after the starts, >= 0
+  candidates: 2000       # target number of candidate contacts, >= 10
+  spacing: null          # candidate spacing along the outline, mm; null: length / candidates
+  corner_angle_deg: 20.0 # a tangent jump larger than this is a sharp corner, degrees
+  corner_clearance: null # no contact this close to a sharp corner, mm; null: 0.5 % of part size
+  use_holes: false       # allow contacts on holes other than hinge pin holes
+  reference_point: null  # override of c, [x, y] mm; null: area-weighted centroid
+  torque_scale: null     # override of rho, mm; null: farthest outline point from c
+  max_iterations: 500    # cap on improvement steps per start, >= 1
+  refine: true           # continuous refinement of each contact along its edge
+  pin_diameter: 6.0      # locator pin diameter, mm
+  pin_clearance: 0.0     # gap a pin keeps from every link it does not touch, mm
+  check_pins: true       # drop contacts whose tangent pin would overlap the part
+  allowed_links: null    # 1-based links locators may touch, e.g. [1, 2]; null: all
+  reachable: null        # polygons a contact must lie in, e.g. [[[0, 0], [100, 0], [100, 50]]]
+  keepouts: []           # extra keep-out polygons (same form) besides the drawing's
+  min_pin_gap: 0.0       # minimum gap between two pins, mm
+  tolerances: true       # compute locator tolerance intervals
+  tolerance_alpha: 0.5   # intervals keep Q1 >= alpha * Q1_opt, in (0, 1)
+  load: null             # external load for the load check; null: worst case only. E.g.
+  #  load:
+  #    force: [0.0, -10.0]    # N at the reference point
+  #    moment: 0.0            # N·mm about the reference point
+  #    hinge_moments: []      # N·mm, one per hinge
+
+# ---------------------------------------------------------------- outputs
+report:
+  formats: [json, dxf, pdf]   # reporters per part (entry points fixturegen.reporters)
+  summary_pdf: true           # write summary.pdf
+  thumbnails: true            # a drawing of each solved part in summary.pdf
+
+# ---------------------------------------------------------------- execution
+executor:
+  kind: process     # serial (this process), process (worker processes), dask (a cluster)
+  workers: null     # worker processes; null: CPU cores (dask: LocalCluster workers)
+  address: null     # dask scheduler, e.g. tcp://10.0.0.5:8786; null: a LocalCluster here
+# Seconds one part may take before it is stopped and recorded as failed; null: no limit.
+timeout: 300.0
+# Skip parts whose drawing (SHA-256) and settings match their existing result.json.
+resume: false
+
+# Per-input settings, merged onto the ones above in order; `match` is a glob on
+# the input's path relative to this file, or on its file name. Any import key
+# (layers, hinge_source, units, join_tol, hole_tol, flatten_rel, base_link) and
+# any solver key may be given.
+overrides: []
+#  - match: "caliper_holes.dxf"
+#    hinge_source: holes
+#  - match: "big/*.dxf"
+#    solver: {candidates: 4000, restarts: 16}

@@ -1,0 +1,186 @@
+"""Production runs: statuses per part, complete outputs, isolation of crashing
+and hanging parts, and the same result.json from every executor."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import time
+from pathlib import Path
+
+import ezdxf
+import pytest
+
+from fixturegen.batch import TIMING_FIELDS, Job, Outcome, run_batch, run_part, strip_timing
+from fixturegen.config import parse_config
+
+ROOT = Path(__file__).resolve().parents[1]
+SAMPLES = ROOT / "samples"
+GOOD = sorted(p.name for p in SAMPLES.glob("*.dxf"))
+BAD = sorted(p.name for p in (SAMPLES / "bad").glob("*.dxf"))
+FAST = "solver: {candidates: 600, restarts: 2, kicks: 4}\n"
+QUICK = "report: {summary_pdf: false}\n"
+
+
+def config(tmp_path: Path, inputs, extra: str = "", name: str = "production.yaml"):
+    text = (f"inputs: {json.dumps([str(i) for i in inputs])}\noutput: out\n" + FAST +
+            "overrides:\n  - {match: caliper_holes.dxf, hinge_source: holes}\n" + extra)
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return parse_config(text, name=str(path), base_dir=tmp_path, path=path)
+
+
+def parse_output(path: Path) -> None:
+    """Raise unless the file is a complete output of its kind."""
+    if path.suffix == ".json":
+        json.loads(path.read_text(encoding="utf-8"))
+    elif path.suffix == ".dxf":
+        ezdxf.readfile(path)
+    elif path.suffix == ".pdf":
+        data = path.read_bytes()
+        assert data.startswith(b"%PDF") and b"%%EOF" in data[-1024:], path
+    elif path.suffix == ".csv":
+        list(csv.reader(path.open(encoding="utf-8")))
+
+
+@pytest.fixture(scope="module")
+def mixed_run(tmp_path_factory):
+    """One process-executor run over samples/ and samples/bad/."""
+    tmp = tmp_path_factory.mktemp("mixed")
+    cfg = config(tmp, [SAMPLES / "*.dxf", SAMPLES / "bad" / "*.dxf"],
+                 "executor: {kind: process, workers: 2}\n")
+    report = run_batch(cfg, quiet=True)
+    return cfg, report
+
+
+def test_statuses_per_part(mixed_run):
+    cfg, report = mixed_run
+    status = {Path(r.source).name: r.status for r in report.rows}
+    assert status == {**{n: "ok" for n in GOOD}, **{n: "failed" for n in BAD}}
+    assert report.exit_status == 1
+    for r in report.rows:
+        if r.status == "failed":
+            assert r.error and "\n" not in r.error and r.error_kind == "import", r
+            assert r.result is None and r.quality is None
+        else:
+            assert r.error is None and r.quality > 0 and r.links >= 1
+
+
+def test_good_parts_have_complete_outputs(mixed_run):
+    cfg, report = mixed_run
+    out = cfg.output
+    for name in GOOD:
+        stem = name[:-4]
+        for suffix in (".result.json", ".fixture.dxf", ".report.pdf"):
+            parse_output(out / f"{stem}{suffix}")
+        doc = json.loads((out / f"{stem}.result.json").read_text())
+        assert doc["schema"] == "fixturegen.result/1" and doc["force_closure"] is True
+        assert len(doc["input_sha256"]) == 64 and len(doc["config_hash"]) == 64
+    for name in BAD:
+        assert not list(out.glob(f"{name[:-4]}.*"))
+    assert not list(out.glob(".*.tmp"))
+
+
+def test_summary_files(mixed_run):
+    cfg, report = mixed_run
+    out = cfg.output
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["schema"] == "fixturegen.summary/1"
+    sources = [p["source"] for p in doc["parts"]]
+    assert sources == sorted(sources, key=str.lower)  # deterministic order
+    for p in doc["parts"]:
+        assert {"source", "status", "result", "quality", "seconds", "error", "links",
+                "quality_initial"} <= set(p)
+        if p["status"] == "ok":
+            assert (out / p["result"]).is_file()
+    rows = list(csv.DictReader((out / "summary.csv").open(encoding="utf-8")))
+    assert list(rows[0]) == ["source", "status", "links", "quality_initial", "quality",
+                             "seconds", "error"]
+    assert [r["source"] for r in rows] == sources
+    assert [r["status"] for r in rows] == [p["status"] for p in doc["parts"]]
+    parse_output(out / "summary.pdf")
+
+
+# ---------------------------------------------------------------- isolation
+
+def crashing_or_hanging(job: Job) -> Outcome:
+    """A per-part function that misbehaves for some drawings (used in workers)."""
+    stem = Path(job.path).stem
+    if stem == "pliers":
+        os._exit(3)
+    if stem == "scissors":
+        import ctypes
+
+        ctypes.string_at(0)  # segfault
+    if stem == "truck":
+        time.sleep(60)
+    return run_part(job)
+
+
+def test_crash_and_hang_are_isolated(tmp_path):
+    names = ["laptop.dxf", "pliers.dxf", "scissors.dxf", "stapler.dxf", "truck.dxf"]
+    cfg = config(tmp_path, [SAMPLES / n for n in names],
+                 QUICK + "executor: {kind: process, workers: 2}\ntimeout: 4\n")
+    t0 = time.perf_counter()
+    report = run_batch(cfg, quiet=True, work=crashing_or_hanging)
+    assert time.perf_counter() - t0 < 30
+    by = {Path(r.source).name: r for r in report.rows}
+    assert by["laptop.dxf"].status == by["stapler.dxf"].status == "ok"
+    assert by["pliers.dxf"].error_kind == "crash" and "exit code 3" in by["pliers.dxf"].error
+    assert by["scissors.dxf"].error_kind == "crash" and "SIGSEGV" in by["scissors.dxf"].error
+    assert by["truck.dxf"].error_kind == "timeout" and "timed out after 4 s" in \
+        by["truck.dxf"].error
+    assert report.exit_status == 1
+    assert (cfg.output / "stapler.result.json").is_file()
+
+
+def test_serial_timeout(tmp_path):
+    cfg = config(tmp_path, [SAMPLES / "truck.dxf", SAMPLES / "laptop.dxf"],
+                 QUICK + "executor: serial\ntimeout: 1\n")
+    report = run_batch(cfg, quiet=True, work=lambda job: crashing_or_hanging(job))
+    assert [r.status for r in report.rows] == ["ok", "failed"]
+    assert report.rows[1].error_kind == "timeout"
+
+
+# ---------------------------------------------------------------- executors agree
+
+def result_docs(out: Path) -> dict[str, dict]:
+    return {p.name: strip_timing(json.loads(p.read_text())) for p in out.glob("*.result.json")}
+
+
+def test_executors_give_identical_results(tmp_path):
+    from dask.distributed import LocalCluster
+
+    names = ["caliper_holes.dxf", "chain5.dxf", "pliers.dxf", "laptop.dxf"]
+    inputs = []
+    (tmp_path / "in").mkdir()
+    for src in [SAMPLES / n for n in names] + [SAMPLES / "bad" / "cycle.dxf"]:
+        inputs.append(tmp_path / "in" / src.name)  # the same bytes for every executor
+        inputs[-1].write_bytes(src.read_bytes())
+    docs, summaries = {}, {}
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster:
+        executors = {"serial": "executor: serial\n",
+                     "process": "executor: {kind: process, workers: 2}\n",
+                     "dask": f"executor: {{kind: dask, address: '{cluster.scheduler_address}'}}\n"}
+        for kind, extra in executors.items():
+            d = tmp_path / kind
+            d.mkdir()
+            report = run_batch(config(d, inputs, QUICK + extra), quiet=True)
+            assert report.exit_status == 1
+            docs[kind] = result_docs(d / "out")
+            summaries[kind] = strip_timing(json.loads((d / "out" / "summary.json").read_text()))
+    assert len(docs["serial"]) == 4
+    assert docs["process"] == docs["serial"]
+    assert docs["dask"] == docs["serial"]
+    assert summaries["process"] == summaries["serial"] == summaries["dask"]
+
+
+def test_strip_timing_removes_only_timing():
+    doc = {"search": {"seconds": 1.0, "seed": 0}, "part_seconds": 2.0, "seconds": 3.0,
+           "parts": [{"seconds": 1, "source": "a"}], "quality": {"seconds": 5},
+           "links": [{"seconds": 4}]}
+    assert strip_timing(doc) == {"search": {"seed": 0}, "parts": [{"source": "a"}],
+                                 "quality": {"seconds": 5}, "links": [{"seconds": 4}]}
+    assert ("search", "seconds") in TIMING_FIELDS

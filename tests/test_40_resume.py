@@ -1,0 +1,130 @@
+"""SIGKILL a run mid-way, resume it: the outputs equal an uninterrupted run's
+(timing fields aside), no output is ever half-written, nothing temporary stays."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import ezdxf
+
+from fixturegen.batch import strip_timing
+
+ROOT = Path(__file__).resolve().parents[1]
+SAMPLES = ROOT / "samples"
+NAMES = ["caliper_holes.dxf", "chain5.dxf", "laptop.dxf", "pliers.dxf", "scissors.dxf",
+         "stapler.dxf", "truck.dxf"]
+
+
+def copy_inputs(folder: Path) -> list[str]:
+    """A private copy of the drawings, so both runs read the very same bytes."""
+    folder.mkdir()
+    paths = [SAMPLES / n for n in NAMES] + [SAMPLES / "bad" / "tree.dxf"]
+    for p in paths:
+        (folder / p.name).write_bytes(p.read_bytes())
+    return [str(folder / p.name) for p in paths]
+
+
+def write_config(folder: Path, inputs: list[str]) -> Path:
+    folder.mkdir()
+    path = folder / "production.yaml"
+    path.write_text(f"inputs: {json.dumps(inputs)}\noutput: out\n"
+                    "solver: {candidates: 600, restarts: 2, kicks: 4}\n"
+                    "executor: {kind: process, workers: 2}\n"
+                    "overrides:\n  - {match: caliper_holes.dxf, hinge_source: holes}\n",
+                    encoding="utf-8")
+    return path
+
+
+def fixturegen(*args: str, tmpdir: Path) -> subprocess.Popen:
+    env = {**os.environ, "TMPDIR": str(tmpdir)}
+    return subprocess.Popen([sys.executable, "-m", "fixturegen", *args], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+
+
+def check_complete(folder: Path) -> list[str]:
+    """Names of the temporary files; every other file must parse completely."""
+    temps = []
+    for p in folder.iterdir() if folder.is_dir() else ():
+        if p.name.startswith(".") or p.name.endswith(".tmp"):
+            temps.append(p.name)
+            continue
+        try:
+            if p.suffix == ".json":
+                json.loads(p.read_bytes())
+            elif p.suffix == ".pdf":
+                data = p.read_bytes()
+                assert data.startswith(b"%PDF") and b"%%EOF" in data[-1024:]
+            elif p.suffix == ".dxf":
+                assert p.read_bytes().rstrip().endswith(b"EOF")
+            elif p.suffix == ".csv":
+                list(csv.reader(p.open(encoding="utf-8")))
+        except FileNotFoundError:
+            continue  # replaced by a rename while we looked
+        except Exception as exc:  # noqa: BLE001
+            raise AssertionError(f"{p.name} is incomplete: {exc!r}") from None
+    return temps
+
+
+def outputs(folder: Path) -> dict[str, object]:
+    """Every output, comparable: JSON without timing, CSV without its seconds
+    column, DXF as parsed entities count, PDF by presence."""
+    out: dict[str, object] = {}
+    for p in sorted(folder.iterdir()):
+        if p.suffix == ".json":
+            out[p.name] = strip_timing(json.loads(p.read_text()))
+        elif p.suffix == ".csv":
+            out[p.name] = [{k: v for k, v in r.items() if k != "seconds"}
+                           for r in csv.DictReader(p.open(encoding="utf-8"))]
+        elif p.suffix == ".dxf":
+            out[p.name] = len(ezdxf.readfile(p).modelspace())
+        else:
+            out[p.name] = p.stat().st_size > 0
+    return out
+
+
+def test_kill_then_resume_equals_uninterrupted(tmp_path):
+    scratch = tmp_path / "scratch"
+    scratch.mkdir()
+    inputs = copy_inputs(tmp_path / "drawings")
+    # The reference: one uninterrupted run.
+    ref_cfg = write_config(tmp_path / "ref", inputs)
+    ref = fixturegen("run", str(ref_cfg), "-q", tmpdir=scratch)
+    assert ref.wait(timeout=60) == 1, ref.stderr.read().decode()  # tree.dxf fails
+
+    # The same run, killed after its first result.json appears.
+    cfg = write_config(tmp_path / "run", inputs)
+    out = cfg.parent / "out"
+    proc = fixturegen("run", str(cfg), "-q", tmpdir=scratch)
+    deadline = time.monotonic() + 60
+    while not list(out.glob("*.result.json")):
+        check_complete(out)
+        assert proc.poll() is None, "the run ended before it could be killed"
+        assert time.monotonic() < deadline
+        time.sleep(0.005)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=10)
+    assert not (out / "summary.json").exists(), "killed too late to test anything"
+    # Workers notice their parent died and stop; nothing is left half-written.
+    time.sleep(1.0)
+    for _ in range(20):
+        assert check_complete(out) == []
+        time.sleep(0.05)
+    assert not [p for p in scratch.iterdir() if p.name.startswith("fixturegen-")]
+    done_before = {p.name: p.stat().st_mtime_ns for p in out.glob("*.result.json")}
+    assert done_before
+
+    resumed = fixturegen("run", str(cfg), "--resume", tmpdir=scratch)
+    _, err = resumed.communicate(timeout=60)
+    assert resumed.returncode == 1, err.decode()
+    assert "resumed" in err.decode()
+    for name, mtime in done_before.items():  # finished parts were skipped, not redone
+        assert (out / name).stat().st_mtime_ns == mtime
+    assert check_complete(out) == []
+    assert outputs(out) == outputs(ref_cfg.parent / "out")
