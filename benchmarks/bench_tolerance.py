@@ -8,9 +8,7 @@ default). Run: ``python benchmarks/bench_tolerance.py [--repeat N]``.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import os
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -21,7 +19,6 @@ from fixturegen import SolveOptions, solve
 from fixturegen.candidates import sample_candidates
 from fixturegen.fixture import tolerance_intervals
 from fixturegen.importers import ImportSettings, load_part
-from fixturegen.mechanics import wrenches
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -42,22 +39,6 @@ def parts():
     yield "random6", random_chain(6, np.random.default_rng(2))
 
 
-def original_method():
-    """The facet-normal grid walk as first committed (for the 'before' column)."""
-    try:
-        src = subprocess.run(["git", "show", "HEAD:fixturegen/fixture.py"], cwd=ROOT,
-                             capture_output=True, text=True, check=True).stdout
-    except (OSError, subprocess.CalledProcessError):
-        return None
-    if "def _stretch" not in src:
-        return None
-    spec = importlib.util.spec_from_loader("fixturegen._fixture_orig", loader=None)
-    mod = importlib.util.module_from_spec(spec)
-    mod.__dict__["__package__"] = "fixturegen"
-    exec(compile(src, "fixture_orig.py", "exec"), mod.__dict__)
-    return mod.tolerance_intervals
-
-
 def timed(fn, repeat: int):
     best, out = np.inf, None
     for _ in range(repeat):
@@ -71,20 +52,15 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=3)
     args = ap.parse_args()
-    orig = original_method()
     print(f"# {os.cpu_count()} cores, python {sys.version.split()[0]}; best of {args.repeat}")
-    head = ("| part | n | k | Q1 | t facets s | t widened s | median orig | median facets |"
+    head = ("| part | n | k | Q1 | t facets s | t widened s | median facets |"
             " median widened | min widened |")
     print(head)
     print("|---" * 10 + "|")
     times = []
     for name, part in parts():
         res = solve(part, SolveOptions(tolerances=False))
-        c, rho = np.array(res.reference_point), res.torque_scale
-        _, filt = sample_candidates(part, res.options, c, rho)
-
-        def wrench_of(cs, part=part, c=c, rho=rho):
-            return wrenches(cs.points, cs.normals, cs.link, part.hinge_points, c, rho)
+        _, filt = sample_candidates(part, res.options)
 
         alpha = res.options.tolerance_alpha
         tf, facets = timed(lambda res=res, filt=filt, alpha=alpha: tolerance_intervals(
@@ -93,11 +69,9 @@ def main() -> None:
             res, filt, alpha=alpha), args.repeat)
         times.append(tw)
         med = [float(np.median([a + b for a, b in tols])) for tols in (facets, wide)]
-        m_orig = (float(np.median([a + b for a, b in orig(res, filt, wrench_of, alpha)]))
-                  if orig is not None else float("nan"))
         mn = min(min(t) for t in wide)
         print(f"| {name} | {part.n} | {len(res.locators)} | {res.quality_final:.4f} | {tf:.3f} |"
-              f" {tw:.3f} | {m_orig:.2f} | {med[0]:.2f} | {med[1]:.2f} | {mn:.3f} |")
+              f" {tw:.3f} | {med[0]:.2f} | {med[1]:.2f} | {mn:.3f} |")
     print(f"# widened: median {np.median(times):.3f} s, max {np.max(times):.3f} s per part")
 
 

@@ -3,10 +3,14 @@
 The pipeline, one way: ``importers`` (drawing -> :class:`~fixturegen.model.Part`)
 -> ``candidates`` / ``mechanics`` / ``search`` (Part -> :class:`~fixturegen.result.Result`)
 -> ``reporters`` (Result -> files), driven by ``batch`` and ``cli``.
+
+The public names are imported on first use, so ``fixturegen --version`` does
+not pay for numpy, scipy and shapely.
 """
 
 from __future__ import annotations
 
+from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
 
 try:
@@ -14,13 +18,21 @@ try:
 except PackageNotFoundError:  # running from a source tree
     __version__ = "0.0.0+src"
 
-from .errors import FixturegenError, NoForceClosure  # noqa: E402
-from .model import Arc, Curve, Hinge, Link, Loop, Part, Segment  # noqa: E402
-from .options import LoadSpec, SolveOptions  # noqa: E402
-from .result import Locator, Result  # noqa: E402
-from .solver import solve  # noqa: E402
+_PUBLIC = {
+    "solve": "solver",
+    "Part": "model", "Link": "model", "Loop": "model", "Hinge": "model",
+    "Segment": "model", "Arc": "model", "Curve": "model",
+    "SolveOptions": "options", "LoadSpec": "options",
+    "Result": "result", "Locator": "result",
+    "FixturegenError": "errors", "NoForceClosure": "errors",
+}
 
-__all__ = [
-    "__version__", "solve", "Part", "Link", "Loop", "Hinge", "Segment", "Arc", "Curve",
-    "SolveOptions", "LoadSpec", "Result", "Locator", "FixturegenError", "NoForceClosure",
-]
+__all__ = ["__version__", *_PUBLIC]
+
+
+def __getattr__(name: str):
+    if name in _PUBLIC:
+        value = getattr(import_module(f".{_PUBLIC[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'fixturegen' has no attribute {name!r}")

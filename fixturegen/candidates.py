@@ -101,8 +101,10 @@ class CandidateFilter:
 
     def mask(self, c: Candidates) -> np.ndarray:
         """Boolean ``(N,)``: which candidates every rule allows."""
-        ok = np.array([(int(a), int(b)) in self.allowed_loops for a, b in zip(c.link, c.loop)],
-                      dtype=bool) if len(c) else np.zeros(0, bool)
+        width = 1 + max((j for _, j in self.allowed_loops), default=0)
+        keys = np.array([i * width + j for i, j in self.allowed_loops], dtype=np.int64)
+        ok = np.isin(c.link.astype(np.int64) * width + c.loop, keys)
+        ok &= c.loop < width
         for key, corners in self.corners.items():
             if len(corners) == 0:
                 continue
@@ -170,14 +172,9 @@ def _sample_loop(loop, spacing: float) -> np.ndarray:
     return np.concatenate(out)
 
 
-def sample_candidates(part: Part, options: SolveOptions, c: np.ndarray,
-                      rho: float) -> tuple[Candidates, CandidateFilter]:
-    """All usable candidate contacts of a part, in a canonical order.
-
-    The order depends only on quantities invariant under similarity transforms
-    (link, distance to c, normal offset), so a seeded search makes the same
-    choices on a moved, rotated, mirrored or scaled copy of the part.
-    """
+def sample_candidates(part: Part, options: SolveOptions) -> tuple[Candidates, CandidateFilter]:
+    """All usable candidate contacts of a part, loop by loop in outline order
+    (the solver puts them in its canonical order, see ``canonical.py``)."""
     spacing = default_spacing(part, options)
     filt = CandidateFilter(part, options, spacing)
     chunks = []
@@ -193,9 +190,4 @@ def sample_candidates(part: Part, options: SolveOptions, c: np.ndarray,
         return Candidates(empty, empty, np.zeros(0, int), np.zeros(0, int), np.zeros(0)), filt
     cand = Candidates.concat(chunks)
     cand = cand.take(np.nonzero(filt.mask(cand))[0])
-    rel = (cand.points - c) / rho
-    dist = np.round(np.hypot(rel[:, 0], rel[:, 1]), 9)
-    along = np.round(np.einsum("ij,ij->i", rel, cand.normals), 9)
-    across = np.round(np.abs(rel[:, 0] * cand.normals[:, 1] - rel[:, 1] * cand.normals[:, 0]), 9)
-    order = np.lexsort((across, along, dist, cand.link))
-    return cand.take(order), filt
+    return cand, filt

@@ -444,13 +444,12 @@ def _leximin_better(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(len(diff)) and bool(sa[diff[0]] > sb[diff[0]])
 
 
-def tolerance_intervals(result: Result, filt: CandidateFilter, wrench_of=None,
-                        alpha: float = 0.5, method: str = "widened") -> list[tuple[float, float]]:
+def tolerance_intervals(result: Result, filt: CandidateFilter, alpha: float = 0.5,
+                        method: str = "widened") -> list[tuple[float, float]]:
     """(minus, plus) in mm for each locator; plus runs along the loop direction.
 
-    ``wrench_of`` is accepted for compatibility and not used: the certificate
-    must be in the frame of ``result.wrenches()`` (mechanics.md), whatever
-    frame the search used.
+    The certificate is computed in the frame of ``result.wrenches()``
+    (mechanics.md), whatever frame the search used.
 
     method: ``facets`` uses the facet normals of the optimal simplex;
     ``widened`` (default) also tries the evenly grown vectors and keeps
@@ -491,7 +490,7 @@ def load_vector(result: Result) -> np.ndarray:
     return v
 
 
-def finish(result: Result, filt: CandidateFilter, wrench_of=None) -> Result:
+def finish(result: Result, filt: CandidateFilter) -> Result:
     """Add tolerances and the load check to a solved grasp."""
     opts = result.options
     if not result.force_closure:

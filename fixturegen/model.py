@@ -257,7 +257,7 @@ class Loop:
         if not pieces:
             raise ModelError("a loop needs at least one piece of positive length")
         total = sum(p.length for p in pieces)
-        for a, b in zip(pieces, pieces[1:] + pieces[:1]):
+        for a, b in zip(pieces, pieces[1:] + pieces[:1], strict=True):
             gap = float(np.hypot(*(_piece_end(a) - _piece_start(b))))
             if gap > 1e-6 * total + 1e-9:
                 raise ModelError(f"loop is not closed: gap of {gap:.3g} mm at "

@@ -400,8 +400,9 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int) -> t
 
 def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                    kicks: int = 0,
-                   refine: Callable[[np.ndarray, float, list[float]], tuple[np.ndarray, float, int]]
-                   | None = None, width: int = 64, polish: int = 3, rounds: int = 2) -> SearchResult:
+                   refine: Callable[[np.ndarray, float, list[float]],
+                                    tuple[np.ndarray, float, int]] | None = None,
+                   width: int = 64, polish: int = 3, rounds: int = 2) -> SearchResult:
     """Many starts climbed together, the best few polished exactly, then refined.
 
     Start 0 is the paper's initial grasp from the same random stream as

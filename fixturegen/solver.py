@@ -6,10 +6,10 @@ import time
 
 import numpy as np
 
-from .candidates import Candidates, CandidateFilter, sample_candidates
+from .candidates import CandidateFilter, Candidates, sample_candidates
 from .canonical import CanonicalFrame
 from .errors import NoForceClosure
-from .mechanics import FC_EPS, fc_certificate, hull_quality, qinf, simplex_quality, wrenches
+from .mechanics import FC_EPS, fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
 from .options import SolveOptions
 from .result import Locator, Result
@@ -96,7 +96,7 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
     t0 = time.perf_counter()
     c, rho, overrides = frame(part, options)
     k = part.dof + 1
-    cand, filt = sample_candidates(part, options, c, rho)
+    cand, filt = sample_candidates(part, options)
     hinges = part.hinge_points
     canon = CanonicalFrame.of(cand.points, cand.link, c, rho) if len(cand) > 2 else None
     if canon is not None:
@@ -161,4 +161,4 @@ def _assemble(part, options, c, rho, overrides, chosen: Candidates, wrench_of, f
         candidates=int(n_cand))
     from .fixture import finish  # tolerances and the load check
 
-    return finish(result, filt, wrench_of)
+    return finish(result, filt)

@@ -51,7 +51,7 @@ def test_wrench_is_jacobian_transpose_times_normal():
         s = rng.uniform(0, loop.length, 5)
         pts, nrm = loop.normals(s)
         W = wrenches(pts, nrm, np.full(5, link), hinges, c, rho)
-        for p, n, w in zip(pts, nrm, W):
+        for p, n, w in zip(pts, nrm, W, strict=True):
             J = np.zeros((2, m))
             h = 1e-6
             for a in range(m):

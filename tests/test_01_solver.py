@@ -66,7 +66,7 @@ def test_no_force_closure_certificate_for_disc_on_hinge():
     # the certificate: no candidate wrench has a component along it
     part = disc_on_hinge()
     opts = FAST
-    cand, _ = sample_candidates(part, opts, part.reference_point, part.torque_scale())
+    cand, _ = sample_candidates(part, opts)
     from fixturegen.mechanics import wrenches
 
     W = wrenches(cand.points, cand.normals, cand.link, part.hinge_points,
@@ -79,7 +79,7 @@ def test_generic_parts_have_no_certificate():
 
     for name in PARTS:
         part = PARTS[name]()
-        cand, _ = sample_candidates(part, FAST, part.reference_point, part.torque_scale())
+        cand, _ = sample_candidates(part, FAST)
         W = wrenches(cand.points, cand.normals, cand.link, part.hinge_points,
                      part.reference_point, part.torque_scale())
         assert fc_certificate(W) is None, name

@@ -104,31 +104,26 @@ def test_check_detects_intervals_that_are_too_wide():
 
 def frame(result):
     part = result.part
-    c, rho = np.array(result.reference_point), result.torque_scale
-    _, filt = sample_candidates(part, result.options, c, rho)
-
-    def wrench_of(cs):
-        return wrenches(cs.points, cs.normals, cs.link, part.hinge_points, c, rho)
-
-    return filt, wrench_of
+    _, filt = sample_candidates(part, result.options)
+    return filt
 
 
 @pytest.mark.parametrize("name", ["bar_chain3", "random5"])
 def test_widened_intervals_contain_the_facet_normal_ones_at_the_minimum(name):
     res = solve(CODE_PARTS[name](), OPTS)
-    filt, wrench_of = frame(res)
-    facets = np.array(tolerance_intervals(res, filt, wrench_of, 0.5, method="facets"))
-    wide = np.array(tolerance_intervals(res, filt, wrench_of, 0.5))
+    filt = frame(res)
+    facets = np.array(tolerance_intervals(res, filt, 0.5, method="facets"))
+    wide = np.array(tolerance_intervals(res, filt, 0.5))
     assert np.sort(wide.ravel())[0] >= np.sort(facets.ravel())[0] - 1e-3
     assert np.allclose(wide, np.array([lc.tolerance_mm for lc in res.locators]))
     with pytest.raises(ValueError):
-        tolerance_intervals(res, filt, wrench_of, 0.5, method="nope")
+        tolerance_intervals(res, filt, 0.5, method="nope")
 
 
 def test_intervals_stop_where_the_pin_stops_fitting():
     """Every sampled placement inside the intervals is a usable candidate."""
     res = solve(plate_with_hole(), OPTS)
-    filt, _ = frame(res)
+    filt = frame(res)
     for lc in res.locators:
         s = lc.s + np.linspace(-lc.tolerance_mm[0], lc.tolerance_mm[1], 400)
         assert len(filt.at(lc.link - 1, lc.loop, s)) == 400, lc

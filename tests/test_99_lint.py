@@ -1,0 +1,19 @@
+"""The code style is part of the suite: ruff over the package, tests and scripts."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_ruff_is_clean():
+    if shutil.which("ruff") is None and subprocess.run(
+            [sys.executable, "-m", "ruff", "--version"], capture_output=True).returncode:
+        pytest.skip("ruff is not installed (pip install -e '.[test]')")
+    out = subprocess.run([sys.executable, "-m", "ruff", "check", "fixturegen", "tests",
+                          "benchmarks", "samples"], cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
