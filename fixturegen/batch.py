@@ -38,7 +38,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from . import __version__
-from .atomic import atomic_path, write_bytes, write_text
+from .atomic import write_bytes, write_text
 from .config import PartSettings, RunConfig, display_path, settings_hash
 from .errors import ConfigError, FixturegenError, ImportFailure, PartTimeout, SolverError
 
@@ -615,12 +615,9 @@ def summary_csv(rows: Sequence[Row]) -> str:
     return buf.getvalue()
 
 
-def _summary_pdf(rows: Sequence[Row], target: Path, config: RunConfig, log) -> None:
-    try:
-        from .reporters.summary_pdf import write_summary_pdf
-    except ImportError as exc:
-        log(f"summary.pdf not written: the summary reporter is not available ({exc})")
-        return
+def _summary_pdf(rows: Sequence[Row], target: Path, config: RunConfig) -> None:
+    from .reporters.summary_pdf import write_summary_pdf
+
     dict_rows = []
     for r in rows:
         d = {"source": r.source, "status": r.status, "links": r.links,
@@ -630,8 +627,7 @@ def _summary_pdf(rows: Sequence[Row], target: Path, config: RunConfig, log) -> N
             d["result"] = r.result_obj
         dict_rows.append(d)
     title = f"fixturegen run: {config.path.name if config.path else 'batch'}"
-    with atomic_path(target) as tmp:
-        write_summary_pdf(dict_rows, tmp, title=title, thumbnails=config.thumbnails)
+    write_summary_pdf(dict_rows, target, title=title, thumbnails=config.thumbnails)
 
 
 def strip_timing(doc: Any, fields: Iterable[tuple[str, ...]] = TIMING_FIELDS) -> Any:
@@ -744,7 +740,7 @@ def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | N
     write_text(output / "summary.csv", summary_csv(ordered))
     if config.summary_pdf:
         try:
-            _summary_pdf(ordered, output / "summary.pdf", config, progress.log)
+            _summary_pdf(ordered, output / "summary.pdf", config)
         except Exception as exc:  # noqa: BLE001 - the per-part outputs are what matter
             progress.log(f"summary.pdf not written: {type(exc).__name__}: {exc}")
     report = BatchReport(ordered, output, seconds, skipped=len(jobs) - len(todo))

@@ -62,7 +62,7 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
             Paragraph(f'<font color="{_STATUS_COLOURS.get(status, "#000000")}"><b>'
                       f"{escape(status)}</b></font>", cell),
             _num(r.get("links")), _num(r.get("quality_initial")), _num(r.get("quality")),
-            _num(r.get("seconds")),
+            "" if r.get("seconds") is None else f"{r['seconds']:.2f}",
             Paragraph(escape(str(r.get("error") or "")), err),
         ]
         if thumbnails:
