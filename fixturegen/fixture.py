@@ -29,7 +29,8 @@ from .mechanics import min_peak_forces, simplex_facets, wrenches, zonotope_facet
 from .model import Arc, Curve, Loop, Segment, left_normal
 from .result import LoadCheck, Result
 
-__all__ = ["METHODS", "finish", "tolerance_intervals", "load_vector", "ldp_direction"]
+__all__ = ["METHODS", "finish", "tolerance_intervals", "keep_pins_apart", "load_vector",
+           "ldp_direction"]
 
 METHODS = ("widened", "facets")
 
@@ -212,21 +213,22 @@ class _Geometry:
                               np.mod(lc.s + sign * d, loop.length))
             W = self.wrench_of(cand)
             # the candidate rules on samples no farther apart than h0 (and at joints)
-            probe = np.ones(n, bool)
+            # first the cheap cap: moving this locator alone must keep Q1 >= r
+            q = self.single_q(i, W)
+            low = np.nonzero(q < self.r)[0]
+            last = max(0, int(low[0]) - 1) if len(low) else n - 1
+            # then the candidate rules (shapely, the costly part) up to that cap,
+            # on samples no farther apart than h0 (and at joints)
+            probe = np.zeros(n, bool)
             probe[1:] = (np.floor(d[1:] / self.h0) != np.floor(d[:-1] / self.h0)) | (
                 np.diff(d) == 0)
-            probe[-1] = True
-            where = np.nonzero(probe)[0]
+            probe[0] = probe[last] = True
+            where = np.nonzero(probe[: last + 1])[0]
             ok_rule = self.filt.mask(cand.take(where))
             bad = where[~ok_rule]
-            last = n - 1
             if len(bad):
                 prev_ok = where[ok_rule & (where < bad[0])]
                 last = int(prev_ok[-1]) if len(prev_ok) else 0
-            q = self.single_q(i, W[: last + 1])
-            low = np.nonzero(q < self.r)[0]
-            if len(low):
-                last = max(0, int(low[0]) - 1)
             if last < n - 1 or length >= reach:
                 break
             length = min(reach, 2.0 * length)
@@ -478,6 +480,50 @@ def tolerance_intervals(result: Result, filt: CandidateFilter, alpha: float = 0.
     return [(float(best[2 * i]), float(best[2 * i + 1])) for i in range(k)]
 
 
+def keep_pins_apart(result: Result, tols: list[tuple[float, float]],
+                    samples: int = 48) -> list[tuple[float, float]]:
+    """Shrink intervals until no two pins, each anywhere inside its interval,
+    come closer than ``pin_diameter + min_pin_gap`` (centre to centre).
+
+    The tolerance certificate holds for every combination of placements, so a
+    sub-interval keeps it; only buildability is at stake here. Pin centres are
+    sampled along each interval; for every pair that comes too close, the two
+    ends where it does are shortened (to 80 %), until every pair clears the
+    spacing plus the sampling step.
+    """
+    opts = result.options
+    need = opts.pin_diameter + opts.min_pin_gap
+    k = len(result.locators)
+    tols = [list(t) for t in tols]
+    if need <= 0 or k < 2:
+        return [tuple(t) for t in tols]
+    u = np.linspace(-1.0, 1.0, 2 * samples + 1)
+    loops = [result.part.links[lc.link - 1].loops[lc.loop] for lc in result.locators]
+    for _ in range(200):
+        centres, offs = [], []
+        for lc, loop, (minus, plus) in zip(result.locators, loops, tols, strict=True):
+            off = np.where(u < 0, u * minus, u * plus)
+            pts, nrm = loop.normals(lc.s + off)
+            centres.append(pts - 0.5 * opts.pin_diameter * nrm)
+            offs.append(off)
+        moved = False
+        for i in range(k):
+            for j in range(i + 1, k):
+                d = np.linalg.norm(centres[i][:, None, :] - centres[j][None, :, :], axis=2)
+                a, b = np.unravel_index(int(np.argmin(d)), d.shape)
+                step = max(*tols[i], *tols[j]) / samples  # centres move ~1 mm per mm
+                if need + step - d[a, b] <= 1e-9:
+                    continue
+                for loc, idx in ((i, a), (j, b)):
+                    if offs[loc][idx] != 0:  # shorten the end that comes too close
+                        side = 0 if offs[loc][idx] < 0 else 1
+                        tols[loc][side] = math.floor(tols[loc][side] * 800.0) / 1000.0
+                        moved = True
+        if not moved:  # clear, or only nominal pins this close: nothing to give
+            break
+    return [(t[0], t[1]) for t in tols]
+
+
 def load_vector(result: Result) -> np.ndarray:
     """The configured load as a generalized wrench in the scaled coordinates."""
     spec = result.options.load
@@ -499,7 +545,7 @@ def finish(result: Result, filt: CandidateFilter) -> Result:
     alpha = None
     if opts.tolerances:
         alpha = opts.tolerance_alpha
-        tols = tolerance_intervals(result, filt, alpha=alpha)
+        tols = keep_pins_apart(result, tolerance_intervals(result, filt, alpha=alpha))
         locators = tuple(replace(lc, tolerance_mm=t) for lc, t in zip(locators, tols, strict=True))
     Wk = result.wrenches()
     if opts.load is not None:

@@ -64,6 +64,31 @@ def test_pins_never_overlap_any_sample(sample_result):
     assert pin_problems(sample_result) == []
 
 
+def _moved_centres(result, rng, count):
+    """Pin centres ``(count, k, 2)`` for random placements inside the intervals."""
+    out = []
+    for lc in result.locators:
+        loop = result.part.links[lc.link - 1].loops[lc.loop]
+        minus, plus = lc.tolerance_mm
+        s = lc.s + rng.uniform(-minus, plus, count)
+        s[:2] = (lc.s - minus, lc.s + plus)  # both ends too
+        pts, nrm = loop.normals(s)
+        out.append(pts - 0.5 * lc.pin_diameter * nrm)
+    return np.stack(out, axis=1)
+
+
+def test_pins_stay_apart_anywhere_in_their_intervals(sample_result):
+    res = sample_result
+    need = res.options.pin_diameter + res.options.min_pin_gap
+    centres = _moved_centres(res, np.random.default_rng(0), 2000)
+    k = centres.shape[1]
+    for i in range(k):
+        for j in range(i + 1, k):
+            # every placement of i against every placement of j
+            d = np.linalg.norm(centres[:, i, None, :] - centres[None, :, j, :], axis=2)
+            assert d.min() >= need - 1e-6, (res.locators[i].id, res.locators[j].id, d.min())
+
+
 @pytest.mark.parametrize("name", CODE_PARTS)
 def test_pins_keep_clearance_from_other_links(name):
     res = solve(CODE_PARTS[name](), OPTS.with_changes(pin_clearance=1.5))

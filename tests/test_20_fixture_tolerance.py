@@ -17,7 +17,7 @@ import pytest
 
 from fixturegen import SolveOptions, solve
 from fixturegen.candidates import sample_candidates
-from fixturegen.fixture import ldp_direction, tolerance_intervals
+from fixturegen.fixture import keep_pins_apart, ldp_direction, tolerance_intervals
 from fixturegen.importers import ImportSettings, load_part
 from fixturegen.mechanics import hull_quality, simplex_quality, wrenches
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
@@ -115,7 +115,10 @@ def test_widened_intervals_contain_the_facet_normal_ones_at_the_minimum(name):
     facets = np.array(tolerance_intervals(res, filt, 0.5, method="facets"))
     wide = np.array(tolerance_intervals(res, filt, 0.5))
     assert np.sort(wide.ravel())[0] >= np.sort(facets.ravel())[0] - 1e-3
-    assert np.allclose(wide, np.array([lc.tolerance_mm for lc in res.locators]))
+    # the reported intervals are these, shortened where two pins could meet
+    apart = np.array(keep_pins_apart(res, [tuple(w) for w in wide]))
+    assert np.all(apart <= wide + 1e-12)
+    assert np.allclose(apart, np.array([lc.tolerance_mm for lc in res.locators]))
     with pytest.raises(ValueError):
         tolerance_intervals(res, filt, 0.5, method="nope")
 
