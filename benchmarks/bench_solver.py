@@ -68,13 +68,38 @@ def table_strategies(seeds: int, big: int) -> None:
 
 
 def table_candidates(counts) -> None:
-    part = random_chain(4, np.random.default_rng(104))
-    print("| candidates | seconds | iterations | ms per iteration | Q1 |")
-    print("|---|---|---|---|---|")
+    """Whole solves, and the cost of one search step, against the candidate count."""
+    from fixturegen.candidates import sample_candidates
+    from fixturegen.search import Pool, _batched_ascent, _random_grasp, swap_qualities
+
+    part = bar_chain(4)
+    print("| candidates | solve s | iterations | Q1 | one batched step (32 grasps) ms "
+          "| one full swap scan ms | scan ns per candidate |")
+    print("|---|---|---|---|---|---|---|")
     for count in counts:
-        r, t = timed(part, SolveOptions(candidates=count, tolerances=False))
-        print(f"| {r.candidates} | {t:.2f} | {r.iterations} | "
-              f"{1000 * t / max(r.iterations, 1):.2f} | {r.quality_final:.4f} |")
+        opts = SolveOptions(candidates=count, tolerances=False)
+        r, t = timed(part, opts)
+        cand, _ = sample_candidates(part, opts)
+        from fixturegen.mechanics import wrenches
+
+        W = wrenches(cand.points, cand.normals, cand.link, part.hinge_points,
+                     part.reference_point, part.torque_scale())
+        pool = Pool(np.column_stack([W, np.ones(len(W))]), cand.pin_centers(6.0), 6.0)
+        k = part.dof + 1
+        starts = np.array([_random_grasp(pool, k, np.random.default_rng([0, i]))
+                           for i in range(32)])
+        t0 = time.perf_counter()
+        for _ in range(5):
+            _batched_ascent(pool, starts, 1, 64)
+        step = (time.perf_counter() - t0) / 5
+        B = next(np.linalg.inv(pool.aug[s].T) for s in starts
+                 if abs(np.linalg.det(pool.aug[s].T)) > 1e-12)
+        t0 = time.perf_counter()
+        for _ in range(5):
+            swap_qualities(B, pool.aug)
+        scan = (time.perf_counter() - t0) / 5
+        print(f"| {len(cand)} | {t:.2f} | {r.iterations} | {r.quality_final:.4f} | "
+              f"{1000 * step:.2f} | {1000 * scan:.2f} | {1e9 * scan / len(cand):.0f} |")
     print()
 
 

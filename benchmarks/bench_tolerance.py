@@ -56,7 +56,7 @@ def main() -> None:
     head = ("| part | n | k | Q1 | t facets s | t widened s | median facets |"
             " median widened | min widened |")
     print(head)
-    print("|---" * 10 + "|")
+    print("|---" * 9 + "|")
     times = []
     for name, part in parts():
         res = solve(part, SolveOptions(tolerances=False))

@@ -31,6 +31,7 @@ import tempfile
 import threading
 import time
 import traceback
+import warnings
 from collections import deque
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
@@ -285,6 +286,7 @@ def _worker_main(conn, work: Work) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's business
     # SIGTERM unwinds (finally blocks remove scratch files) instead of dying mid-write.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    warnings.simplefilter("ignore", RuntimeWarning)  # numeric noise of a bad drawing
     warm_up()
     while True:
         try:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import sys
 import traceback
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -222,6 +223,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     for flag in ("quiet", "verbose", "debug"):
         if not hasattr(args, flag):
             setattr(args, flag, False)
+    if not (args.debug or args.verbose):
+        # numeric warnings (overflow in a hostile drawing, ...) would break the
+        # one-line-per-problem promise; the error itself says what went wrong
+        warnings.simplefilter("ignore")
     if args.command is None:
         parser.print_usage(sys.stderr)
         print("fixturegen: error: a command is required (solve, run, check, init)",
