@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -71,9 +71,9 @@ class Result:
     iterations: int
     seconds: float
     candidates: int
+    init_iterations: int = 0
     tolerance_alpha: float | None = None
     load_check: LoadCheck | None = None
-    extra: dict[str, Any] = field(default_factory=dict, compare=False)
 
     @property
     def seed(self) -> int:
@@ -131,7 +131,9 @@ class Result:
                         "worst_direction": [_r(v, 9) for v in self.worst_direction],
                         "max_force_unit_load": _r(self.max_force_unit_load, 6)},
             "search": {"seed": self.seed, "strategy": self.strategy,
-                       "iterations": self.iterations, "seconds": _r(self.seconds, 4),
+                       "iterations": self.iterations,
+                       "initial_iterations": self.init_iterations,
+                       "seconds": _r(self.seconds, 4),
                        "candidates": self.candidates, "restarts": self.options.restarts,
                        "history": [_r(q, 9) for q in self.history]},
             "drawing_units": part.source_units,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -118,7 +119,8 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
     pool = Pool(_augment(W), cand.pin_centers(options.pin_diameter), pin_dist)
     if options.strategy == "paper":
         idx0, init_steps = initial_grasp(pool, k, np.random.default_rng([options.seed, 0]))
-        found = paper_search(pool, idx0, options.max_iterations)
+        found = replace(paper_search(pool, idx0, options.max_iterations),
+                        init_iterations=init_steps)
         chosen = cand.take(found.indices)
     else:
         refiner = (_Refiner(cand, filt, wrench_of, lambda cs: canon.order(cs.points, cs.link),
@@ -158,7 +160,7 @@ def _assemble(part, options, c, rho, overrides, chosen: Candidates, wrench_of, f
         qinf=float(q_inf), worst_direction=tuple(map(float, u)) if u is not None else (),
         max_force_unit_load=1.0 / q_inf if q_inf > 0 else float("inf"),
         history=tuple(found.history), iterations=int(found.iterations), seconds=seconds,
-        candidates=int(n_cand))
+        candidates=int(n_cand), init_iterations=int(found.init_iterations))
     from .fixture import finish  # tolerances and the load check
 
     return finish(result, filt)
