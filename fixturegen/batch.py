@@ -256,6 +256,7 @@ def _run_serial(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
         old = signal.signal(signal.SIGALRM, on_alarm) if use_alarm else None
         try:
             if use_alarm:
+                assert timeout is not None  # use_alarm requires a timeout
                 signal.setitimer(signal.ITIMER_REAL, timeout)
             outcome = work(_with_data(job))
         except PartTimeout as exc:
@@ -528,7 +529,8 @@ def _suffixes(formats: Sequence[str]) -> dict[str, str]:
 
 def plan(config: RunConfig) -> list[Job]:
     """One job per input, in sorted input order; output names checked for clashes."""
-    jobs, seen = [], {}
+    jobs: list[Job] = []
+    seen: dict[str, str] = {}
     for i, path in enumerate(config.inputs):
         source = display_path(path, config.base_dir)
         stem = config.naming.format(stem=path.stem, name=path.name, parent=path.parent.name)

@@ -38,6 +38,7 @@ from pydantic import (
     field_validator,
 )
 from pydantic import ValidationError as _PydanticError
+from pydantic_core import ErrorDetails
 
 from .errors import ConfigError
 from .importers import ImportSettings
@@ -337,7 +338,7 @@ def _known_keys(model: type[BaseModel], loc: Sequence) -> list[str]:
     return list(model.model_fields)
 
 
-def _message(err: dict, model: type[BaseModel]) -> tuple[tuple, str]:
+def _message(err: ErrorDetails, model: type[BaseModel]) -> tuple[tuple, str]:
     """(location, human message) for one pydantic error."""
     loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and (
         p.startswith(("function-", "literal[")) or p in ("str", "list[str]"))))

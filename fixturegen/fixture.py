@@ -144,7 +144,8 @@ class _Geometry:
         k = int(np.clip(np.searchsorted(loop.offsets, s0, side="right") - 1, 0, P - 1))
         la = s0 - loop.offsets[k]
         p0, n0 = loop.normals(np.array([s0]))
-        ds, pts, nrm, kap = [np.zeros(1)], [p0], [n0], []
+        ds, pt_parts, nrm_parts = [np.zeros(1)], [p0], [n0]
+        kap_parts: list[np.ndarray] = []
         pcs, loc = [np.array([k])], [np.array([la])]
         u, visited = 0.0, 0
         while True:
@@ -162,9 +163,9 @@ class _Geometry:
             ds.append(u + uu)
             pcs.append(np.full(n, k))
             loc.append(np.clip(la + sign * uu, 0.0, plen))
-            pts.append(p)
-            nrm.append(left_normal(t))
-            kap.append(np.full(n, kappa))
+            pt_parts.append(p)
+            nrm_parts.append(left_normal(t))
+            kap_parts.append(np.full(n, kappa))
             u += take
             visited += 1
             if take < avail or u >= length or visited > P + 1:
@@ -172,9 +173,9 @@ class _Geometry:
             k = (k + (1 if sign > 0 else -1)) % P
             la = 0.0 if sign > 0 else loop.pieces[k].length
         d = np.concatenate(ds)
-        pts = np.concatenate(pts)
-        nrm = np.concatenate(nrm)
-        kap = np.concatenate([[0.0]] + kap)
+        pts = np.concatenate(pt_parts)
+        nrm = np.concatenate(nrm_parts)
+        kap = np.concatenate([np.array([0.0]), *kap_parts])
         # gap g lies inside the piece of its right sample (a joint gap has length 0)
         gap = np.diff(d)
         R = np.maximum(np.linalg.norm(pts[:-1, None, :] - centres[None], axis=2),
@@ -494,14 +495,14 @@ def keep_pins_apart(result: Result, tols: list[tuple[float, float]],
     opts = result.options
     need = opts.pin_diameter + opts.min_pin_gap
     k = len(result.locators)
-    tols = [list(t) for t in tols]
+    widths = [list(t) for t in tols]
     if need <= 0 or k < 2:
-        return [tuple(t) for t in tols]
+        return [(t[0], t[1]) for t in widths]
     u = np.linspace(-1.0, 1.0, 2 * samples + 1)
     loops = [result.part.links[lc.link - 1].loops[lc.loop] for lc in result.locators]
     for _ in range(200):
         centres, offs = [], []
-        for lc, loop, (minus, plus) in zip(result.locators, loops, tols, strict=True):
+        for lc, loop, (minus, plus) in zip(result.locators, loops, widths, strict=True):
             off = np.where(u < 0, u * minus, u * plus)
             pts, nrm = loop.normals(lc.s + off)
             centres.append(pts - 0.5 * opts.pin_diameter * nrm)
@@ -511,22 +512,23 @@ def keep_pins_apart(result: Result, tols: list[tuple[float, float]],
             for j in range(i + 1, k):
                 d = np.linalg.norm(centres[i][:, None, :] - centres[j][None, :, :], axis=2)
                 a, b = np.unravel_index(int(np.argmin(d)), d.shape)
-                step = max(*tols[i], *tols[j]) / samples  # centres move ~1 mm per mm
+                step = max(*widths[i], *widths[j]) / samples  # centres move ~1 mm per mm
                 if need + step - d[a, b] <= 1e-9:
                     continue
                 for loc, idx in ((i, a), (j, b)):
                     if offs[loc][idx] != 0:  # shorten the end that comes too close
                         side = 0 if offs[loc][idx] < 0 else 1
-                        tols[loc][side] = math.floor(tols[loc][side] * 800.0) / 1000.0
+                        widths[loc][side] = math.floor(widths[loc][side] * 800.0) / 1000.0
                         moved = True
         if not moved:  # clear, or only nominal pins this close: nothing to give
             break
-    return [(t[0], t[1]) for t in tols]
+    return [(t[0], t[1]) for t in widths]
 
 
 def load_vector(result: Result) -> np.ndarray:
     """The configured load as a generalized wrench in the scaled coordinates."""
     spec = result.options.load
+    assert spec is not None, "load_vector needs options.load"
     m = result.part.dof
     v = np.zeros(m)
     v[0], v[1] = spec.force

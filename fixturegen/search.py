@@ -137,7 +137,7 @@ class Pool:
 
     def allowed_in(self, idx: np.ndarray, j: int) -> np.ndarray:
         """``(N,)``: may candidate c replace contact j?"""
-        return ~self._close(np.delete(idx, j)).any(axis=1)
+        return np.logical_not(self._close(np.delete(idx, j)).any(axis=1))
 
     def _close(self, idx: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:
         centres = self.centres if among is None else self.centres[among]
@@ -210,7 +210,8 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
                 break
             # among the candidates beyond H', take the one that moves the hull
             # furthest toward containing the origin
-            score = _snap(swap_qualities(B, pool.aug[options], signed=True, slots=[j])[:, 0])
+            score = _snap(swap_qualities(B, pool.aug[options], signed=True,
+                                         slots=np.array([j]))[:, 0])
             idx = idx.copy()
             idx[j] = int(options[int(np.argmax(score))])
     # guided repair: maximise the signed quality until force closure
@@ -221,17 +222,20 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
         steps += 1
         B = _inverse(pool.aug[idx])
         if B is None:
-            idx = _random_grasp(pool, k, rng)
+            redraw = _random_grasp(pool, k, rng)
+            if redraw is None:
+                break
+            idx = redraw
             continue
         if _signed_quality(B) > FC_EPS:
             return idx, steps
         q = _snap(swap_qualities(B, pool.aug, signed=True))
         q[~pool.slot_allowed(idx)] = -np.inf
-        c, j = np.unravel_index(int(np.argmax(q)), q.shape)
-        if q[c, j] <= _signed_quality(B):
+        c, slot = np.unravel_index(int(np.argmax(q)), q.shape)
+        if q[c, slot] <= _signed_quality(B):
             break
         idx = idx.copy()
-        idx[j] = c
+        idx[slot] = int(c)
     raise SolverError("no force-closure grasp found from the candidates (try more candidates "
                       "or a smaller pin spacing)")
 

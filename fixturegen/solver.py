@@ -98,18 +98,17 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
     c, rho, overrides = frame(part, options)
     k = part.dof + 1
     cand, filt = sample_candidates(part, options)
-    hinges = part.hinge_points
-    canon = CanonicalFrame.of(cand.points, cand.link, c, rho) if len(cand) > 2 else None
-    if canon is not None:
-        cand = cand.take(canon.order(cand.points, cand.link))
-
-    def wrench_of(cs: Candidates) -> np.ndarray:
-        return canon.wrenches(cs.points, cs.normals, cs.link, hinges)
-
     if len(cand) < k:
         raise NoForceClosure(f"no force-closure grasp exists: only {len(cand)} usable candidate "
                              f"contacts for {k} locators (pins, keep-outs or reach exclude the "
                              f"rest)")
+    hinges = part.hinge_points
+    canon = CanonicalFrame.of(cand.points, cand.link, c, rho)
+    cand = cand.take(canon.order(cand.points, cand.link))
+
+    def wrench_of(cs: Candidates) -> np.ndarray:
+        return canon.wrenches(cs.points, cs.normals, cs.link, hinges)
+
     W = wrench_of(cand)
     cert = fc_certificate(W)
     if cert is not None:
@@ -128,7 +127,9 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
                             options.max_iterations) if options.refine else None)
         found = default_search(pool, k, options.seed, options.restarts, options.max_iterations,
                                options.kicks, refiner)
-        chosen = refiner.chosen if refiner is not None else cand.take(found.indices)
+        chosen = cand.take(found.indices)
+        if refiner is not None and refiner.chosen is not None:
+            chosen = refiner.chosen
     return _assemble(part, options, c, rho, overrides, chosen, wrench_of, found, len(cand),
                      time.perf_counter() - t0, filt)
 
@@ -145,13 +146,14 @@ def _assemble(part, options, c, rho, overrides, chosen: Candidates, wrench_of, f
     if fc and abs(q_hull - q_closed) > 1e-7 * max(q_closed, 1e-12):
         raise NoForceClosure(f"internal check failed: closed-form Q1 {q_closed} != Qhull {q_hull}")
     q_inf = qinf(Wk)
+    centres = chosen.pin_centers(options.pin_diameter)
     locators = tuple(
         Locator(id=f"L{i + 1}", link=int(chosen.link[i]) + 1,
                 point=(float(chosen.points[i, 0]), float(chosen.points[i, 1])),
                 normal=(float(chosen.normals[i, 0]), float(chosen.normals[i, 1])),
                 loop=int(chosen.loop[i]), s=float(chosen.s[i]),
                 pin_diameter=options.pin_diameter,
-                pin_center=tuple(map(float, chosen.pin_centers(options.pin_diameter)[i])))
+                pin_center=(float(centres[i, 0]), float(centres[i, 1])))
         for i in range(len(chosen)))
     result = Result(
         part=part, options=options, reference_point=(float(c[0]), float(c[1])),

@@ -73,7 +73,7 @@ def disc_on_hinge() -> Part:
     bar, holes = rounded_bar((0, 0), (60, 0), 8.0)
     disc = circle_loop((60, 0), 20.0)
     return Part((Link("LINK-BAR", bar), Link("LINK-DISC", disc)),
-                (Hinge((60.0, 0.0), (0, 1)),), name="disc_on_hinge")
+                (Hinge(np.array((60.0, 0.0)), (0, 1)),), name="disc_on_hinge")
 
 
 def random_chain(n: int, rng: np.random.Generator, scale: float = 100.0) -> Part:

@@ -1,4 +1,5 @@
-"""The code style is part of the suite: ruff over the package, tests and scripts."""
+"""The code style is part of the suite: ruff over the package, tests and scripts,
+and mypy over the package."""
 
 import shutil
 import subprocess
@@ -17,3 +18,13 @@ def test_ruff_is_clean():
     out = subprocess.run([sys.executable, "-m", "ruff", "check", "fixturegen", "tests",
                           "benchmarks", "samples"], cwd=ROOT, capture_output=True, text=True)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_mypy_is_clean():
+    try:
+        from mypy import api
+    except ImportError:
+        pytest.skip("mypy is not installed (pip install -e '.[test]')")
+    out, err, status = api.run(["--config-file", str(ROOT / "pyproject.toml"),
+                                str(ROOT / "fixturegen")])
+    assert status == 0, out + err

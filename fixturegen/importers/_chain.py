@@ -128,7 +128,7 @@ def chain_order(links: list[LinkInfo], hinges, base: str | None, source: str
                     stack.append(v)
     for c in np.unique(comp):
         members = np.nonzero(comp == c)[0]
-        edges = sum(len(adj[i]) for i in members) // 2
+        edges = sum(len(adj[int(i)]) for i in members) // 2
         if edges >= len(members) and len(members) > 1:
             raise ChainError(f"not a serial chain (a cycle): links "
                              f"{_names(links, members)} form a closed loop", source=source)

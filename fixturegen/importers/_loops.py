@@ -10,6 +10,7 @@ linework (an extra line across an outline) is left to shapely's
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,6 +21,7 @@ from scipy.spatial import cKDTree
 from shapely.geometry import LineString, Polygon
 
 from ..model import Arc, Curve, Loop, Segment
+from ..model import Piece as AnyPiece
 from ._entities import Piece
 
 
@@ -60,7 +62,7 @@ def fmt_mm(v: float) -> str:
     return f"{v:.2g}" if v < 0.1 else f"{v:.2f}"
 
 
-def _ring_of(pieces: list[Piece]) -> np.ndarray:
+def _ring_of(pieces: Sequence[AnyPiece]) -> np.ndarray:
     tol = ring_tol_len(pieces)
     return np.concatenate([p.flatten(tol)[:-1] for p in pieces], axis=0)
 
@@ -166,7 +168,7 @@ def _gaps(layer, deg, node_xy, ea, eb, idx, oids) -> list[Gap]:
         return []
     where = node_xy[dangling]
     # the entity at each dangling node
-    owner = {}
+    owner: dict[int, int] = {}
     for e, (x, y) in enumerate(zip(ea, eb, strict=True)):
         owner.setdefault(int(x), int(oids[idx[e]]))
         owner.setdefault(int(y), int(oids[idx[e]]))

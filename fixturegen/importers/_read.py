@@ -144,5 +144,8 @@ def _symbol(code: int) -> str:
 
 
 def _factor(code: int) -> float:
-    # conversion_factor carries float noise (25.400000000101603); round it off
-    return float(f"{ezdxf.units.conversion_factor(code, ezdxf.units.MM):.10g}")
+    # conversion_factor carries float noise (25.400000000101603); round it off.
+    # ezdxf annotates InsertUnits but documents and indexes plain int codes (its own
+    # MM constant is an int); converting to the enum would reject codes it accepts.
+    factor = ezdxf.units.conversion_factor(code, ezdxf.units.MM)  # type: ignore[arg-type]
+    return float(f"{factor:.10g}")

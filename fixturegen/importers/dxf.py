@@ -158,6 +158,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
             if ok is not None:
                 good.append(ok)
             else:
+                assert issue is not None  # _validate returns a loop or an issue
                 issues.append(issue)
         polys = np.array([r.polygon for r in good], dtype=object)
         nested, dropped = nest(good, polys, settings.join_tol)
