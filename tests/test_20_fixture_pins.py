@@ -3,30 +3,18 @@ solver's output with shapely alone (not with the rules' own code)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 import shapely
+from _samples import SAMPLE_FILES, SAMPLES, load_sample
 from shapely.geometry import Point, Polygon
 
 from fixturegen import SolveOptions, solve
-from fixturegen.importers import ImportSettings, load_part
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
 
-SAMPLES = Path(__file__).resolve().parents[1] / "samples"
-SAMPLE_FILES = sorted(SAMPLES.glob("*.dxf"))
 CODE_PARTS = {"bar_chain3": lambda: bar_chain(3), "plate": plate_with_hole,
               "random4": lambda: random_chain(4, np.random.default_rng(3))}
 OPTS = SolveOptions(restarts=8, kicks=8)
-
-
-def load_sample(path: Path):
-    settings = ImportSettings(hinge_source="holes") if "holes" in path.stem else ImportSettings()
-    try:
-        return load_part(path, settings)
-    except Exception as exc:  # the importer may still be in progress for some samples
-        pytest.skip(f"{path.name} does not import: {exc}")
 
 
 def pin_problems(result, clearance: float = 0.0) -> list[str]:

@@ -10,33 +10,22 @@ from __future__ import annotations
 
 import itertools
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
+from _samples import SAMPLE_FILES, load_sample
 
 from fixturegen import SolveOptions, solve
 from fixturegen.candidates import sample_candidates
 from fixturegen.fixture import keep_pins_apart, ldp_direction, tolerance_intervals
-from fixturegen.importers import ImportSettings, load_part
 from fixturegen.mechanics import hull_quality, simplex_quality, wrenches
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
 
-SAMPLES = Path(__file__).resolve().parents[1] / "samples"
-SAMPLE_FILES = sorted(SAMPLES.glob("*.dxf"))
 CODE_PARTS = {"bar_chain3": lambda: bar_chain(3), "plate": plate_with_hole,
               "random3": lambda: random_chain(3, np.random.default_rng(5)),
               "random5": lambda: random_chain(5, np.random.default_rng(2))}
 OPTS = SolveOptions(restarts=8, kicks=8)
 DRAWS = 2000
-
-
-def load_sample(path: Path):
-    settings = ImportSettings(hinge_source="holes") if "holes" in path.stem else ImportSettings()
-    try:
-        return load_part(path, settings)
-    except Exception as exc:  # the importer may still be in progress for some samples
-        pytest.skip(f"{path.name} does not import: {exc}")
 
 
 def moved_wrenches(result, s: np.ndarray) -> np.ndarray:
