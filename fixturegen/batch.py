@@ -393,15 +393,31 @@ def _run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: D
     n = max(1, min(workers or _cores(), len(pending)))
     with _one_blas_thread():  # the forkserver (and so every worker) inherits it
         pool = [_Worker(ctx, work) for _ in range(n)]
+    dead_at_start = 0
     try:
         while True:
-            for w in pool:
+            for i, w in enumerate(pool):
                 if w.job is None and pending:
-                    job = _with_data(pending.popleft())
-                    w.conn.send(job)
+                    job = _with_data(pending[0])
+                    try:
+                        w.conn.send(job)
+                    except OSError:  # the worker died before it took any part
+                        w.proc.join(timeout=5)
+                        dead_at_start += 1
+                        if dead_at_start > 2 * n:
+                            raise FixturegenError(
+                                "worker processes die at start-up ("
+                                + _crash_message(w.proc.exitcode).split(" while ")[0]
+                                + "); try 'executor: serial'") from None
+                        w.stop(kill=True)
+                        pool[i] = _Worker(ctx, work)
+                        continue
+                    pending.popleft()
                     w.job, w.started = dataclasses.replace(job, data=None), time.perf_counter()
             busy = [w for w in pool if w.job is not None]
             if not busy:
+                if pending:  # every worker was replaced this round: hand out again
+                    continue
                 break
             wait_for = None
             if timeout is not None:
