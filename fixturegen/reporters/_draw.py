@@ -101,12 +101,16 @@ def _tolerance_path(loop, s: float, minus: float, plus: float, step: float) -> n
     return loop.evaluate(ss)[0]
 
 
-def scene(result: Result) -> Scene:
-    """Walk the result once: outlines, hinges, keep-outs and locator marks (mm)."""
+def scene(result: Result, chord: float = 2e-4) -> Scene:
+    """Walk the result once: outlines, hinges, keep-outs and locator marks (mm).
+
+    chord: the drawing's chord error relative to each outline's length; a
+    thumbnail can take 10x coarser outlines than a sheet drawn to scale.
+    """
     part = result.part
     links = tuple(
-        LinkRings(i + 1, lk.name, lk.outer.flatten(_ring_tol(lk)),
-                  tuple(h.flatten(_ring_tol(lk)) for h in lk.holes))
+        LinkRings(i + 1, lk.name, _ring(lk.outer, lk, chord),
+                  tuple(_ring(h, lk, chord) for h in lk.holes))
         for i, lk in enumerate(part.links))
     keepouts = tuple(np.asarray(k.exterior.coords)[:-1] for k in part.keepouts) + tuple(
         np.asarray(k, float) for k in result.options.keepouts)
@@ -126,9 +130,17 @@ def scene(result: Result) -> Scene:
                  np.asarray(result.reference_point, float))
 
 
-def _ring_tol(link) -> float:
-    """Chord error for drawing: invisible on paper, cheap for long outlines."""
-    return max(link.flatten_tol, link.outer.length * 2e-4)
+def _ring(loop, link, chord: float) -> np.ndarray:
+    """A loop flattened for drawing: invisible chord error on paper, and finely
+    sampled curves thinned to that error too (shapely ``simplify``)."""
+    tol = max(link.flatten_tol, link.outer.length * chord)
+    ring = loop.flatten(tol)
+    if len(ring) > 64:
+        thin = shapely.simplify(shapely.LinearRing(ring), tol, preserve_topology=False)
+        coords = np.asarray(thin.coords)[:-1]
+        if len(coords) >= 3:
+            ring = coords
+    return ring
 
 
 def standard_scale(extent: tuple[float, float], room: tuple[float, float]) -> float:

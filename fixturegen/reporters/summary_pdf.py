@@ -67,7 +67,7 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
         ]
         if thumbnails:
             result = r.get("result")
-            line.insert(0, sheet_drawing(scene(result), thumb_w, thumb_h, pad=1 * MM,
+            line.insert(0, sheet_drawing(scene(result, chord=2e-3), thumb_w, thumb_h, pad=1 * MM,
                                          detail=False)[0] if result is not None else "")
         table_rows.append(line)
         if status == "failed":
