@@ -316,24 +316,6 @@ def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
     return idx, max(q, 0.0), it
 
 
-def _kick(pool: Pool, idx: np.ndarray, rng: np.random.Generator,
-          tries: int = 30) -> np.ndarray | None:
-    """The grasp with one or two contacts moved to random candidates, still
-    force closure and respecting the pin spacing; None when none was found."""
-    k = len(idx)
-    lim = max(pool.min_dist, 1e-9) ** 2
-    for _ in range(tries):
-        trial = idx.copy()
-        for j in rng.choice(k, size=int(rng.integers(1, 3)), replace=False):
-            c = int(rng.integers(len(pool)))
-            d = pool.centres[np.delete(trial, j)] - pool.centres[c]
-            if np.all(np.einsum("ij,ij->i", d, d) >= lim):
-                trial[j] = c
-        if not np.array_equal(trial, idx) and _quality_of(pool, trial) > 0:
-            return trial
-    return None
-
-
 def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int) -> tuple[
         np.ndarray, np.ndarray]:
     """Many grasps ``idx (R, k)`` climbed at once on the signed quality (so
