@@ -3,7 +3,7 @@
 Prints three tables (markdown):
 1. per part: paper (median of 5 seeds) vs default: initial Q1, final Q1, ratio
    to the paper, iterations, seconds, and the gap to the default strategy with
-   20x its restarts;
+   20x its restarts and starts;
 2. time vs candidate count (500 -> 20,000) with the cost per iteration;
 3. time vs number of links (1 -> 8).
 
@@ -48,7 +48,8 @@ def table_strategies(seeds: int, big: int) -> None:
         pq = statistics.median(r.quality_final for r, _ in paper)
         ps = statistics.median(t for _, t in paper)
         d, ds = timed(part, base)
-        ref, _ = timed(part, base.with_changes(restarts=base.restarts * big))
+        ref, _ = timed(part, base.with_changes(restarts=base.restarts * big,
+                                               starts=base.starts * big))
         ratio = d.quality_final / pq
         gap = 1 - d.quality_final / max(ref.quality_final, d.quality_final)
         ratios.append(ratio)

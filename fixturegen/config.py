@@ -107,9 +107,13 @@ class Solver(_Model):
     strategy: Literal[STRATEGIES] = Field(  # type: ignore[valid-type]
         _s("strategy"), description="default (restarts + refinement) or paper (Algorithm 1)")
     seed: StrictInt = Field(_s("seed"), ge=0, description="seed of every random choice")
-    restarts: StrictInt = Field(_s("restarts"), ge=1, description="independent starts")
+    restarts: StrictInt = Field(_s("restarts"), ge=1,
+                                description="grasps that climb to the end (best one kept)")
+    starts: StrictInt = Field(_s("starts"), ge=1,
+                              description="random starts, halved every 3 steps down to restarts")
     kicks: StrictInt = Field(_s("kicks"), ge=0,
-                             description="perturbations of the best grasp after the starts")
+                             description="perturbed copies of the best grasps climbed again, "
+                                         "per round")
     candidates: StrictInt = Field(_s("candidates"), ge=10,
                                   description="target number of candidate contacts")
     spacing: Num | None = Field(_s("spacing"), gt=0,

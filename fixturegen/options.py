@@ -30,7 +30,9 @@ class SolveOptions:
     strategy: ``default`` (batched best-improvement with restarts and
         continuous refinement) or ``paper`` (Algorithm 1 as published).
     seed: seed of every random choice; same seed, same result.
-    restarts: independent starts of the default strategy (best one kept).
+    restarts: grasps of the default strategy that climb to the end (best kept).
+    starts: random starts screened by successive halving down to ``restarts``
+        (every 3 steps the worse half of the climbing grasps stops).
     kicks: perturbed copies of the best grasps climbed again, per round (two
         rounds of iterated local search after the starts).
     candidates: target number of candidate contacts when ``spacing`` is unset
@@ -59,6 +61,7 @@ class SolveOptions:
     strategy: str = "default"
     seed: int = 0
     restarts: int = 32
+    starts: int = 256
     kicks: int = 32
     candidates: int = 2000
     spacing: float | None = None
@@ -86,6 +89,8 @@ class SolveOptions:
             problems.append(f"strategy must be one of {', '.join(STRATEGIES)}")
         if self.restarts < 1:
             problems.append("restarts must be >= 1")
+        if self.starts < 1:
+            problems.append("starts must be >= 1")
         if self.candidates < 10:
             problems.append("candidates must be >= 10")
         if self.spacing is not None and self.spacing <= 0:

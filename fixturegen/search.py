@@ -42,7 +42,8 @@ def _snap(x: np.ndarray) -> np.ndarray:
     """Round scores to 1e-12 before they decide anything, so rounding noise of
     a moved, rotated or mirrored copy of the part cannot change a choice; ties
     then go to the lowest index of the canonical candidate order."""
-    return np.round(x, 12)
+    with np.errstate(over="ignore", invalid="ignore"):  # huge scores of degenerate swaps
+        return np.round(x, 12)
 
 
 def _inverse(Aug: np.ndarray) -> np.ndarray | None:
@@ -316,76 +317,114 @@ def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
     return idx, max(q, 0.0), it
 
 
-def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int) -> tuple[
+def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
+                    keep: int | None = None, prune_every: int = 3) -> tuple[
         np.ndarray, np.ndarray]:
     """Many grasps ``idx (R, k)`` climbed at once on the signed quality (so
-    grasps that are not yet force closure climb too).
+    grasps that are not yet force closure climb too); only the grasps still
+    climbing are computed.
 
-    Each step screens, per grasp, the ``width`` candidates furthest beyond its
-    nearest facet (only candidates beyond it can raise the quality of a
-    force-closure grasp), scores them in every slot with one batched rank-one
-    evaluation and applies the best swap. Screening by reach rather than by
-    the exact best swap keeps the climb from greedily locking into the first
-    basin it meets (measured: better optima than exact best improvement).
+    With ``keep``, every ``prune_every`` steps the worse half of the climbing
+    grasps stops (successive halving) until ``keep`` climb on: many starts
+    are tried for the price of few. Returns the grasps and their qualities.
+    """
+    R = len(idx)
+    idx = idx.copy()
+    q = np.full(R, -np.inf)
+    active = np.ones(R, bool)
+    for it in range(max_iter):
+        act = np.nonzero(active)[0]
+        if len(act) == 0:
+            break
+        q_now, swap = _ascent_step(pool, idx[act], width)
+        with np.errstate(invalid="ignore"):
+            better = ~np.isfinite(q[act]) | (q_now > q[act])
+        q[act] = np.where(better, q_now, q[act])
+        with np.errstate(invalid="ignore"):
+            moves = better & (swap[:, 0] >= 0) & _gain(
+                _snap(np.nan_to_num(swap[:, 2], neginf=-1e300)),
+                np.where(np.isfinite(q[act]), q[act], -1e300))
+        rows = act[moves]
+        idx[rows, swap[moves, 1].astype(int)] = swap[moves, 0].astype(int)
+        active[act] = moves
+        if keep is not None and (it + 1) % prune_every == 0:
+            climbing = np.nonzero(active)[0]
+            if len(climbing) > keep:
+                order = np.argsort(-_snap(q[climbing]), kind="stable")
+                active[climbing[order[max(keep, len(climbing) // 2):]]] = False
+    return idx, q
+
+
+def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """One step for grasps ``idx (R, k)``: their signed quality ``(R,)`` and the
+    best swap ``(R, 3)`` = (candidate, slot, score), candidate -1 when none.
+
+    Per grasp, the ``width`` candidates furthest beyond its nearest facet (only
+    candidates beyond it can raise the quality of a force-closure grasp) are
+    scored in every slot with one batched rank-one evaluation. Screening by
+    reach rather than by the exact best swap keeps the climb from greedily
+    locking into the first basin it meets (measured: better optima than exact
+    best improvement).
     """
     R, k = idx.shape
     m = k - 1
-    idx = idx.copy()
-    active = np.ones(R, bool)
-    q = np.full(R, -np.inf)
     lim = max(pool.min_dist, 1e-9) ** 2
     rows = np.arange(R)
     eye = np.arange(k)
     P = min(width, len(pool))
-    for _ in range(max_iter):
-        A = np.transpose(pool.aug[idx], (0, 2, 1))  # (R, k, k)
-        ok = np.abs(np.linalg.det(A)) > 1e-300
-        B = np.zeros_like(A)
-        B[ok] = np.linalg.inv(A[ok])
-        lam, G = _snap(B[:, :, m]), B[:, :, :m]
-        gram = np.einsum("rim,rjm->rij", G, G)
-        g2d = np.einsum("rii->ri", gram)
-        gn = np.sqrt(g2d)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(gn > 0, lam / gn, -np.inf)
-        f = np.argmin(_snap(ratio), axis=1)
-        q_now = np.where(ok, ratio[rows, f], -np.inf)
-        with np.errstate(invalid="ignore"):
-            active &= ~np.isfinite(q) | (q_now > q)
-        q = np.where(active, q_now, q)
-        if not active.any():
-            break
-        u = -G[rows, f] / np.where(gn[rows, f] > 0, gn[rows, f], 1.0)[:, None]
-        excess = _snap(pool.aug[:, :m] @ u.T - q[None, :])  # (N, R)
-        top = np.sort(np.argpartition(-excess, P - 1, axis=0)[:P].T, axis=1)  # (R, P)
-        valid = np.take_along_axis(excess.T, top, axis=1) > 0
-        Y = np.einsum("rpc,rkc->rpk", pool.aug[top], B)  # Y[r, p, i] = B_i . a_p
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            Rt = Y[:, :, None, :] / Y[:, :, :, None]  # (R, P, j, i)
-            lam_n = lam[:, None, None, :] - Rt * lam[:, None, :, None]
-            g2 = (g2d[:, None, None, :] - 2 * Rt * gram[:, None, :, :]
-                  + Rt * Rt * g2d[:, None, :, None])
-            lam_n[:, :, eye, eye] = lam[:, None, :] / Y
-            g2[:, :, eye, eye] = g2d[:, None, :] / (Y * Y)
-            score = (_snap(lam_n) / np.sqrt(np.maximum(g2, 1e-300))).min(axis=3)  # (R, P, j)
-        score[~np.isfinite(score) | (np.abs(Y) < 1e-12)] = -np.inf
-        score[rows, :, f] = -np.inf
-        score[~valid] = -np.inf
-        d = pool.centres[top][:, :, None, :] - pool.centres[idx][:, None, :, :]
-        close = np.einsum("rpkd,rpkd->rpk", d, d) < lim
-        score[(close.sum(axis=2)[:, :, None] - close) > 0] = -np.inf
-        flat = _snap(score.reshape(R, -1))
-        best = np.argmax(flat, axis=1)
-        with np.errstate(invalid="ignore"):
-            active &= _gain(flat[rows, best], np.where(np.isfinite(q), q, -1e300))
-        p, j = np.divmod(best, k)
-        upd = np.nonzero(active)[0]
-        idx[upd, j[upd]] = top[upd, p[upd]]
-    return idx, q
+    A = np.transpose(pool.aug[idx], (0, 2, 1))  # (R, k, k)
+    ok = np.abs(np.linalg.det(A)) > 1e-300
+    B = np.zeros_like(A)
+    B[ok] = np.linalg.inv(A[ok])
+    lam, G = _snap(B[:, :, m]), B[:, :, :m]
+    gram = np.einsum("rim,rjm->rij", G, G)
+    g2d = np.einsum("rii->ri", gram)
+    gn = np.sqrt(g2d)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(gn > 0, lam / gn, -np.inf)
+    f = np.argmin(_snap(ratio), axis=1)
+    q = np.where(ok, ratio[rows, f], -np.inf)
+    u = -G[rows, f] / np.where(gn[rows, f] > 0, gn[rows, f], 1.0)[:, None]
+    qf = np.where(np.isfinite(q), q, 0.0)
+    excess = _snap(pool.aug[:, :m] @ u.T - qf[None, :])  # (N, R)
+    top = np.sort(np.argpartition(-excess, P - 1, axis=0)[:P].T, axis=1)  # (R, P)
+    valid = np.take_along_axis(excess.T, top, axis=1) > 0
+    Y = np.einsum("rpc,rkc->rpk", pool.aug[top], B)  # Y[r, p, i] = B_i . a_p
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        # the (R, P, j, i) tensors dominate the cost: build them in place
+        Rt = Y[:, :, None, :] / Y[:, :, :, None]  # y_i / y_j
+        lam_n = Rt * -lam[:, None, :, None]
+        lam_n += lam[:, None, None, :]  # lam_i - (y_i / y_j) lam_j
+        g2 = Rt * gram[:, None, :, :]
+        g2 *= -2.0
+        Rt *= Rt
+        Rt *= g2d[:, None, :, None]
+        g2 += Rt
+        g2 += g2d[:, None, None, :]  # |g_i|^2 - 2 (y_i/y_j) g_i.g_j + (y_i/y_j)^2 |g_j|^2
+        lam_n[:, :, eye, eye] = lam[:, None, :] / Y
+        g2[:, :, eye, eye] = g2d[:, None, :] / (Y * Y)
+        np.maximum(g2, 1e-300, out=g2)
+        np.sqrt(g2, out=g2)
+        np.round(lam_n, 12, out=lam_n)  # _snap, in place
+        lam_n /= g2
+        score = lam_n.min(axis=3)  # (R, P, j)
+    score[~np.isfinite(score) | (np.abs(Y) < 1e-12)] = -np.inf
+    score[rows, :, f] = -np.inf
+    score[~valid] = -np.inf
+    score[~ok] = -np.inf
+    d = pool.centres[top][:, :, None, :] - pool.centres[idx][:, None, :, :]
+    close = np.einsum("rpkd,rpkd->rpk", d, d) < lim
+    score[(close.sum(axis=2)[:, :, None] - close) > 0] = -np.inf
+    flat = _snap(score.reshape(R, -1))
+    best = np.argmax(flat, axis=1)
+    p, j = np.divmod(best, k)
+    value = flat[rows, best]
+    cand = np.where(np.isfinite(value), top[rows, p], -1)
+    return q, np.column_stack([cand, j, value]).astype(float)
 
 
 def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
-                   kicks: int = 0,
+                   kicks: int = 0, n_starts: int = 0,
                    refine: Callable[[np.ndarray, float, list[float]],
                                     tuple[np.ndarray, float, int]] | None = None,
                    width: int = 64, polish: int = 3, rounds: int = 2) -> SearchResult:
@@ -399,11 +438,15 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     idx0, init_steps = initial_grasp(pool, k, rng)
     q_init = _quality_of(pool, idx0)
     starts = [idx0]
-    for r in range(1, restarts):
+    for r in range(1, max(n_starts, restarts)):
         g = _random_grasp(pool, k, np.random.default_rng([seed, r]))
         if g is not None:
             starts.append(g)
-    ends, qs = _batched_ascent(pool, np.array(starts), max_iter, width)
+    # successive halving: every 3 steps the worse half stops, until `restarts`
+    # grasps climb on (measured: half the gap to 20x restarts of plain starts,
+    # for twice the time)
+    ends, qs = _batched_ascent(pool, np.array(starts), max_iter, width,
+                               keep=restarts if len(starts) > restarts else None)
     # batched iterated local search: kick one to three contacts of the elite
     # grasps to random candidates and climb all the children at once
     rng = np.random.default_rng([seed, restarts, 1])

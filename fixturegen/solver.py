@@ -126,7 +126,7 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
                             pin_dist, options.pin_diameter,
                             options.max_iterations) if options.refine else None)
         found = default_search(pool, k, options.seed, options.restarts, options.max_iterations,
-                               options.kicks, refiner)
+                               options.kicks, options.starts, refiner)
         chosen = cand.take(found.indices)
         if refiner is not None and refiner.chosen is not None:
             chosen = refiner.chosen

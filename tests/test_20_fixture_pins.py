@@ -10,6 +10,7 @@ from _samples import SAMPLE_FILES, SAMPLES, load_sample
 from shapely.geometry import Point, Polygon
 
 from fixturegen import SolveOptions, solve
+from fixturegen.candidates import sample_candidates
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
 
 CODE_PARTS = {"bar_chain3": lambda: bar_chain(3), "plate": plate_with_hole,
@@ -93,11 +94,15 @@ def test_pin_rule_rejects_a_pocket_the_pin_cannot_reach():
     part = Part((Link("LINK-U", outer),))
     res = solve(part, OPTS)
     slot = Polygon([(28, 15), (32, 15), (32, 40), (28, 40)])
+    walls = slot.buffer(1e-6)  # the slot's walls and floor, not its open mouth
     for lc in res.locators:
-        assert not slot.buffer(-1e-6).covers(Point(lc.point)), lc
+        assert not walls.covers(Point(lc.point)), lc
     assert pin_problems(res) == []
-    point_res = solve(part, OPTS.with_changes(pin_diameter=0.0))
-    assert point_res.quality_final >= res.quality_final - 1e-12
+    # the rule, not the search, keeps pins out: ideal points may sit in the slot
+    points, _ = sample_candidates(part, OPTS.with_changes(pin_diameter=0.0))
+    pins, _ = sample_candidates(part, OPTS)
+    assert shapely.covers(walls, shapely.points(points.points)).sum() > 50
+    assert not shapely.covers(walls, shapely.points(pins.points)).any()
 
 
 def test_min_pin_gap_is_kept():

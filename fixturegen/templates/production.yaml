@@ -39,8 +39,9 @@ base_link: null
 solver:
   strategy: default      # default (restarts + refinement) or paper (Algorithm 1)
   seed: 0                # same seed, same result
-  restarts: 32           # independent starts (best one kept), >= 1
-  kicks: 32              # perturbations of the best grasp after the starts, >= 0
+  restarts: 32           # grasps that climb to the end (best one kept), >= 1
+  starts: 256            # random starts, halved every 3 steps down to restarts, >= 1
+  kicks: 32              # perturbed copies of the best grasps climbed again, per round, >= 0
   candidates: 2000       # target number of candidate contacts, >= 10
   spacing: null          # candidate spacing along the outline, mm; null: length / candidates
   corner_angle_deg: 20.0 # a tangent jump larger than this is a sharp corner, degrees
