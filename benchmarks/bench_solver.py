@@ -40,7 +40,7 @@ def timed(part, opts):
 def table_strategies(seeds: int, big: int) -> None:
     base = SolveOptions(tolerances=False)
     print("| part | n | cand. | paper Q1 init | paper Q1 final (median) | paper s | default Q1 "
-          "| default s | iters | ratio | 20x restarts Q1 | gap |")
+          "(seeds >= paper's, same seed) | default s | iters | ratio | 20x restarts Q1 | gap |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     ratios, gaps, times = [], [], []
     for part in parts():
@@ -56,8 +56,10 @@ def table_strategies(seeds: int, big: int) -> None:
         gaps.append(gap)
         if part.n <= 5:
             times.append(ds)
-        worse = " (below paper seed max)" if d.quality_final < max(
-            r.quality_final for r, _ in paper) else ""
+        # per seed: the default against the paper from the same seed
+        same = [solve(part, base.with_changes(seed=s)).quality_final
+                >= paper[s][0].quality_final * (1 - 1e-9) for s in range(seeds)]
+        worse = f" ({sum(same)}/{seeds})"
         print(f"| {part.name} | {part.n} | {d.candidates} | {d.quality_initial:.4f} | {pq:.4f} | "
               f"{ps:.2f} | {d.quality_final:.4f}{worse} | {ds:.2f} | {d.iterations} | "
               f"{ratio:.2f} | {ref.quality_final:.4f} | {100 * gap:.1f} % |")
