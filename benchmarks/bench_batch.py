@@ -25,7 +25,7 @@ from fixturegen.config import parse_config
 SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 SETTINGS = {
     "default": "",
-    "fast": "solver: {candidates: 600, restarts: 2, kicks: 4, tolerances: false}\n",
+    "fast": "solver: {candidates: 600, restarts: 2, starts: 2, kicks: 4, tolerances: false}\n",
 }
 
 

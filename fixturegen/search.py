@@ -336,7 +336,12 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
         act = np.nonzero(active)[0]
         if len(act) == 0:
             break
-        q_now, swap = _ascent_step(pool, idx[act], width)
+        # 32 grasps at a time keep the (R, P, k, k) tensors in cache, which
+        # matters most when two workers share the memory bus
+        parts = [_ascent_step(pool, idx[act[lo:lo + 32]], width)
+                 for lo in range(0, len(act), 32)]
+        q_now = np.concatenate([p[0] for p in parts])
+        swap = np.concatenate([p[1] for p in parts])
         with np.errstate(invalid="ignore"):
             better = ~np.isfinite(q[act]) | (q_now > q[act])
         q[act] = np.where(better, q_now, q[act])
