@@ -12,8 +12,10 @@ product (:func:`swap_qualities`); no Python loop runs over candidates.
 
 - ``paper``: Algorithm 1 of the paper (nearest facet F_Q, candidates beyond its
   hyperplane, replace a vertex of F_Q, first improvement, stop when none).
-- ``default``: best improvement over all candidates and slots, several seeded
-  restarts, then a continuous refinement of each contact along its outline.
+- ``default``: many seeded starts climbed at once (batched steps, successive
+  halving down to ``restarts`` climbers), batched iterated local search, exact
+  best-improvement polish of the best few, then a continuous refinement of each
+  contact along its outline (docs/solver.md).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from .errors import SolverError
 from .mechanics import FC_EPS, simplex_quality
 
 __all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search",
-           "best_improvement", "Pool"]
+           "best_improvement", "default_search", "Pool"]
 
 _CHUNK = 4096
 
