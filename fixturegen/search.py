@@ -127,6 +127,7 @@ class Pool:
     aug: np.ndarray
     centres: np.ndarray
     min_dist: float
+    link: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.aug)
@@ -239,8 +240,41 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
             break
         idx = idx.copy()
         idx[slot] = int(c)
+    # last resort for long chains, where almost every random grasp leaves some
+    # hinge coordinate unreached (a singular simplex that cannot climb): grasps
+    # with a contact on every link, climbed together on the signed quality
+    draws = [g for g in (_spread_grasp(pool, k, rng) for _ in range(64)) if g is not None]
+    if draws:
+        ends, qs = _batched_ascent(pool, np.array(draws), 50 * k, 64)
+        best = int(np.argmax(_snap(qs)))
+        if qs[best] > FC_EPS:
+            return ends[best], steps + 1
     raise SolverError("no force-closure grasp found from the candidates (try more candidates "
                       "or a smaller pin spacing)")
+
+
+def _spread_grasp(pool: Pool, k: int, rng: np.random.Generator) -> np.ndarray | None:
+    """A random grasp with at least one contact on every link (when k allows)
+    that respects the pin spacing."""
+    if pool.link is None:
+        return _random_grasp(pool, k, rng)
+    n = int(pool.link.max()) + 1
+    if n > k:
+        return _random_grasp(pool, k, rng)
+    need = np.ones(n, int) + rng.multinomial(k - n, np.full(n, 1.0 / n))
+    chosen: list[int] = []
+    lim = max(pool.min_dist, 1e-9)
+    for c in rng.permutation(len(pool)):
+        lk = int(pool.link[c])
+        if need[lk] == 0:
+            continue
+        if chosen and np.any(np.linalg.norm(pool.centres[chosen] - pool.centres[c], axis=1) < lim):
+            continue
+        chosen.append(int(c))
+        need[lk] -= 1
+        if len(chosen) == k:
+            return np.array(chosen)
+    return None
 
 
 def _quality_of(pool: Pool, idx: np.ndarray) -> float:

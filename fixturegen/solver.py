@@ -115,7 +115,7 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
         raise NoForceClosure(_describe_certificate(part, cert, len(cand)),
                              direction=cert.direction, margin=cert.margin)
     pin_dist = options.pin_diameter + options.min_pin_gap
-    pool = Pool(_augment(W), cand.pin_centers(options.pin_diameter), pin_dist)
+    pool = Pool(_augment(W), cand.pin_centers(options.pin_diameter), pin_dist, cand.link)
     if options.strategy == "paper":
         idx0, init_steps = initial_grasp(pool, k, np.random.default_rng([options.seed, 0]))
         found = replace(paper_search(pool, idx0, options.max_iterations),

@@ -105,7 +105,7 @@ def test_default_strategy_beats_paper(name):
     assert best.quality_final >= paper.quality_final * (1 - 1e-9)
 
 
-@pytest.mark.parametrize("n", [6, 10])
+@pytest.mark.parametrize("n", [6, 10, 11])
 def test_long_chains_solve(n):
     part = bar_chain(n, length=40.0, width=14.0)
     result = solve(part, SolveOptions(candidates=1200, restarts=8, kicks=8, tolerances=False))
