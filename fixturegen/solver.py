@@ -66,10 +66,9 @@ class _Refiner:
         for _ in range(4):
             local = [self.filt.at(int(current.link[i]), int(current.loop[i]),
                                   current.s[i] + step * offsets) for i in range(len(current))]
-            pool_c = Candidates.concat([current] + local)
             # the current contacts first, the local ones in the canonical order
             # (a mirrored outline runs the other way)
-            tail = pool_c.take(np.arange(len(current), len(pool_c)))
+            tail = Candidates.concat(local)
             pool_c = Candidates.concat([current, tail.take(self.order(tail))])
             pool = Pool(_augment(self.wrench_of(pool_c)), pool_c.pin_centers(self.diameter),
                         self.pin_dist)
