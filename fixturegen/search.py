@@ -20,7 +20,6 @@ product (:func:`swap_qualities`); no Python loop runs over candidates.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -466,10 +465,9 @@ def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, n
 
 def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                    kicks: int = 0, n_starts: int = 0,
-                   refine: Callable[[np.ndarray, float, list[float]],
-                                    tuple[np.ndarray, float, int]] | None = None,
                    width: int = 64, polish: int = 3, rounds: int = 2) -> SearchResult:
-    """Many starts climbed together, the best few polished exactly, then refined.
+    """Many starts climbed together, the best few polished exactly (the solver
+    then refines the winner off the candidate grid).
 
     Start 0 is the paper's initial grasp from the same random stream as
     ``paper``, so both report the same ``quality_initial``; the other starts
@@ -520,7 +518,4 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
         idx, q, n_it = best_improvement(pool, idx0, max_iter)
         best = (q, idx, [q_init, q], n_it)
     q, idx, hist, _ = best
-    if refine is not None:
-        idx, q, more = refine(idx, q, hist)
-        it += more
     return SearchResult(idx, q_init, q, tuple(hist), it, init_steps)

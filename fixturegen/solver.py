@@ -47,39 +47,31 @@ def _describe_certificate(part: Part, cert, n_cand: int) -> str:
             f"{what}, max v.w = {cert.margin:.3g})")
 
 
-class _Refiner:
+def _refine(chosen: Candidates, q: float, history: list[float], filt: CandidateFilter,
+            wrench_of, order, pin_dist: float, diameter: float,
+            max_iter: int) -> tuple[Candidates, float, int]:
     """Continuous refinement: re-search each contact on a fine grid of its own
     outline stretch, shrinking the grid each round (a pattern search in
-    arclength that keeps every feasibility rule)."""
-
-    def __init__(self, cand: Candidates, filt: CandidateFilter, wrench_of, order, pin_dist: float,
-                 diameter: float, max_iter: int) -> None:
-        self.cand, self.filt, self.wrench_of, self.order = cand, filt, wrench_of, order
-        self.pin_dist, self.diameter, self.max_iter = pin_dist, diameter, max_iter
-        self.chosen: Candidates | None = None
-
-    def __call__(self, idx, q, history):
-        current = self.cand.take(idx)
-        iterations = 0
-        step = self.filt.spacing
-        offsets = np.linspace(-1.0, 1.0, 17)
-        for _ in range(4):
-            local = [self.filt.at(int(current.link[i]), int(current.loop[i]),
-                                  current.s[i] + step * offsets) for i in range(len(current))]
-            # the current contacts first, the local ones in the canonical order
-            # (a mirrored outline runs the other way)
-            tail = Candidates.concat(local)
-            pool_c = Candidates.concat([current, tail.take(self.order(tail))])
-            pool = Pool(_augment(self.wrench_of(pool_c)), pool_c.pin_centers(self.diameter),
-                        self.pin_dist)
-            sel, q_new, it = best_improvement(pool, np.arange(len(current)), self.max_iter,
-                                              history)
-            iterations += it
-            if q_new > q:
-                current, q = pool_c.take(sel), q_new
-            step /= 4.0
-        self.chosen = current
-        return idx, q, iterations
+    arclength that keeps every feasibility rule). Returns the refined
+    contacts, their quality and the improvement steps taken."""
+    current = chosen
+    iterations = 0
+    step = filt.spacing
+    offsets = np.linspace(-1.0, 1.0, 17)
+    for _ in range(4):
+        local = [filt.at(int(current.link[i]), int(current.loop[i]),
+                         current.s[i] + step * offsets) for i in range(len(current))]
+        # the current contacts first, the local ones in the canonical order
+        # (a mirrored outline runs the other way)
+        tail = Candidates.concat(local)
+        pool_c = Candidates.concat([current, tail.take(order(tail))])
+        pool = Pool(_augment(wrench_of(pool_c)), pool_c.pin_centers(diameter), pin_dist)
+        sel, q_new, it = best_improvement(pool, np.arange(len(current)), max_iter, history)
+        iterations += it
+        if q_new > q:
+            current, q = pool_c.take(sel), q_new
+        step /= 4.0
+    return current, q, iterations
 
 
 def _augment(W: np.ndarray) -> np.ndarray:
@@ -121,14 +113,16 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
                         init_iterations=init_steps)
         chosen = cand.take(found.indices)
     else:
-        refiner = (_Refiner(cand, filt, wrench_of, lambda cs: canon.order(cs.points, cs.link),
-                            pin_dist, options.pin_diameter,
-                            options.max_iterations) if options.refine else None)
         found = default_search(pool, k, options.seed, options.restarts, options.max_iterations,
-                               options.kicks, options.starts, refiner)
+                               options.kicks, options.starts)
         chosen = cand.take(found.indices)
-        if refiner is not None and refiner.chosen is not None:
-            chosen = refiner.chosen
+        if options.refine:
+            history = list(found.history)
+            chosen, q, more = _refine(chosen, found.quality, history, filt, wrench_of,
+                                      lambda cs: canon.order(cs.points, cs.link), pin_dist,
+                                      options.pin_diameter, options.max_iterations)
+            found = replace(found, quality=q, history=tuple(history),
+                            iterations=found.iterations + more)
     return _assemble(part, options, c, rho, overrides, chosen, wrench_of, found, len(cand),
                      time.perf_counter() - t0, filt)
 
