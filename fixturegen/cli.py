@@ -16,6 +16,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import ConfigError, FixturegenError, ImportFailure
+from .run_templates import DEFAULT as DEFAULT_TEMPLATE
 
 __all__ = ["main"]
 
@@ -81,9 +82,13 @@ def _parser() -> argparse.ArgumentParser:
                    help="take the import settings from a run config")
 
     i = sub.add_parser("init", parents=[common], help="write a commented production config",
-                       description=f"Write {TEMPLATE} with every option, its default and "
-                                   "a comment.")
+                       description=f"Write DIR/{TEMPLATE} from a template (default: "
+                                   f"{DEFAULT_TEMPLATE}, every option with its default "
+                                   "and a comment).")
     i.add_argument("dir", metavar="DIR", nargs="?", type=Path, default=Path("."))
+    i.add_argument("--template", metavar="NAME", default=DEFAULT_TEMPLATE,
+                   help=f"the template to start from (default: {DEFAULT_TEMPLATE}; see --list)")
+    i.add_argument("--list", action="store_true", help="list the templates and exit")
     i.add_argument("--force", action="store_true", help="overwrite an existing file")
     return p
 
@@ -190,20 +195,26 @@ def _cmd_run(args, out) -> int:
     return report.exit_status
 
 
-def template_text() -> str:
-    """The commented config that ``init`` writes (package data)."""
-    from importlib.resources import files
+def template_text(name: str = DEFAULT_TEMPLATE) -> str:
+    """The commented config that ``init --template NAME`` writes (templates/)."""
+    from .run_templates import template
 
-    return (files("fixturegen") / "templates" / TEMPLATE).read_text(encoding="utf-8")
+    return template(name).text
 
 
 def _cmd_init(args, out) -> int:
     from .atomic import write_text
+    from .run_templates import templates
 
+    if args.list:
+        for t in templates().values():
+            print(f"{t.name:<10} {t.description}", file=out)
+        return EXIT_OK
+    text = template_text(args.template)
     target = args.dir / TEMPLATE
     if target.exists() and not args.force:
         raise _Usage(f"{target}: already exists (use --force to overwrite)")
-    write_text(target, template_text())
+    write_text(target, text)
     if not args.quiet:
         print(f"wrote {target}: edit 'inputs' and 'output', then run: fixturegen run {target}",
               file=out)

@@ -1,3 +1,4 @@
+# A plain production run: every option, with its default and what it does.
 # fixturegen production run. Run it with:   fixturegen run production.yaml
 #
 # Every option is listed with its default; delete what you do not change.

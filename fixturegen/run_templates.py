@@ -1,0 +1,65 @@
+"""The production-run templates that ``fixturegen init`` writes.
+
+A template is a YAML file in the top-level ``templates/`` folder, installed
+with the package as ``fixturegen/templates/``. Its name is the file's stem and
+its first line a comment, ``# `` and the one-line description that
+``fixturegen init --list`` prints; adding a template is dropping such a file
+there, nothing else changes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib.resources import files
+from importlib.resources.abc import Traversable
+from pathlib import Path
+
+from .errors import ConfigError
+
+__all__ = ["DEFAULT", "Template", "template", "templates", "template_folder"]
+
+#: The template ``fixturegen init`` writes when none is named.
+DEFAULT = "plain"
+
+
+@dataclass(frozen=True)
+class Template:
+    """One template: its name, its one-line description and its text."""
+
+    name: str
+    description: str
+    text: str
+
+
+def template_folder() -> Traversable:
+    """Where the templates are: inside the installed package, or the
+    ``templates/`` folder of a source checkout (an editable install)."""
+    installed = files("fixturegen") / "templates"
+    if installed.is_dir():
+        return installed
+    return Path(__file__).resolve().parents[1] / "templates"
+
+
+def _describe(text: str) -> str:
+    first = text.split("\n", 1)[0]
+    return first[1:].strip() if first.startswith("#") else ""
+
+
+def templates() -> dict[str, Template]:
+    """Every template by name, sorted by name."""
+    found = {}
+    for entry in template_folder().iterdir():
+        if entry.is_file() and entry.name.endswith(".yaml") and not entry.name.startswith("."):
+            text = entry.read_text(encoding="utf-8")
+            name = entry.name[: -len(".yaml")]
+            found[name] = Template(name, _describe(text), text)
+    return dict(sorted(found.items()))
+
+
+def template(name: str = DEFAULT) -> Template:
+    """The template called ``name``; ConfigError naming the known ones otherwise."""
+    known = templates()
+    if name not in known:
+        raise ConfigError(f"unknown template {name!r} (known: {', '.join(known) or 'none'}; "
+                          "see fixturegen init --list)")
+    return known[name]
