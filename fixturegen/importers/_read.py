@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import logging
 import re
+import threading
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,16 +47,43 @@ class Units:
     warning: str | None = None
 
 
+class _QuietThreads(logging.Filter):
+    """Drops ezdxf's records below CRITICAL from the threads inside
+    :func:`quiet_ezdxf`; other threads' records pass untouched."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.local = threading.local()
+        self.lock = threading.Lock()
+        self.users = 0
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.levelno >= logging.CRITICAL or not getattr(self.local, "depth", 0)
+
+
+_QUIET = _QuietThreads()
+
+
 @contextmanager
 def quiet_ezdxf():
-    """ezdxf logs every repaired handle; the importer reports what matters itself."""
+    """ezdxf logs every repaired handle; the importer reports what matters itself.
+
+    Scoped to the calling thread and the block: a filter on the ``ezdxf``
+    logger while any thread is inside, its level never changed."""
     log = logging.getLogger("ezdxf")
-    level = log.level
-    log.setLevel(logging.CRITICAL)
+    with _QUIET.lock:
+        if _QUIET.users == 0:
+            log.addFilter(_QUIET)
+        _QUIET.users += 1
+    _QUIET.local.depth = getattr(_QUIET.local, "depth", 0) + 1
     try:
         yield
     finally:
-        log.setLevel(level)
+        _QUIET.local.depth -= 1
+        with _QUIET.lock:
+            _QUIET.users -= 1
+            if _QUIET.users == 0:
+                log.removeFilter(_QUIET)
 
 
 def _sniff(data: bytes, name: str) -> None:
