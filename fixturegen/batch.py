@@ -54,7 +54,6 @@ CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "secon
 #: ``parts[].seconds``) and the ``seconds`` column of summary.csv. Paths from the
 #: document root; lists are transparent.
 TIMING_FIELDS = (("search", "seconds"), ("part_seconds",), ("seconds",), ("parts", "seconds"))
-SUMMARY_FILES = ("summary.json", "summary.csv", "summary.pdf")
 # Outputs the default reporters write, for sweeping stale temporary files.
 _SUFFIX_BY_NAME = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf"}
 
@@ -83,7 +82,7 @@ class Outcome:
     """What a worker sends back for one part.
 
     ``files``: (file name, bytes) per reporter, ``result.json`` last.
-    ``kind``: why a part failed: import, solve, timeout, crash, internal.
+    ``kind``: why a part failed (docs/result-json.md lists every ``error_kind``).
     """
 
     index: int

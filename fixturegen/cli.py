@@ -140,25 +140,6 @@ def _cmd_solve(args, out) -> int:
     return EXIT_OK
 
 
-def _describe(part, report=None) -> str:
-    """What ``check`` prints when the importer offers no description of its own."""
-    lines = [f"{part.source or part.name}: {part.n} link(s), {len(part.hinges)} hinge(s), "
-             f"units {part.source_units} (x{part.unit_scale:g} -> mm)"]
-    for i, lk in enumerate(part.links, start=1):
-        c = lk.centroid
-        lines.append(f"  link {i}: {lk.name}  area {lk.area:.2f} mm²  holes {len(lk.holes)}"
-                     f"  centroid ({c[0]:.2f}, {c[1]:.2f})")
-    for j, h in enumerate(part.hinges, start=1):
-        lines.append(f"  hinge {j}: links {h.links[0] + 1}-{h.links[1] + 1} at "
-                     f"({h.point[0]:.3f}, {h.point[1]:.3f})")
-    if part.keepouts:
-        lines.append(f"  keep-outs: {len(part.keepouts)}")
-    lines.append("  chain order: " + " - ".join(lk.name for lk in part.links))
-    for w in part.warnings:
-        lines.append(f"  warning: {w}")
-    return "\n".join(lines)
-
-
 def _cmd_check(args, out) -> int:
     from .plugins import importer_for
 
@@ -173,11 +154,11 @@ def _cmd_check(args, out) -> int:
         else:
             part, report = imp.load(part_path, settings.import_settings), None
     except ImportFailure as exc:
-        raise ImportFailure(exc.detail, source=str(part_path)) from exc
-    try:
-        from .importers.describe import describe
-    except ImportError:
-        describe = _describe
+        # name the file as the user gave it, keeping the error's own class
+        exc.source, exc.args = str(part_path), (f"{part_path}: {exc.detail}",)
+        raise
+    from .importers.describe import describe
+
     print(describe(part, report), file=out)
     return EXIT_OK
 

@@ -266,9 +266,6 @@ class RunConfig:
             return self.parts[path]
         return _resolve(self.base_fields, self.overrides, path, self.base_dir)
 
-    def with_changes(self, **changes) -> RunConfig:
-        return dataclasses.replace(self, **changes)
-
 
 # ---------------------------------------------------------------- line numbers
 

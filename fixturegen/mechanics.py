@@ -17,7 +17,7 @@ from scipy.spatial import ConvexHull, QhullError
 FC_EPS = 1e-9  # a grasp is force closure only when Q1 > FC_EPS (mechanics.md)
 
 __all__ = [
-    "FC_EPS", "wrenches", "simplex_quality", "hull_quality", "quality", "is_force_closure",
+    "FC_EPS", "wrenches", "simplex_quality", "hull_quality",
     "qinf", "zonotope_facet", "simplex_facets", "fc_certificate", "Certificate", "min_peak_forces",
 ]
 
@@ -91,17 +91,6 @@ def hull_quality(W: np.ndarray) -> tuple[float, np.ndarray | None]:
     if q <= FC_EPS:
         return 0.0, None
     return q, normals[i]
-
-
-def quality(W: np.ndarray) -> float:
-    """Q1 of wrenches ``W (k, m)``: closed form for a simplex, Qhull otherwise."""
-    k, m = W.shape
-    return simplex_quality(W) if k == m + 1 else hull_quality(W)[0]
-
-
-def is_force_closure(W: np.ndarray) -> bool:
-    """Force closure in floating point: ``Q1 > 1e-9`` (mechanics.md)."""
-    return quality(W) > FC_EPS
 
 
 def simplex_facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -14,7 +14,7 @@ left, ``n = (-t_y, t_x)``, and the forward direction of interfaces.md §3,
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 from typing import Protocol
 
@@ -336,13 +336,15 @@ class Link:
     name: str
     outer: Loop
     holes: tuple[Loop, ...] = ()
-    flatten_tol: float = field(default=0.0, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "outer", self.outer.oriented(ccw=True))
         object.__setattr__(self, "holes", tuple(h.oriented(ccw=False) for h in self.holes))
-        if self.flatten_tol <= 0:
-            object.__setattr__(self, "flatten_tol", max(self.outer.length, 1e-9) * 2e-6)
+
+    @property
+    def flatten_tol(self) -> float:
+        """Chord error of :attr:`polygon`, mm: 2e-6 of the outline's length."""
+        return max(self.outer.length, 1e-9) * 2e-6
 
     @property
     def loops(self) -> tuple[Loop, ...]:
