@@ -1,4 +1,4 @@
-"""The ``fixturegen`` command (interfaces.md §2).
+"""The ``fixturegen`` command (docs/cli.md).
 
 Exit status: 0 success; 1 a part could not be imported or solved (one line
 naming the file and the reason); 2 bad usage or a bad config. Errors are one

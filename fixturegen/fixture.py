@@ -1,6 +1,6 @@
 """Making the grasp buildable: locator tolerances and the load check.
 
-Tolerances follow the sufficient condition proven in mechanics.md and
+Tolerances follow the sufficient condition proven in docs/mechanics.md and
 docs/fixture.md: for unit vectors ``u_1 .. u_k`` (one per locator) and
 ``r = alpha * Q``, a locator i may sit anywhere on its outline stretch where
 ``u_j . w'_i >= r`` for every ``j != i``; any combination of such placements
@@ -121,7 +121,7 @@ class _Geometry:
         self.h0 = filt.spacing / 16.0
 
     def wrench_of(self, cs: Candidates) -> np.ndarray:
-        """Wrenches in the frame of mechanics.md, the one ``result.wrenches()`` and
+        """Wrenches in the frame of docs/mechanics.md, the one ``result.wrenches()`` and
         result.json use (the search may work in a rotated frame of its own)."""
         return wrenches(cs.points, cs.normals, cs.link, self.hinges, self.c, self.rho)
 
@@ -452,7 +452,7 @@ def tolerance_intervals(result: Result, filt: CandidateFilter, alpha: float = 0.
     """(minus, plus) in mm for each locator; plus runs along the loop direction.
 
     The certificate is computed in the frame of ``result.wrenches()``
-    (mechanics.md), whatever frame the search used.
+    (docs/mechanics.md), whatever frame the search used.
 
     method: ``facets`` uses the facet normals of the optimal simplex;
     ``widened`` (default) also tries the evenly grown vectors and keeps

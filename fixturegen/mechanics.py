@@ -1,4 +1,4 @@
-"""Generalized wrenches, force closure and grasp quality (mechanics.md).
+"""Generalized wrenches, force closure and grasp quality (docs/mechanics.md).
 
 Everything here is vectorized over contacts; shapes are in the docstrings.
 m = n + 2 is the dimension of the generalized wrench space, k the number of
@@ -14,7 +14,7 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
-FC_EPS = 1e-9  # a grasp is force closure only when Q1 > FC_EPS (mechanics.md)
+FC_EPS = 1e-9  # a grasp is force closure only when Q1 > FC_EPS (docs/mechanics.md)
 
 __all__ = [
     "FC_EPS", "wrenches", "simplex_quality", "hull_quality",

@@ -7,7 +7,7 @@ Every length is in millimetres.
 
 Orientation convention: outer loops run counter-clockwise, hole loops
 clockwise, so the unit normal into the material is always the tangent turned
-left, ``n = (-t_y, t_x)``, and the forward direction of interfaces.md §3,
+left, ``n = (-t_y, t_x)``, and the forward direction of docs/result-json.md,
 ``t = (n_y, -n_x)``, is the loop's own direction.
 """
 
@@ -430,7 +430,7 @@ class Part:
 
     @cached_property
     def reference_point(self) -> np.ndarray:
-        """Default c: area-weighted mean of the link centroids (mechanics.md)."""
+        """Default c: area-weighted mean of the link centroids (docs/mechanics.md)."""
         areas = np.array([lk.area for lk in self.links])
         cents = np.array([lk.centroid for lk in self.links])
         return areas @ cents / areas.sum()

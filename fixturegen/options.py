@@ -42,7 +42,7 @@ class SolveOptions:
     corner_clearance: no candidate closer than this (mm, along the outline) to a
         sharp corner; default 0.5 % of the part's size.
     use_holes: allow contacts on holes other than hinge pin holes.
-    reference_point, torque_scale: overrides of c and rho (mechanics.md).
+    reference_point, torque_scale: overrides of c and rho (docs/mechanics.md).
     max_iterations: cap on improvement steps per start.
     refine: continuous refinement of each contact along its edge.
     pin_diameter: locator pin diameter, mm.

@@ -1,4 +1,4 @@
-"""What a solve produces, and its ``result.json`` form (interfaces.md §3)."""
+"""What a solve produces, and its ``result.json`` form (docs/result-json.md)."""
 
 from __future__ import annotations
 
@@ -89,7 +89,7 @@ class Result:
             "inf")
 
     def wrenches(self) -> np.ndarray:
-        """``(k, m)`` generalized wrenches of the locators (mechanics.md)."""
+        """``(k, m)`` generalized wrenches of the locators (docs/mechanics.md)."""
         from .mechanics import wrenches
 
         pts = np.array([lc.point for lc in self.locators])
@@ -99,7 +99,7 @@ class Result:
                         np.array(self.reference_point), self.torque_scale)
 
     def to_json(self) -> dict[str, Any]:
-        """The ``result.json`` document of interfaces.md §3 (plus extensions)."""
+        """The ``result.json`` document of docs/result-json.md (plus extensions)."""
         part = self.part
         locs = []
         for lc in self.locators:

@@ -29,7 +29,7 @@ def _rot(p, centre, angle):
 
 def forward(p, link, q, c, hinges):
     """Position of body point ``p`` of 0-based ``link`` at configuration
-    ``q = (x, y, theta, phi_1..)`` (mechanics.md), by composing rotations."""
+    ``q = (x, y, theta, phi_1..)`` (docs/mechanics.md), by composing rotations."""
     x = np.asarray(p, float)
     # innermost first: the last hinge turns only the links beyond it
     for j in reversed(range(len(hinges))):

@@ -25,7 +25,7 @@ PARTS = {
 
 
 def recompute_q1(doc: dict) -> float:
-    """Q1 from result.json alone, with mechanics.md's formula written out again
+    """Q1 from result.json alone, with docs/mechanics.md's formula written out again
     and Qhull instead of the closed form."""
     c = np.array(doc["reference_point"])
     rho = doc["torque_scale"]

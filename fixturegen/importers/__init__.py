@@ -22,7 +22,7 @@ __all__ = ["Importer", "ImportSettings", "load_part"]
 
 @dataclass(frozen=True)
 class ImportSettings:
-    """How to read a drawing (interfaces.md §1 and §4).
+    """How to read a drawing (docs/dxf-convention.md, docs/config.md).
 
     links, hinges, keepout: layer name patterns (fnmatch, case-insensitive).
     hinge_source: ``layer`` (marks on hinge layers) or ``holes`` (coincident

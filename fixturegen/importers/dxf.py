@@ -1,6 +1,6 @@
 """The DXF importer: a drawing in, a validated serial chain out.
 
-The convention it reads is interfaces.md §1; docs/importer.md describes it as
+The convention it reads is docs/dxf-convention.md; docs/importer.md describes it as
 implemented (link naming, chain order, units, ``hinge_source: holes``, errors).
 :func:`read_outlines` stops before any chain validation, for drawings that are
 not (yet) prepared as parts; :meth:`DxfImporter.load_with_report` adds what

@@ -1,4 +1,4 @@
-"""``PART.result.json``: the result document of interfaces.md §3."""
+"""``PART.result.json``: the result document of docs/result-json.md."""
 
 from __future__ import annotations
 

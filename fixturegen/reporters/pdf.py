@@ -357,7 +357,7 @@ class _Sheet:
         self._scale_bar(scale)
 
     def _reference_mark(self) -> None:
-        """The reference point c of mechanics.md, as a small cross."""
+        """The reference point c of docs/mechanics.md, as a small cross."""
         from reportlab.graphics.shapes import Line, String
 
         x, y = self.to_pt(self.sc.reference)
