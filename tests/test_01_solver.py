@@ -6,15 +6,14 @@ import math
 
 import numpy as np
 import pytest
+from common import SEARCH_ONLY
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
-from fixturegen import NoForceClosure, SolveOptions, solve
+from fixturegen import NoForceClosure, solve
 from fixturegen.candidates import sample_candidates
 from fixturegen.testing import bar_chain, disc_on_hinge, plate_with_hole, random_chain
-
-FAST = SolveOptions(candidates=500, restarts=8, kicks=8, tolerances=False)
 
 PARTS = {
     "plate": plate_with_hole,
@@ -44,7 +43,7 @@ def recompute_q1(doc: dict) -> float:
 @pytest.mark.parametrize("name", PARTS)
 def test_result_is_force_closure_and_recomputable(name):
     part = PARTS[name]()
-    result = solve(part, FAST)
+    result = solve(part, SEARCH_ONLY)
     doc = result.to_json()
     assert doc["force_closure"] is True
     assert len(doc["locators"]) == part.n + 3
@@ -60,12 +59,12 @@ def test_result_is_force_closure_and_recomputable(name):
 
 def test_no_force_closure_certificate_for_disc_on_hinge():
     with pytest.raises(NoForceClosure) as err:
-        solve(disc_on_hinge(), FAST)
+        solve(disc_on_hinge(), SEARCH_ONLY)
     assert "torque at hinge 1" in str(err.value)
     assert err.value.direction is not None
     # the certificate: no candidate wrench has a component along it
     part = disc_on_hinge()
-    opts = FAST
+    opts = SEARCH_ONLY
     cand, _ = sample_candidates(part, opts)
     from fixturegen.mechanics import wrenches
 
@@ -79,7 +78,7 @@ def test_generic_parts_have_no_certificate():
 
     for name in PARTS:
         part = PARTS[name]()
-        cand, _ = sample_candidates(part, FAST)
+        cand, _ = sample_candidates(part, SEARCH_ONLY)
         W = wrenches(cand.points, cand.normals, cand.link, part.hinge_points,
                      part.reference_point, part.torque_scale())
         assert fc_certificate(W) is None, name
@@ -87,9 +86,9 @@ def test_generic_parts_have_no_certificate():
 
 def test_same_seed_same_result_other_seed_other_search():
     part = bar_chain(3)
-    a = solve(part, FAST.with_changes(seed=4)).to_json()
-    b = solve(part, FAST.with_changes(seed=4)).to_json()
-    c = solve(part, FAST.with_changes(seed=5)).to_json()
+    a = solve(part, SEARCH_ONLY.with_changes(seed=4)).to_json()
+    b = solve(part, SEARCH_ONLY.with_changes(seed=4)).to_json()
+    c = solve(part, SEARCH_ONLY.with_changes(seed=5)).to_json()
     for d in (a, b, c):
         d["search"].pop("seconds")
     assert a == b
@@ -99,8 +98,8 @@ def test_same_seed_same_result_other_seed_other_search():
 @pytest.mark.parametrize("name", PARTS)
 def test_default_strategy_beats_paper(name):
     part = PARTS[name]()
-    paper = solve(part, FAST.with_changes(strategy="paper"))
-    best = solve(part, FAST)
+    paper = solve(part, SEARCH_ONLY.with_changes(strategy="paper"))
+    best = solve(part, SEARCH_ONLY)
     assert best.quality_initial == pytest.approx(paper.quality_initial)  # same start
     assert best.quality_final >= paper.quality_final * (1 - 1e-9)
 
@@ -108,7 +107,7 @@ def test_default_strategy_beats_paper(name):
 @pytest.mark.parametrize("n", [6, 10, 11])
 def test_long_chains_solve(n):
     part = bar_chain(n, length=40.0, width=14.0)
-    result = solve(part, SolveOptions(candidates=1200, restarts=8, kicks=8, tolerances=False))
+    result = solve(part, SEARCH_ONLY.with_changes(candidates=1200))
     assert result.force_closure
     assert len(result.locators) == n + 3
     assert recompute_q1(result.to_json()) == pytest.approx(result.quality_final, rel=1e-6)
@@ -116,7 +115,7 @@ def test_long_chains_solve(n):
 
 def test_overrides_are_reported():
     part = bar_chain(2)
-    r = solve(part, FAST.with_changes(torque_scale=50.0, reference_point=(1.0, 2.0)))
+    r = solve(part, SEARCH_ONLY.with_changes(torque_scale=50.0, reference_point=(1.0, 2.0)))
     doc = r.to_json()
     assert doc["torque_scale"] == 50.0 and doc["reference_point"] == [1.0, 2.0]
     assert set(doc["overrides"]) == {"torque_scale", "reference_point"}
@@ -147,7 +146,7 @@ _BASE = {}
 def test_quality_invariant_under_similarity(name, angle, scale, mirror, dx, dy):
     part = INVARIANT_PARTS[name]
     # pins scale with the part, so feasibility is the same after scaling
-    opts = FAST.with_changes(pin_diameter=2.0)
+    opts = SEARCH_ONLY.with_changes(pin_diameter=2.0)
     if name not in _BASE:
         _BASE[name] = solve(part, opts).quality_final
     m, off = _similarity(angle, scale, mirror, dx, dy)

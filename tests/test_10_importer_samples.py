@@ -10,6 +10,7 @@ import ezdxf
 import numpy as np
 import pytest
 import shapely
+from common import SAMPLES
 from ezdxf import path as dxfpath
 from shapely.geometry import LineString
 
@@ -19,7 +20,6 @@ from fixturegen.importers.describe import describe
 from fixturegen.importers.dxf import DxfImporter, read_outlines
 from fixturegen.model import Arc, Curve, Segment
 
-SAMPLES = Path(__file__).resolve().parents[1] / "samples"
 _spec = importlib.util.spec_from_file_location("importer_samples_generate",
                                                SAMPLES / "generate.py")
 GEN = importlib.util.module_from_spec(_spec)

@@ -5,13 +5,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from common import SEARCH
 
-from fixturegen import SolveOptions, solve
+from fixturegen import solve
 from fixturegen.mechanics import min_peak_forces, qinf
 from fixturegen.options import LoadSpec
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
 
-OPTS = SolveOptions(restarts=8, kicks=8, tolerances=False)
 PARTS = {"plate": plate_with_hole, "bar_chain2": lambda: bar_chain(2),
          "bar_chain4": lambda: bar_chain(4),
          "random3": lambda: random_chain(3, np.random.default_rng(7))}
@@ -32,7 +32,7 @@ def peak_by_null_space(W: np.ndarray, load: np.ndarray) -> tuple[np.ndarray, flo
 
 @pytest.fixture(scope="module", params=list(PARTS))
 def solved(request):
-    return solve(PARTS[request.param](), OPTS)
+    return solve(PARTS[request.param](), SEARCH)
 
 
 def test_lp_agrees_with_null_space_on_random_loads(solved):
@@ -64,7 +64,7 @@ def test_worst_unit_load_needs_one_over_qinf(solved):
 def test_configured_load_and_the_locator_that_carries_most():
     part = bar_chain(3)
     spec = LoadSpec(force=(12.0, -30.0), moment=450.0, hinge_moments=(80.0, -20.0))
-    res = solve(part, OPTS.with_changes(load=spec))
+    res = solve(part, SEARCH.with_changes(load=spec))
     rho = res.torque_scale
     load = np.array([12.0, -30.0, 450.0 / rho, 80.0 / rho, -20.0 / rho])
     check = res.load_check

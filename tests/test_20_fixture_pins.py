@@ -6,16 +6,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
-from _samples import SAMPLE_FILES, SAMPLES, load_sample
+from common import SAMPLES, SEARCH, load_sample
 from shapely.geometry import Point, Polygon
 
-from fixturegen import SolveOptions, solve
+from fixturegen import solve
 from fixturegen.candidates import sample_candidates
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
 
 CODE_PARTS = {"bar_chain3": lambda: bar_chain(3), "plate": plate_with_hole,
               "random4": lambda: random_chain(4, np.random.default_rng(3))}
-OPTS = SolveOptions(restarts=8, kicks=8)
 
 
 def pin_problems(result, clearance: float = 0.0) -> list[str]:
@@ -41,11 +40,6 @@ def pin_problems(result, clearance: float = 0.0) -> list[str]:
                 out.append(f"{lc.id}: {clearance - depth:.4f} mm from link {j + 1}, "
                            f"needs {clearance}")
     return out
-
-
-@pytest.fixture(scope="module", params=SAMPLE_FILES, ids=[p.stem for p in SAMPLE_FILES])
-def sample_result(request):
-    return solve(load_sample(request.param), OPTS)
 
 
 def test_pins_never_overlap_any_sample(sample_result):
@@ -80,7 +74,7 @@ def test_pins_stay_apart_anywhere_in_their_intervals(sample_result):
 
 @pytest.mark.parametrize("name", CODE_PARTS)
 def test_pins_keep_clearance_from_other_links(name):
-    res = solve(CODE_PARTS[name](), OPTS.with_changes(pin_clearance=1.5))
+    res = solve(CODE_PARTS[name](), SEARCH.with_changes(pin_clearance=1.5))
     assert pin_problems(res, clearance=1.5) == []
 
 
@@ -92,15 +86,15 @@ def test_pin_rule_rejects_a_pocket_the_pin_cannot_reach():
     outer = polygon_loop([(0, 0), (60, 0), (60, 40), (32, 40), (32, 15), (28, 15), (28, 40),
                           (0, 40)])
     part = Part((Link("LINK-U", outer),))
-    res = solve(part, OPTS)
+    res = solve(part, SEARCH)
     slot = Polygon([(28, 15), (32, 15), (32, 40), (28, 40)])
     walls = slot.buffer(1e-6)  # the slot's walls and floor, not its open mouth
     for lc in res.locators:
         assert not walls.covers(Point(lc.point)), lc
     assert pin_problems(res) == []
     # the rule, not the search, keeps pins out: ideal points may sit in the slot
-    points, _ = sample_candidates(part, OPTS.with_changes(pin_diameter=0.0))
-    pins, _ = sample_candidates(part, OPTS)
+    points, _ = sample_candidates(part, SEARCH.with_changes(pin_diameter=0.0))
+    pins, _ = sample_candidates(part, SEARCH)
     assert shapely.covers(walls, shapely.points(points.points)).sum() > 50
     assert not shapely.covers(walls, shapely.points(pins.points)).any()
 
@@ -108,7 +102,7 @@ def test_pin_rule_rejects_a_pocket_the_pin_cannot_reach():
 def test_min_pin_gap_is_kept():
     part = bar_chain(2)
     gap = 8.0
-    res = solve(part, OPTS.with_changes(min_pin_gap=gap))
+    res = solve(part, SEARCH.with_changes(min_pin_gap=gap))
     c = np.array([lc.pin_center for lc in res.locators])
     dist = np.linalg.norm(c[:, None] - c[None], axis=2)[np.triu_indices(len(c), 1)]
     assert dist.min() >= res.options.pin_diameter + gap - 1e-9
@@ -116,17 +110,17 @@ def test_min_pin_gap_is_kept():
 
 def test_keepouts_from_config_and_drawing_are_kept():
     part = plate_with_hole()
-    free = solve(part, OPTS)
+    free = solve(part, SEARCH)
     # a keep-out around the first locator of the free solution must push it away
     p = np.array(free.locators[0].point)
     box = tuple(map(tuple, p + np.array([[-6, -6], [6, -6], [6, 6], [-6, 6]])))
-    res = solve(part, OPTS.with_changes(keepouts=(box,)))
+    res = solve(part, SEARCH.with_changes(keepouts=(box,)))
     ko = Polygon(box)
     for lc in res.locators:
         assert Point(lc.pin_center).buffer(0.5 * lc.pin_diameter).distance(ko) > 0, lc
     truck = SAMPLES / "truck.dxf"
     if truck.exists():
-        t = solve(load_sample(truck), OPTS)
+        t = solve(load_sample(truck), SEARCH)
         assert t.part.keepouts, "truck.dxf draws a keep-out"
         zone = shapely.union_all(list(t.part.keepouts))
         for lc in t.locators:
@@ -135,15 +129,15 @@ def test_keepouts_from_config_and_drawing_are_kept():
 
 def test_allowed_links_and_reachable_region():
     part = bar_chain(3)
-    free = solve(part, OPTS)
+    free = solve(part, SEARCH)
     assert 2 in {lc.link for lc in free.locators}
-    res = solve(part, OPTS.with_changes(allowed_links=(1, 3)))
+    res = solve(part, SEARCH.with_changes(allowed_links=(1, 3)))
     assert {lc.link for lc in res.locators} <= {1, 3}
     # reachable: everything but the far end of the last link
     b = shapely.bounds(shapely.union_all([lk.polygon for lk in part.links]))
     x_cut = b[0] + 0.85 * (b[2] - b[0])
     assert max(lc.point[0] for lc in free.locators) > x_cut
     region = ((b[0] - 5, b[1] - 5), (x_cut, b[1] - 5), (x_cut, b[3] + 5), (b[0] - 5, b[3] + 5))
-    res = solve(part, OPTS.with_changes(reachable=(region,)))
+    res = solve(part, SEARCH.with_changes(reachable=(region,)))
     for lc in res.locators:
         assert Polygon(region).covers(Point(lc.point)), lc

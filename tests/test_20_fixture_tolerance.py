@@ -13,9 +13,9 @@ import json
 
 import numpy as np
 import pytest
-from _samples import SAMPLE_FILES, load_sample
+from common import SEARCH
 
-from fixturegen import SolveOptions, solve
+from fixturegen import solve
 from fixturegen.candidates import sample_candidates
 from fixturegen.fixture import keep_pins_apart, ldp_direction, tolerance_intervals
 from fixturegen.mechanics import hull_quality, simplex_quality, wrenches
@@ -24,7 +24,6 @@ from fixturegen.testing import bar_chain, plate_with_hole, random_chain
 CODE_PARTS = {"bar_chain3": lambda: bar_chain(3), "plate": plate_with_hole,
               "random3": lambda: random_chain(3, np.random.default_rng(5)),
               "random5": lambda: random_chain(5, np.random.default_rng(2))}
-OPTS = SolveOptions(restarts=8, kicks=8)
 DRAWS = 2000
 
 
@@ -61,11 +60,6 @@ def check_intervals(result, seed: int = 0) -> None:
     assert hull_quality(Ws[worst])[0] >= target * (1 - 1e-7)
 
 
-@pytest.fixture(scope="module", params=SAMPLE_FILES, ids=[p.stem for p in SAMPLE_FILES])
-def sample_result(request):
-    return solve(load_sample(request.param), OPTS)
-
-
 def test_random_placements_inside_intervals_never_fail_samples(sample_result):
     check_intervals(sample_result)
     widths = [sum(lc.tolerance_mm) for lc in sample_result.locators]
@@ -75,7 +69,7 @@ def test_random_placements_inside_intervals_never_fail_samples(sample_result):
 @pytest.mark.parametrize("name", CODE_PARTS)
 @pytest.mark.parametrize("alpha", [0.5, 0.8])
 def test_random_placements_inside_intervals_never_fail_code_parts(name, alpha):
-    res = solve(CODE_PARTS[name](), OPTS.with_changes(tolerance_alpha=alpha))
+    res = solve(CODE_PARTS[name](), SEARCH.with_changes(tolerance_alpha=alpha))
     check_intervals(res, seed=1)
 
 
@@ -83,7 +77,7 @@ def test_check_detects_intervals_that_are_too_wide():
     """The placement check is able to fail: doubling the intervals breaks it."""
     from dataclasses import replace
 
-    res = solve(bar_chain(3), OPTS)
+    res = solve(bar_chain(3), SEARCH)
     wide = replace(res, locators=tuple(
         replace(lc, tolerance_mm=(3 * lc.tolerance_mm[0] + 5, 3 * lc.tolerance_mm[1] + 5))
         for lc in res.locators))
@@ -99,7 +93,7 @@ def frame(result):
 
 @pytest.mark.parametrize("name", ["bar_chain3", "random5"])
 def test_widened_intervals_contain_the_facet_normal_ones_at_the_minimum(name):
-    res = solve(CODE_PARTS[name](), OPTS)
+    res = solve(CODE_PARTS[name](), SEARCH)
     filt = frame(res)
     facets = np.array(tolerance_intervals(res, filt, 0.5, method="facets"))
     wide = np.array(tolerance_intervals(res, filt, 0.5))
@@ -114,7 +108,7 @@ def test_widened_intervals_contain_the_facet_normal_ones_at_the_minimum(name):
 
 def test_intervals_stop_where_the_pin_stops_fitting():
     """Every sampled placement inside the intervals is a usable candidate."""
-    res = solve(plate_with_hole(), OPTS)
+    res = solve(plate_with_hole(), SEARCH)
     filt = frame(res)
     for lc in res.locators:
         s = lc.s + np.linspace(-lc.tolerance_mm[0], lc.tolerance_mm[1], 400)
@@ -140,7 +134,7 @@ def test_ldp_direction_is_the_distance_to_the_hull():
 
 
 def test_result_json_carries_pins_and_tolerances(tmp_path):
-    res = solve(bar_chain(2), OPTS)
+    res = solve(bar_chain(2), SEARCH)
     doc = json.loads(json.dumps(res.to_json()))
     assert doc["tolerance_alpha"] == 0.5
     for d in doc["locators"]:
@@ -149,5 +143,5 @@ def test_result_json_carries_pins_and_tolerances(tmp_path):
         assert len(d["pin_center"]) == 2 and d["pin_diameter"] == 6.0
         p, n = np.array(d["point"]), np.array(d["normal"])
         assert np.allclose(d["pin_center"], p - 3.0 * n, atol=1e-5)
-    assert "tolerance_mm" not in solve(bar_chain(2), OPTS.with_changes(
+    assert "tolerance_mm" not in solve(bar_chain(2), SEARCH.with_changes(
         tolerances=False)).to_json()["locators"][0]

@@ -12,13 +12,12 @@ from pathlib import Path
 import ezdxf
 import numpy as np
 import pytest
+from common import QUICK
 
-from fixturegen import SolveOptions, solve
+from fixturegen import solve
 from fixturegen.reporters import ReportContext
 from fixturegen.reporters.dxf import LAYERS, DxfReporter
 from fixturegen.testing import bar_chain, plate_with_hole
-
-FAST = SolveOptions(restarts=2, kicks=4, candidates=600)
 
 
 def write_part_dxf(part, path: Path, insunits: int = 4) -> None:
@@ -44,7 +43,7 @@ def _case(tmp: Path, part, insunits=4):
     src = tmp / f"{part.name}.dxf"
     write_part_dxf(part, src, insunits)
     part = dataclasses.replace(part, source=src.name)
-    result = solve(part, FAST)
+    result = solve(part, QUICK)
     out = tmp / f"{part.name}.fixture.dxf"
     DxfReporter().write(result, out, ReportContext(source_path=src, version="test"))
     return src, out, result
@@ -120,7 +119,7 @@ def test_labels_and_title_block(chain_mm):
 
 
 def test_part_built_in_code_gets_a_new_drawing(tmp_path):
-    result = solve(bar_chain(2), FAST)
+    result = solve(bar_chain(2), QUICK)
     out = tmp_path / "chain2.fixture.dxf"
     DxfReporter().write(result, out, ReportContext())
     doc = ezdxf.readfile(out)

@@ -12,15 +12,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from common import QUICK, SAMPLES
 from pypdf import PdfReader
 
-from fixturegen import SolveOptions, solve
+from fixturegen import solve
 from fixturegen.reporters import ReportContext
 from fixturegen.reporters.json import JsonReporter
 from fixturegen.reporters.pdf import PdfReporter
 from fixturegen.testing import bar_chain, plate_with_hole
 
-FAST = SolveOptions(restarts=2, kicks=4, candidates=600)
 PARTS = {"plate": plate_with_hole, "chain3": lambda: bar_chain(3),
          "chain5": lambda: bar_chain(5)}
 
@@ -28,7 +28,7 @@ PARTS = {"plate": plate_with_hole, "chain3": lambda: bar_chain(3),
 @pytest.fixture(scope="module", params=sorted(PARTS))
 def report(request, tmp_path_factory):
     tmp = tmp_path_factory.mktemp(request.param)
-    result = solve(PARTS[request.param](), FAST)
+    result = solve(PARTS[request.param](), QUICK)
     src = tmp / f"{request.param}.dxf"
     src.write_bytes(b"a stand-in source drawing\n")
     ctx = ReportContext(source_path=src, config_hash="cfg-0123abcd", version="9.8.7")
@@ -105,12 +105,12 @@ def test_drawing_page_has_ink_in_the_frame(report):
 
 def test_report_of_a_sample_drawing(tmp_path):
     """A real drawing from the samples, when the importer has produced them."""
-    sample = Path(__file__).parents[1] / "samples" / "pliers.dxf"
+    sample = SAMPLES / "pliers.dxf"
     if not sample.exists():
         pytest.skip("samples/pliers.dxf not generated")
     from fixturegen.importers import load_part
 
-    result = solve(load_part(sample), FAST)
+    result = solve(load_part(sample), QUICK)
     out = tmp_path / "pliers.report.pdf"
     PdfReporter().write(result, out, ReportContext(source_path=sample))
     text = _text(out)

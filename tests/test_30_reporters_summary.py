@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import re
 
+from common import QUICK
 from pypdf import PdfReader
 
-from fixturegen import SolveOptions, solve
+from fixturegen import solve
 from fixturegen.reporters.summary_pdf import write_summary_pdf
 from fixturegen.testing import bar_chain, plate_with_hole
 
@@ -16,10 +17,9 @@ def _flat(s: str) -> str:
 
 
 def test_summary_lists_parts_and_errors(tmp_path):
-    opts = SolveOptions(restarts=1, kicks=2, candidates=400)
     rows = []
     for part in (plate_with_hole(), bar_chain(3)):
-        r = solve(part, opts)
+        r = solve(part, QUICK)
         rows.append({"source": f"drawings/{part.name}.dxf", "status": "ok", "links": part.n,
                      "quality_initial": round(r.quality_initial, 9),
                      "quality": round(r.quality_final, 9), "seconds": 0.1, "error": None,

@@ -11,21 +11,18 @@ from pathlib import Path
 
 import ezdxf
 import pytest
+from common import BAD_FILES, SAMPLE_FILES, SAMPLES, run_config_text
 
 from fixturegen.batch import TIMING_FIELDS, Job, Outcome, run_batch, run_part, strip_timing
 from fixturegen.config import parse_config
 
-ROOT = Path(__file__).resolve().parents[1]
-SAMPLES = ROOT / "samples"
-GOOD = sorted(p.name for p in SAMPLES.glob("*.dxf"))
-BAD = sorted(p.name for p in (SAMPLES / "bad").glob("*.dxf"))
-FAST = "solver: {candidates: 600, restarts: 2, kicks: 4}\n"
+GOOD = [p.name for p in SAMPLE_FILES]
+BAD = [p.name for p in BAD_FILES]
 QUICK = "report: {summary_pdf: false}\n"
 
 
 def config(tmp_path: Path, inputs, extra: str = "", name: str = "production.yaml"):
-    text = (f"inputs: {json.dumps([str(i) for i in inputs])}\noutput: out\n" + FAST +
-            "overrides:\n  - {match: caliper_holes.dxf, hinge_source: holes}\n" + extra)
+    text = run_config_text(inputs, extra)
     path = tmp_path / name
     path.write_text(text, encoding="utf-8")
     return parse_config(text, name=str(path), base_dir=tmp_path, path=path)

@@ -9,15 +9,13 @@ from pathlib import Path
 
 import pytest
 import yaml
+from common import QUICK, QUICK_YAML, ROOT, SAMPLES, run_config_text
 
 from fixturegen.cli import main, template_text
 from fixturegen.config import load_config, parse_config, schema_rows, schema_table
 from fixturegen.errors import ConfigError
 from fixturegen.importers import ImportSettings
 from fixturegen.options import LoadSpec, SolveOptions
-
-ROOT = Path(__file__).resolve().parents[1]
-SAMPLES = ROOT / "samples"
 
 
 def run_config(tmp_path: Path, text: str, capsys) -> tuple[int, str]:
@@ -175,3 +173,14 @@ def test_config_error_is_a_value_error():
         parse_config("inputs: 3\n")
     with pytest.raises(ConfigError, match=r"config\.yaml:1: inputs: expected a list"):
         parse_config("inputs: 3\n")
+
+
+def test_the_tests_quick_config_line_gives_the_quick_options(tmp_path):
+    """The YAML the batch and CLI tests write and the options the Python tests
+    pass are one set of settings."""
+    assert QUICK_YAML.startswith("solver: {") and "candidates: 600" in QUICK_YAML
+    (tmp_path / "a.dxf").write_bytes(b"")
+    cfg = parse_config(run_config_text([tmp_path / "a.dxf"]), base_dir=tmp_path)
+    assert cfg.settings_for(tmp_path / "a.dxf").solve_options == QUICK
+    holes = cfg.settings_for(tmp_path / "caliper_holes.dxf").import_settings
+    assert holes.hinge_source == "holes"

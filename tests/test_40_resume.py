@@ -13,11 +13,10 @@ import time
 from pathlib import Path
 
 import ezdxf
+from common import SAMPLES, run_config_text
 
 from fixturegen.batch import strip_timing
 
-ROOT = Path(__file__).resolve().parents[1]
-SAMPLES = ROOT / "samples"
 NAMES = ["caliper_holes.dxf", "chain5.dxf", "laptop.dxf", "pliers.dxf", "scissors.dxf",
          "stapler.dxf", "truck.dxf"]
 
@@ -34,10 +33,7 @@ def copy_inputs(folder: Path) -> list[str]:
 def write_config(folder: Path, inputs: list[str]) -> Path:
     folder.mkdir()
     path = folder / "production.yaml"
-    path.write_text(f"inputs: {json.dumps(inputs)}\noutput: out\n"
-                    "solver: {candidates: 600, restarts: 2, kicks: 4}\n"
-                    "executor: {kind: process, workers: 2}\n"
-                    "overrides:\n  - {match: caliper_holes.dxf, hinge_source: holes}\n",
+    path.write_text(run_config_text(inputs, "executor: {kind: process, workers: 2}\n"),
                     encoding="utf-8")
     return path
 

@@ -9,14 +9,12 @@ import sys
 from pathlib import Path
 
 import pytest
+from common import BAD_FILES, SAMPLES, run_config_text
 
 from fixturegen import __version__
 from fixturegen.cli import main
 
-ROOT = Path(__file__).resolve().parents[1]
-SAMPLES = ROOT / "samples"
-BAD = sorted((SAMPLES / "bad").glob("*.dxf"))
-FAST = "solver: {candidates: 600, restarts: 2, kicks: 4}\n"
+BAD = BAD_FILES
 
 
 def cli(capsys, *args: str) -> tuple[int, str, str]:
@@ -27,8 +25,7 @@ def cli(capsys, *args: str) -> tuple[int, str, str]:
 
 def fast_config(tmp_path: Path) -> Path:
     cfg = tmp_path / "fast.yaml"
-    cfg.write_text("inputs: []\n" + FAST + "overrides:\n  - {match: caliper_holes.dxf, "
-                   "hinge_source: holes}\n", encoding="utf-8")
+    cfg.write_text(run_config_text([]), encoding="utf-8")
     return cfg
 
 
@@ -141,8 +138,8 @@ def test_init_then_run(tmp_path, capsys):
 
 def test_run_exit_1_when_a_part_fails(tmp_path, capsys):
     cfg = tmp_path / "p.yaml"
-    cfg.write_text(f'inputs: ["{SAMPLES / "pliers.dxf"}", "{SAMPLES / "bad" / "tree.dxf"}"]\n'
-                   + FAST + "executor: serial\nreport: {summary_pdf: false}\n")
+    cfg.write_text(run_config_text([SAMPLES / "pliers.dxf", SAMPLES / "bad" / "tree.dxf"],
+                                   "executor: serial\nreport: {summary_pdf: false}\n"))
     status, _, err = cli(capsys, "run", str(cfg))
     assert status == 1 and "Traceback" not in err
     assert "FAILED" in err and "tree.dxf" in err

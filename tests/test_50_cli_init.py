@@ -9,18 +9,16 @@ import shutil
 import subprocess
 import sys
 import tomllib
-from pathlib import Path
 
 import pytest
 import yaml
+from common import ROOT, SAMPLES
 from setuptools import find_packages
 
 from fixturegen.cli import main
 from fixturegen.config import load_config
 from fixturegen.run_templates import DEFAULT, template, templates
 
-ROOT = Path(__file__).resolve().parents[1]
-SAMPLES = ROOT / "samples"
 FILES = sorted((ROOT / "templates").glob("*.yaml"))
 
 
