@@ -13,19 +13,25 @@ what dominates.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import tempfile
 import time
 from pathlib import Path
 
+import yaml
+
 from fixturegen.batch import run_batch
 from fixturegen.config import parse_config
+from fixturegen.run_templates import template
 
 SAMPLES = Path(__file__).resolve().parents[1] / "samples"
+#: default: every option at its default; fast: the solver section of the
+#: fast template (templates/fast.yaml), as `fixturegen init --template fast` writes it.
 SETTINGS = {
     "default": "",
-    "fast": "solver: {candidates: 600, restarts: 2, starts: 2, kicks: 4, tolerances: false}\n",
+    "fast": "solver: " + json.dumps(yaml.safe_load(template("fast").text)["solver"]) + "\n",
 }
 
 
