@@ -47,8 +47,11 @@ def _describe(text: str) -> str:
 
 def templates() -> dict[str, Template]:
     """Every template by name, sorted by name."""
-    found = {}
-    for entry in template_folder().iterdir():
+    found: dict[str, Template] = {}
+    folder = template_folder()
+    if not folder.is_dir():  # a broken installation: init then names no template
+        return found
+    for entry in folder.iterdir():
         if entry.is_file() and entry.name.endswith(".yaml") and not entry.name.startswith("."):
             text = entry.read_text(encoding="utf-8")
             name = entry.name[: -len(".yaml")]
