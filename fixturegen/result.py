@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .model import Part
 from .options import SolveOptions
+
+if TYPE_CHECKING:
+    from .plate import Plate
 
 SCHEMA = "fixturegen.result/1"
 
@@ -74,6 +77,7 @@ class Result:
     init_iterations: int = 0
     tolerance_alpha: float | None = None
     load_check: LoadCheck | None = None
+    plate: Plate | None = None
 
     @property
     def seed(self) -> int:
@@ -148,6 +152,8 @@ class Result:
                                  "forces": [_r(v) for v in chk.forces],
                                  "max_force": _r(chk.max_force),
                                  "max_locator": chk.max_locator, "worst_case": chk.worst_case}
+        if self.plate is not None:
+            doc["plate"] = self.plate.to_json()
         if part.warnings:
             doc["warnings"] = list(part.warnings)
         return doc

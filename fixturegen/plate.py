@@ -1,0 +1,501 @@
+"""The fixture plate: which locator clamps, how hard, and where the holes go.
+
+A solved grasp has k = m + 1 locators for m degrees of freedom. A plate with
+k rigid pins would over-constrain the part (it could not be loaded, and any
+drilling error would leave one pin loose), so one locator becomes a clamp that
+pushes the part against the m others, which are dowel pins in reamed holes.
+This module turns a :class:`~fixturegen.result.Result` into that plate:
+
+- the clamp: the locator whose clamp body fits behind it and which needs the
+  smallest preload; the preload is the least clamp force that keeps every
+  fixed pin pressing under the load of the load check, solved in closed form
+  (the m fixed wrenches are a basis, so the reactions are affine in the
+  preload);
+- the layout: the smallest (or an unrotated) rectangle round the part, pins
+  and clamp body, grown by a margin, with its datum at the lower-left corner;
+- the holes, each with a position tolerance that keeps every contact inside
+  its certified tolerance interval (first-order sensitivity of the contacts
+  to pin displacements, half of each interval kept for higher-order terms;
+  docs/plate.md gives the argument).
+
+Pure geometry and linear algebra: no DXF, PDF or YAML here.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from scipy.optimize import linprog
+from shapely.geometry import Point as ShapelyPoint
+from shapely.geometry import Polygon
+from shapely.ops import unary_union
+
+from .errors import ConfigError
+from .mechanics import wrenches
+from .result import Result
+
+__all__ = ["PlateOptions", "Hole", "Clamp", "ClampCandidate", "Plate", "compute_plate",
+           "with_plate", "preload", "rotation_matrix", "position_tolerances"]
+
+_CLAMP_RE = re.compile(r"^(auto|none|L[1-9][0-9]*)$")
+_SECOND_ORDER = 0.5  # share of each interval the first-order analysis may use
+_H = 1e-3            # mm: finite-difference step along the outline at a contact
+
+
+@dataclass(frozen=True)
+class PlateOptions:
+    """How the plate is laid out and what it is made of.
+
+    clamp: ``auto`` (the fitting locator with the smallest preload), ``none``
+        (every locator a fixed pin) or a locator id ``L<k>``.
+    clamp_envelope: (length, width) mm of the clamp body, a rectangle from the
+        clamp's pin centre outwards along the contact normal.
+    clamp_thread: thread of the clamp's two mounting holes.
+    margin: plate material round everything it carries, mm.
+    rotation: ``0`` (plate axes = drawing axes) or ``auto`` (smallest plate).
+    thickness, material: of the plate (bill of materials).
+    fit: ISO fit of the pin holes (H7 for an m6 dowel pin).
+    fit_play: largest displacement of a pin's working surface that is not
+        hole position error (radial play of the fit plus the pin's radius
+        deviation), mm; taken off every position tolerance.
+    min_tolerance: a position tolerance below this is warned about, mm.
+    pin: designation of the dowel pins (bill of materials).
+    clamp_designation: designation of the clamp (bill of materials).
+    """
+
+    clamp: str = "auto"
+    clamp_envelope: tuple[float, float] = (40.0, 20.0)
+    clamp_thread: str = "M6"
+    margin: float = 20.0
+    rotation: str = "0"
+    thickness: float = 15.0
+    material: str = "S355J2 steel plate, ground both faces"
+    fit: str = "H7"
+    fit_play: float = 0.01
+    min_tolerance: float = 0.01
+    pin: str = "ISO 8734 - 6 m6 x 20"
+    clamp_designation: str = "push clamp, body 40 x 20 mm, pressure pad 6 mm"
+
+    def __post_init__(self) -> None:
+        problems = []
+        if not _CLAMP_RE.match(self.clamp):
+            problems.append(f"clamp must be auto, none or L<k> (got {self.clamp!r})")
+        if self.rotation not in ("0", "auto"):
+            problems.append(f"rotation must be 0 or auto (got {self.rotation!r})")
+        if min(self.clamp_envelope) <= 0:
+            problems.append("clamp_envelope must be > 0")
+        if self.margin < 0 or self.thickness <= 0 or self.fit_play < 0 or \
+                self.min_tolerance < 0:
+            problems.append("margin, fit_play and min_tolerance must be >= 0, thickness > 0")
+        if problems:
+            raise ConfigError("plate: " + "; ".join(problems))
+
+
+@dataclass(frozen=True)
+class Hole:
+    """A reamed hole for one fixed pin, plate coordinates (mm)."""
+
+    id: str
+    locator: str
+    center: tuple[float, float]
+    diameter: float
+    fit: str
+    position_tolerance: float | None
+
+
+@dataclass(frozen=True)
+class ClampCandidate:
+    """Why a locator was or was not taken as the clamp."""
+
+    locator: str
+    fits: bool
+    preload: float | None
+    blocked_by: str | None = None
+
+
+@dataclass(frozen=True)
+class Clamp:
+    """The clamp: it pushes along ``direction`` (into the part) through its locator.
+
+    center, direction, envelope (4 corners), mounting_holes: plate coordinates.
+    reactions: fixed locator id -> force (N) at the preload.
+    """
+
+    locator: str
+    center: tuple[float, float]
+    direction: tuple[float, float]
+    preload: float
+    reactions: tuple[tuple[str, float], ...]
+    envelope: tuple[tuple[float, float], ...]
+    mounting_holes: tuple[tuple[float, float], ...]
+    thread: str
+    load: tuple[float, ...]
+    worst_case: bool
+
+
+@dataclass(frozen=True)
+class Plate:
+    """The plate: ``R(rotation_deg) . (p - origin)`` maps a drawing point p to it."""
+
+    origin: tuple[float, float]
+    rotation_deg: float
+    size: tuple[float, float]
+    thickness: float
+    holes: tuple[Hole, ...]
+    clamp: Clamp | None
+    options: PlateOptions
+    candidates: tuple[ClampCandidate, ...] = ()
+    warnings: tuple[str, ...] = field(default=())
+
+    def to_plate(self, p) -> np.ndarray:
+        """Drawing points ``(..., 2)`` in plate coordinates."""
+        R = rotation_matrix(self.rotation_deg)
+        return (np.asarray(p, float) - np.asarray(self.origin)) @ R.T
+
+    def to_json(self) -> dict[str, Any]:
+        def r(x: float, nd: int = 6) -> float:
+            return round(float(x), nd)
+
+        def pt(p, nd: int = 6) -> list[float]:
+            return [r(p[0], nd), r(p[1], nd)]
+
+        clamp = None
+        if self.clamp is not None:
+            c = self.clamp
+            clamp = {"locator": c.locator, "center": pt(c.center), "direction": pt(c.direction, 12),
+                     "preload": r(c.preload), "reactions": {k: r(v) for k, v in c.reactions},
+                     "envelope": [pt(q) for q in c.envelope],
+                     "mounting_holes": [{"center": pt(q), "thread": c.thread}
+                                        for q in c.mounting_holes],
+                     "load": [r(v) for v in c.load], "worst_case": c.worst_case,
+                     "designation": self.options.clamp_designation}
+        return {
+            "origin": pt(self.origin), "rotation_deg": r(self.rotation_deg, 9),
+            "size": pt(self.size), "thickness": r(self.thickness),
+            "material": self.options.material, "margin": r(self.options.margin),
+            "holes": [{"id": h.id, "locator": h.locator, "center": pt(h.center),
+                       "diameter": r(h.diameter), "fit": h.fit,
+                       "position_tolerance": None if h.position_tolerance is None
+                       else r(h.position_tolerance, 3)} for h in self.holes],
+            "clamp": clamp,
+            "clamp_candidates": [{"locator": c.locator, "fits": c.fits,
+                                  "preload": None if c.preload is None else r(c.preload),
+                                  "blocked_by": c.blocked_by} for c in self.candidates],
+            "pins": {"designation": self.options.pin, "count": len(self.holes)},
+            "warnings": list(self.warnings),
+        }
+
+
+def rotation_matrix(deg: float) -> np.ndarray:
+    a = math.radians(deg)
+    return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+
+
+def _split(W: np.ndarray, clamp: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(W_F^-1, a)``: the inverse of the fixed wrenches and the reactions per
+    unit clamp force, or None when the locator cannot press the part onto the
+    others (``a`` not positive)."""
+    fixed = [i for i in range(len(W)) if i != clamp]
+    try:
+        inv = np.linalg.inv(W[fixed])
+    except np.linalg.LinAlgError:
+        return None
+    a = -(W[clamp] @ inv)  # = -W_F^-T w_c
+    scale = float(np.abs(a).max()) or 1.0
+    if np.any(a <= 1e-12 * scale):
+        return None
+    return inv, a
+
+
+def preload(W: np.ndarray, clamp: int, load: np.ndarray | None
+            ) -> tuple[float, np.ndarray, np.ndarray] | None:
+    """Least clamp force, the fixed locators' reactions and the load (closed form).
+
+    With the clamp force P along its wrench, equilibrium of the m fixed
+    wrenches ``W_F`` (a basis) gives ``f_F = P a + b`` with
+    ``a = -W_F^-T w_c`` and ``b = -W_F^-T load``; force closure makes
+    ``a > 0`` (the grasp's null vector, scaled), so every reaction grows with
+    P and the least P with ``f_F >= 0`` is ``max(0, max_i -b_i / a_i)``.
+
+    ``load`` None: the unit load that needs the largest preload. ``-b_i`` is
+    ``g_i . v`` with ``g_i`` column i of ``W_F^-1``, largest over unit loads
+    ``v`` at ``v = g_i / |g_i|``, so that load needs ``max_i |g_i| / a_i``.
+    None when the locator cannot clamp.
+    """
+    W = np.asarray(W, float)
+    split = _split(W, clamp)
+    if split is None:
+        return None
+    inv, a = split
+    if load is None:
+        norms = np.linalg.norm(inv, axis=0)
+        i = int(np.argmax(norms / a))
+        load = inv[:, i] / norms[i]
+    load = np.asarray(load, float)
+    b = -(load @ inv)
+    P = max(0.0, float(np.max(-b / a)))
+    f = np.maximum(P * a + b, 0.0)  # rounding: the binding reaction is exactly zero
+    return P, f, load
+
+
+def _envelope(pc: np.ndarray, n: np.ndarray, length: float, width: float) -> np.ndarray:
+    """Clamp body corners: from the pin centre outwards (``-n``), ``width`` across."""
+    u = -n / np.linalg.norm(n)
+    v = np.array([-u[1], u[0]])
+    return np.array([pc + v * width / 2, pc + u * length + v * width / 2,
+                     pc + u * length - v * width / 2, pc - v * width / 2])
+
+
+def _obstacles(result: Result) -> list[tuple[str, Any]]:
+    part = result.part
+    out: list[tuple[str, Any]] = [("part", unary_union([lk.polygon for lk in part.links]))]
+    keep = list(part.keepouts) + [Polygon(k) for k in result.options.keepouts]
+    if keep:
+        out.append(("keep-out", unary_union(keep)))
+    return out
+
+
+def _clamp_fits(result: Result, i: int, env: np.ndarray, obstacles) -> str | None:
+    """None when the envelope is clear, else what it hits."""
+    body = Polygon(env).buffer(-1e-6)  # touching is allowed, overlapping is not
+    for name, geom in obstacles:
+        if body.intersects(geom):
+            return name
+    for j, lc in enumerate(result.locators):
+        if j != i and lc.pin_center is not None:
+            r = 0.5 * (lc.pin_diameter or result.options.pin_diameter)
+            if body.intersects(ShapelyPoint(lc.pin_center).buffer(r, quad_segs=32)):
+                return f"pin {lc.id}"
+    return None
+
+
+def _contact_frames(result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per locator: unit tangent (direction of growing s), tangential wrench,
+    and the stretch factor ``1 + kappa r`` of the pin-centre path."""
+    part = result.part
+    T, ratio = [], []
+    for lc in result.locators:
+        loop = part.links[lc.link - 1].loops[lc.loop]
+        r = 0.5 * (lc.pin_diameter or result.options.pin_diameter)
+        pts, tan = loop.evaluate(np.array([lc.s - _H, lc.s, lc.s + _H]))
+        nrm = np.column_stack([-tan[:, 1], tan[:, 0]])
+        centres = pts - r * nrm
+        ratio.append(float((centres[2] - centres[0]) @ tan[1]) / (2 * _H))
+        T.append(tan[1])
+    Tm = np.array(T)
+    pts = np.array([lc.point for lc in result.locators])
+    link = np.array([lc.link - 1 for lc in result.locators])
+    Wt = wrenches(pts, Tm, link, part.hinge_points, np.array(result.reference_point),
+                  result.torque_scale)
+    return Tm, Wt, np.array(ratio)
+
+
+def position_tolerances(result: Result, clamp: int | None, fit_play: float = 0.0
+                        ) -> list[float] | None:
+    """Radius (mm) per fixed locator within which its hole centre may lie.
+
+    Moving fixed pin j by ``d_j`` moves the part (it stays on all fixed pins:
+    ``W_F dq = (n_j . d_j)``) and so slides every contact i along its outline
+    by ``ds_i = (t_i . d_i - wt_i . dq) / (1 + kappa_i r)`` (first order; wt
+    the tangential wrench, 1 + kappa r the stretch of the pin-centre path).
+    With |d_j| <= e_j this is at most ``sum_j A_ij e_j``; the e_j are the
+    largest (max-min, then max-sum, an LP) with that sum within half of
+    ``min(minus_i, plus_i)`` for every locator, the clamp's included. The
+    fit's play is then taken off. None without certified intervals.
+    """
+    if any(lc.tolerance_mm is None for lc in result.locators):
+        return None
+    k = len(result.locators)
+    fixed = [i for i in range(k) if i != clamp]
+    W = result.wrenches()
+    N = np.array([lc.normal for lc in result.locators])
+    T, Wt, ratio = _contact_frames(result)
+    if clamp is None:
+        # all pins fixed: the part is held by any m of them; the motion of the
+        # rigid fixture is not defined by a pin error, so each contact is bounded
+        # by its own pin alone (a pin moving tangentially slides its contact)
+        budget = np.array([min(lc.tolerance_mm) for lc in result.locators])  # type: ignore[arg-type]
+        e = _SECOND_ORDER * budget * np.maximum(ratio, 1e-9)
+        return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e]
+    WF = W[fixed]
+    try:
+        Winv = np.linalg.inv(WF)  # dq = Winv @ (n_j . d_j)
+    except np.linalg.LinAlgError:
+        return [0.0] * len(fixed)
+    A = np.zeros((k, len(fixed)))
+    for i in range(k):
+        for col, j in enumerate(fixed):
+            g = -(Wt[i] @ Winv[:, col]) * N[j]  # d(ds_i) / d(d_j), times ratio
+            if i == j:
+                g = g + T[i]
+            A[i, col] = np.linalg.norm(g) / max(ratio[i], 1e-9)
+    budget = _SECOND_ORDER * np.array([min(lc.tolerance_mm) for lc in result.locators])  # type: ignore[arg-type]
+    nf = len(fixed)
+    # variables e_1..e_nf, tau: maximise tau (+ a little of sum e) s.t. A e <= budget, e >= tau
+    cost = np.concatenate([-1e-3 * np.ones(nf), [-1.0]])
+    A_ub = np.vstack([np.hstack([A, np.zeros((k, 1))]),
+                      np.hstack([-np.eye(nf), np.ones((nf, 1))])])
+    b_ub = np.concatenate([budget, np.zeros(nf)])
+    res = linprog(cost, A_ub=A_ub, b_ub=b_ub, bounds=[(0, None)] * (nf + 1), method="highs")
+    e = res.x[:nf] if res.status == 0 else np.zeros(nf)
+    return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e]
+
+
+def _bounds(R: np.ndarray, pts: np.ndarray, discs: np.ndarray, radii: np.ndarray):
+    q = pts @ R.T
+    c = discs @ R.T
+    lo = np.minimum(q.min(axis=0), (c - radii[:, None]).min(axis=0))
+    hi = np.maximum(q.max(axis=0), (c + radii[:, None]).max(axis=0))
+    return lo, hi
+
+
+def _rotation(opts: PlateOptions, pts: np.ndarray, discs: np.ndarray, radii: np.ndarray
+              ) -> float:
+    """0, or the angle (deg, in (-45, 45]) of the smallest grown rectangle.
+
+    The grown area ``(w + 2m)(h + 2m)`` is a product of positive concave
+    functions of the angle between consecutive hull-edge directions, so its
+    minimum is at a hull-edge direction (as for the minimum-area rectangle).
+    """
+    if opts.rotation == "0":
+        return 0.0
+    from scipy.spatial import ConvexHull
+
+    ring = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    allp = np.vstack([pts] + [c + r * np.column_stack([np.cos(ring), np.sin(ring)])
+                              for c, r in zip(discs, radii, strict=True)])
+    hull = allp[ConvexHull(allp).vertices]
+    edges = np.roll(hull, -1, axis=0) - hull
+    angles = -np.degrees(np.arctan2(edges[:, 1], edges[:, 0]))
+    angles = np.round((angles + 45.0) % 90.0 - 45.0, 6)
+    angles = np.where(angles == -45.0, 45.0, angles)
+    best, best_area = 0.0, math.inf
+    m = opts.margin
+    for a in sorted(set([0.0, *map(float, angles)]), key=abs):
+        lo, hi = _bounds(rotation_matrix(a), pts, discs, radii)
+        area = float(np.prod(hi - lo + 2 * m))
+        if area < best_area * (1 - 1e-9):
+            best, best_area = a, area
+    return best
+
+
+def compute_plate(result: Result, opts: PlateOptions | None = None) -> Plate | None:
+    """The plate of a solved grasp (None when the grasp is not force closure)."""
+    opts = opts or PlateOptions()
+    if not result.force_closure or not result.locators:
+        return None
+    locs = result.locators
+    k = len(locs)
+    ids = [lc.id for lc in locs]
+    W = result.wrenches()
+    warnings: list[str] = []
+    # the configured load; without one, per clamp the unit load it resists worst
+    load = None if result.options.load is None or result.load_check is None else \
+        np.array(result.load_check.load)
+    worst = load is None
+    length, width = opts.clamp_envelope
+    obstacles = _obstacles(result)
+    cands: list[ClampCandidate] = []
+    solved: dict[int, tuple[float, np.ndarray, np.ndarray]] = {}
+    envs: dict[int, np.ndarray] = {}
+    for i, lc in enumerate(locs):
+        pc = np.asarray(lc.pin_center if lc.pin_center is not None else lc.point, float)
+        envs[i] = _envelope(pc, np.asarray(lc.normal, float), length, width)
+        blocked = _clamp_fits(result, i, envs[i], obstacles)
+        sol = preload(W, i, load)
+        if sol is not None:
+            solved[i] = sol
+        cands.append(ClampCandidate(lc.id, blocked is None,
+                                    None if sol is None else sol[0], blocked))
+    clamp: int | None
+    if opts.clamp == "none":
+        clamp = None
+    elif opts.clamp == "auto":
+        ok = [i for i, c in enumerate(cands) if c.fits and i in solved]
+        if ok:
+            clamp = min(ok, key=lambda i: (solved[i][0], i))
+        else:
+            clamp = None
+            warnings.append(f"no locator has room for a {length:g} x {width:g} mm clamp body "
+                            "(plate.clamp_envelope): every locator is a fixed pin; set "
+                            "plate.clamp to choose one")
+    else:
+        if opts.clamp not in ids:
+            raise ConfigError(f"plate.clamp: {opts.clamp} is not a locator of this part "
+                              f"({', '.join(ids)})")
+        clamp = ids.index(opts.clamp)
+        if not cands[clamp].fits:
+            warnings.append(f"the clamp body at {opts.clamp} overlaps the "
+                            f"{cands[clamp].blocked_by} (plate.clamp_envelope)")
+        if clamp not in solved:
+            raise ConfigError(f"plate.clamp: {opts.clamp} cannot press the part onto the "
+                              "other locators")
+    # layout: everything the plate carries, grown by the margin
+    pts = [np.asarray(lk.outer.flatten(lk.flatten_tol)) for lk in result.part.links]
+    if clamp is not None:
+        pts.append(envs[clamp])
+    allpts = np.vstack(pts)
+    discs = np.array([lc.pin_center if lc.pin_center is not None else lc.point for lc in locs],
+                     float)
+    radii = np.array([0.5 * (lc.pin_diameter or result.options.pin_diameter) for lc in locs])
+    rot = _rotation(opts, allpts, discs, radii)
+    R = rotation_matrix(rot)
+    lo, hi = _bounds(R, allpts, discs, radii)
+    m = opts.margin
+    corner = lo - m
+    origin = np.round(R.T @ corner, 6)
+    size = np.ceil((hi - lo + 2 * m) - 1e-6)  # whole millimetres, extra to the right/top
+
+    def to_plate(p) -> np.ndarray:
+        return (np.asarray(p, float) - origin) @ R.T
+
+    tols = position_tolerances(result, clamp, opts.fit_play)
+    fixed = [i for i in range(k) if i != clamp]
+    holes = []
+    for n_hole, i in enumerate(fixed):
+        lc = locs[i]
+        c = to_plate(discs[i])
+        t = None if tols is None else tols[n_hole]
+        holes.append(Hole(f"H{n_hole + 1}", lc.id, (float(c[0]), float(c[1])),
+                          float(2 * radii[i]), opts.fit, t))
+        if t is not None and t < opts.min_tolerance:
+            minus, plus = lc.tolerance_mm or (0.0, 0.0)
+            warnings.append(f"hole H{n_hole + 1} ({lc.id}): position tolerance {t:.3f} mm is "
+                            f"below plate.min_tolerance {opts.min_tolerance:g} mm (certified "
+                            f"contact interval -{minus:g}/+{plus:g} mm)")
+    if tols is None:
+        warnings.append("no certified locator tolerances (solver.tolerances is off): hole "
+                        "position tolerances are not given")
+    clamp_out = None
+    if clamp is not None:
+        P, f, used = solved[clamp]
+        n = np.asarray(locs[clamp].normal, float)
+        env = to_plate(envs[clamp])
+        u = -n / np.linalg.norm(n)
+        pc = discs[clamp]
+        mount = to_plate(np.array([pc + u * 0.45 * length, pc + u * 0.8 * length]))
+        clamp_out = Clamp(
+            locator=locs[clamp].id, center=tuple(map(float, to_plate(pc))),  # type: ignore[arg-type]
+            direction=tuple(map(float, R @ n)),  # type: ignore[arg-type]
+            preload=float(P),
+            reactions=tuple((locs[i].id, float(fi)) for i, fi in zip(fixed, f, strict=True)),
+            envelope=tuple(tuple(map(float, q)) for q in env),  # type: ignore[misc]
+            mounting_holes=tuple(tuple(map(float, q)) for q in mount),  # type: ignore[misc]
+            thread=opts.clamp_thread, load=tuple(map(float, used)), worst_case=bool(worst))
+    pin_d = re.search(r"-\s*([0-9.]+)\s*m6", opts.pin)
+    if pin_d and abs(float(pin_d.group(1)) - result.options.pin_diameter) > 1e-9:
+        warnings.append(f"plate.pin {opts.pin!r} does not match solver.pin_diameter "
+                        f"{result.options.pin_diameter:g} mm")
+    return Plate(origin=(float(origin[0]), float(origin[1])), rotation_deg=float(rot),
+                 size=(float(size[0]), float(size[1])), thickness=float(opts.thickness),
+                 holes=tuple(holes), clamp=clamp_out, options=opts, candidates=tuple(cands),
+                 warnings=tuple(warnings))
+
+
+def with_plate(result: Result, opts: PlateOptions | None = None) -> Result:
+    """The result with its plate (unchanged when there is no force closure)."""
+    return replace(result, plate=compute_plate(result, opts))
