@@ -47,7 +47,8 @@ __all__ = ["Job", "Outcome", "Row", "BatchReport", "plan", "run_batch", "run_par
            "TIMING_FIELDS", "SUMMARY_SCHEMA", "strip_timing"]
 
 SUMMARY_SCHEMA = "fixturegen.summary/1"
-CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "seconds", "error")
+CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "seconds", "error",
+               "clamp", "preload")
 #: Fields that measure time and differ from run to run (everything else is
 #: deterministic for the same inputs, settings and seeds): ``search.seconds`` and
 #: ``part_seconds`` in result.json, ``seconds`` in summary.json (top level and
@@ -98,6 +99,8 @@ class Outcome:
     input_sha256: str = ""
     result: Any = None  # the Result object, for summary thumbnails
     trace: str | None = None
+    clamp: str | None = None  # the clamp locator and its preload (N), docs/plate.md
+    preload: float | None = None
 
 
 @dataclass(frozen=True)
@@ -119,6 +122,8 @@ class Row:
     resumed: bool = field(default=False, compare=False)
     result_obj: Any = field(default=None, compare=False, repr=False)
     trace: str | None = field(default=None, compare=False, repr=False)
+    clamp: str | None = None
+    preload: float | None = None
 
     def to_json(self) -> dict[str, Any]:
         return {"source": self.source, "status": self.status, "result": self.result,
@@ -126,7 +131,7 @@ class Row:
                 "error": self.error, "links": self.links,
                 "quality_initial": self.quality_initial, "outputs": list(self.outputs),
                 "error_kind": self.error_kind, "input_sha256": self.input_sha256,
-                "config_hash": self.config_hash}
+                "config_hash": self.config_hash, "clamp": self.clamp, "preload": self.preload}
 
 
 @dataclass(frozen=True)
@@ -189,7 +194,9 @@ def run_part(job: Job) -> Outcome:
         src = scratch / Path(job.path).name
         src.write_bytes(data)
         part = load_part(src, job.settings.import_settings)
-        result = solve(part, job.settings.solve_options)
+        from .plate import with_plate
+
+        result = with_plate(solve(part, job.settings.solve_options), job.settings.plate)
         ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
         files: list[tuple[str, bytes]] = []
         json_file: tuple[str, bytes] | None = None
@@ -206,10 +213,13 @@ def run_part(job: Job) -> Outcome:
         seconds = time.perf_counter() - t0
         if json_file is not None:
             files.append((json_file[0], _stamp(json_file[1], job, sha, seconds)))
+        clamp = result.plate.clamp if result.plate is not None else None
         return Outcome(index=job.index, ok=True, seconds=seconds, files=tuple(files),
                        links=part.n, quality_initial=float(result.quality_initial),
                        quality=float(result.quality_final), input_sha256=sha,
-                       result=result if job.want_result else None)
+                       result=result if job.want_result else None,
+                       clamp=clamp.locator if clamp else None,
+                       preload=round(clamp.preload, 6) if clamp else None)
     except FixturegenError as exc:
         kind = ("import" if isinstance(exc, ImportFailure) else "timeout"
                 if isinstance(exc, PartTimeout) else "solve" if isinstance(exc, SolverError)
@@ -581,9 +591,15 @@ def _resumable(job: Job, output: Path, suffixes: dict[str, str]) -> Row | None:
                    quality=doc["quality"]["final"], seconds=float(doc.get("part_seconds", 0.0)),
                    error=None, links=len(doc["links"]),
                    quality_initial=doc["quality"]["initial"], outputs=tuple(names),
-                   input_sha256=doc["input_sha256"], config_hash=job.config_hash, resumed=True)
+                   input_sha256=doc["input_sha256"], config_hash=job.config_hash, resumed=True,
+                   **_clamp_of(doc))
     except (OSError, ValueError, KeyError, TypeError):
         return None
+
+
+def _clamp_of(doc: dict) -> dict[str, Any]:
+    clamp = (doc.get("plate") or {}).get("clamp") or {}
+    return {"clamp": clamp.get("locator"), "preload": clamp.get("preload")}
 
 
 def _sweep_temporaries(output: Path) -> None:
@@ -606,7 +622,8 @@ def _row(job: Job, out: Outcome, suffixes: dict[str, str]) -> Row:
                quality_initial=None if out.quality_initial is None
                else round(out.quality_initial, 9),
                outputs=names, error_kind=out.kind, input_sha256=out.input_sha256,
-               config_hash=job.config_hash, result_obj=out.result, trace=out.trace)
+               config_hash=job.config_hash, result_obj=out.result, trace=out.trace,
+               clamp=out.clamp, preload=out.preload)
 
 
 # ---------------------------------------------------------------- summaries
@@ -631,7 +648,7 @@ def summary_csv(rows: Sequence[Row]) -> str:
     for r in rows:
         w.writerow([r.source, r.status, "" if r.links is None else r.links,
                     _num(r.quality_initial), _num(r.quality), f"{r.seconds:.4f}",
-                    r.error or ""])
+                    r.error or "", r.clamp or "", _num(r.preload)])
     return buf.getvalue()
 
 

@@ -43,12 +43,13 @@ from pydantic_core import ErrorDetails
 from .errors import ConfigError
 from .importers import ImportSettings
 from .options import STRATEGIES, LoadSpec, SolveOptions
+from .plate import PlateOptions
 
 __all__ = ["RunConfig", "PartSettings", "Executor", "Report", "load_config", "parse_config",
            "part_settings_from", "settings_hash", "schema_rows", "schema_table",
            "DEFAULT_FORMATS"]
 
-DEFAULT_FORMATS = ("json", "dxf", "pdf")
+DEFAULT_FORMATS = ("json", "dxf", "pdf", "plate", "template")
 _GLOB_CHARS = set("*?[")
 
 
@@ -73,6 +74,10 @@ def _i(name: str) -> Any:
 
 def _l(name: str) -> Any:
     return _default(LoadSpec, name)
+
+
+def _p(name: str) -> Any:
+    return _default(PlateOptions, name)
 
 
 Num = StrictFloat  # accepts ints too (1 == 1.0), refuses strings and booleans
@@ -156,6 +161,39 @@ class Solver(_Model):
                                                       "hinge_moments} (null: worst case only)")
 
 
+Positive = Annotated[StrictFloat, Field(gt=0)]
+
+
+class PlateSection(_Model):
+    """The fixture plate: clamp, layout, holes and the bill of materials."""
+
+    clamp: StrictStr = Field(_p("clamp"), pattern=r"^(auto|none|L[1-9][0-9]*)$",
+                             description="auto (the locator with room for the clamp body "
+                                         "and the smallest preload), none, or a locator L<k>")
+    clamp_envelope: tuple[Positive, Positive] = Field(
+        _p("clamp_envelope"), description="[length, width] of the clamp body, mm, from the "
+                                          "clamp's pin centre outwards along the normal")
+    clamp_thread: StrictStr = Field(_p("clamp_thread"),
+                                    description="thread of the clamp's two mounting holes")
+    clamp_designation: StrictStr = Field(_p("clamp_designation"),
+                                         description="clamp in the bill of materials")
+    margin: Num = Field(_p("margin"), ge=0, description="plate material round the part, "
+                                                         "pins and clamp, mm")
+    rotation: Literal[0, "auto"] = Field(0, description="0 (plate axes = drawing axes) or "
+                                                        "auto (the smallest plate)")
+    thickness: Num = Field(_p("thickness"), gt=0, description="plate thickness, mm")
+    material: StrictStr = Field(_p("material"), description="plate material (bill of "
+                                                            "materials)")
+    fit: StrictStr = Field(_p("fit"), description="ISO fit of the pin holes")
+    fit_play: Num = Field(_p("fit_play"), ge=0,
+                          description="pin displacement in its hole besides position error "
+                                      "(fit play + pin radius deviation), mm")
+    min_tolerance: Num = Field(_p("min_tolerance"), ge=0,
+                               description="warn when a hole position tolerance is below "
+                                           "this, mm")
+    pin: StrictStr = Field(_p("pin"), description="dowel pin designation (bill of materials)")
+
+
 class PartFields(_Model):
     """What may differ from part to part (the top level and each override)."""
 
@@ -174,6 +212,7 @@ class PartFields(_Model):
                                         description="name of the link to make link 1 "
                                                     "(null: the documented chain end)")
     solver: Solver = Field(Solver(), description="search options")
+    plate: PlateSection = Field(PlateSection(), description="fixture plate (docs/plate.md)")
 
 
 class Report(_Model):
@@ -238,6 +277,7 @@ class PartSettings:
 
     import_settings: ImportSettings
     solve_options: SolveOptions
+    plate: PlateOptions = PlateOptions()
 
 
 @dataclass(frozen=True)
@@ -471,7 +511,12 @@ def part_settings_from(fields: PartFields) -> PartSettings:
         kwargs["load"] = LoadSpec(force=(float(load["force"][0]), float(load["force"][1])),
                                   moment=float(load["moment"]),
                                   hinge_moments=tuple(float(m) for m in load["hinge_moments"]))
-    return PartSettings(imp, SolveOptions(**kwargs))
+    pl = fields.plate.model_dump()
+    plate = PlateOptions(**{**pl, "rotation": str(pl["rotation"]),
+                            "clamp_envelope": tuple(map(float, pl["clamp_envelope"])),
+                            **{k: float(pl[k]) for k in ("margin", "thickness", "fit_play",
+                                                         "min_tolerance")}})
+    return PartSettings(imp, SolveOptions(**kwargs), plate)
 
 
 def _expand(entry: str, base: Path, suffixes: Sequence[str]) -> list[Path]:
@@ -657,6 +702,7 @@ def settings_hash(settings: PartSettings, formats: Sequence[str], version: str) 
     """
     doc = {"import": dataclasses.asdict(settings.import_settings),
            "solve": dataclasses.asdict(settings.solve_options),
+           "plate": dataclasses.asdict(settings.plate),
            "formats": list(formats), "version": version}
     text = json.dumps(doc, sort_keys=True, default=str, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()

@@ -1,0 +1,204 @@
+"""``PART.template.pdf``: the plate at full scale, to lay the part on.
+
+Printed at 100 % (no "fit to page"), every page shows the plate 1:1: outline,
+the part's outlines, pin holes with centre crosses, the clamp body. A plate
+larger than the printable window is tiled; neighbouring tiles overlap by
+:data:`OVERLAP` mm and carry the same alignment crosses (at plate coordinates
+on the tile grid, labelled), so the sheets can be taped together by laying
+cross on cross. Each page has a scale bar and a 100 mm check line: measure it
+before trusting the print.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import atomic_path
+from ..errors import FixturegenError
+from ..plate import Plate
+from ..result import Result
+from . import ReportContext
+
+__all__ = ["TemplateReporter", "MM", "CHECK_LINE_MM", "OVERLAP", "tiles"]
+
+MM = 72.0 / 25.4  # points per mm
+CHECK_LINE_MM = 100.0
+OVERLAP = 10.0  # mm shared by neighbouring tiles
+_MARGIN = 10.0  # mm of paper round the window (printers do not print to the edge)
+_STRIP = 28.0  # mm at the foot of each page for the check line, scale bar and notes
+_A4 = (210.0, 297.0)
+
+
+def _window(landscape: bool) -> tuple[float, float, float, float]:
+    """Drawing window ``(x, y, w, h)`` in page mm."""
+    pw, ph = (_A4[1], _A4[0]) if landscape else _A4
+    return (_MARGIN, _MARGIN + _STRIP, pw - 2 * _MARGIN, ph - 2 * _MARGIN - _STRIP)
+
+
+def tiles(size: tuple[float, float]) -> tuple[bool, list[tuple[float, float]], float, float]:
+    """Orientation, tile origins (plate mm) and the window size for a plate.
+
+    The plate plus a 5 mm border is cut into windows that overlap by
+    :data:`OVERLAP`; the orientation with fewer pages wins (portrait on a tie).
+    """
+    best = None
+    for landscape in (False, True):
+        _, _, ww, wh = _window(landscape)
+        lo = np.array([-5.0, -5.0])
+        span = np.array(size) + 10.0
+        step = np.array([ww, wh]) - OVERLAP
+        nx = max(1, math.ceil((span[0] - OVERLAP) / step[0] - 1e-9))
+        ny = max(1, math.ceil((span[1] - OVERLAP) / step[1] - 1e-9))
+        if span[0] <= ww:
+            nx = 1
+        if span[1] <= wh:
+            ny = 1
+        if best is None or nx * ny < best[0]:
+            # a single tile centres the plate in the window
+            if nx == 1 and ny == 1:
+                origins = [(size[0] / 2 - ww / 2, size[1] / 2 - wh / 2)]
+            else:
+                origins = [(lo[0] + i * step[0], lo[1] + j * step[1])
+                           for j in reversed(range(ny)) for i in range(nx)]
+            best = (nx * ny, landscape, origins, ww, wh)
+    assert best is not None
+    return best[1], best[2], best[3], best[4]
+
+
+class TemplateReporter:
+    """The full-scale template."""
+
+    name = "template"
+    suffix = ".template.pdf"
+
+    def write(self, result: Result, out_path: Path, context: ReportContext) -> None:
+        from reportlab.lib.pagesizes import A4, landscape
+        from reportlab.pdfgen.canvas import Canvas
+
+        plate = result.plate
+        if plate is None:
+            raise FixturegenError(f"{result.part.name}: no plate (the grasp is not force "
+                                  "closure)")
+        is_land, origins, ww, wh = tiles(plate.size)
+        page = landscape(A4) if is_land else A4
+        name = result.part.source or result.part.name
+        with atomic_path(out_path) as tmp:
+            c = Canvas(str(tmp), pagesize=page, pageCompression=0)
+            c.setTitle(f"Plate template 1:1: {name}")
+            c.setAuthor("fixturegen")
+            wx, wy = _window(is_land)[:2]
+            for n, org in enumerate(origins):
+                _page(c, result, plate, org, (wx, wy, ww, wh), n + 1, len(origins), name,
+                      context)
+                c.showPage()
+            c.save()
+
+
+def _page(c, result: Result, plate: Plate, org, window, number: int, total: int, name: str,
+          context: ReportContext) -> None:
+    wx, wy, ww, wh = window
+    c.saveState()
+    clip = c.beginPath()
+    clip.rect(wx * MM, wy * MM, ww * MM, wh * MM)
+    c.clipPath(clip, stroke=1, fill=0)
+    # plate mm -> page points: one mm is one mm
+    c.translate((wx - org[0]) * MM, (wy - org[1]) * MM)
+    c.scale(MM, MM)
+    c.setLineWidth(0.25)
+    W, H = plate.size
+    c.rect(0, 0, W, H, stroke=1, fill=0)
+    c.setStrokeColorRGB(0.45, 0.45, 0.45)
+    c.setLineWidth(0.2)
+    for lk in result.part.links:
+        for loop in lk.loops:
+            ring = plate.to_plate(loop.flatten(max(lk.flatten_tol, 0.02)))
+            p = c.beginPath()
+            p.moveTo(*ring[0])
+            for q in ring[1:]:
+                p.lineTo(*q)
+            p.close()
+            c.drawPath(p, stroke=1, fill=0)
+    c.setStrokeColorRGB(0.8, 0.0, 0.0)
+    c.setLineWidth(0.2)
+    for h in plate.holes:
+        x, y = h.center
+        c.circle(x, y, h.diameter / 2, stroke=1, fill=0)
+        arm = h.diameter / 2 + 2.0
+        c.line(x - arm, y, x + arm, y)
+        c.line(x, y - arm, x, y + arm)
+        c.setFont("Helvetica", 2.5)
+        c.setFillColorRGB(0.8, 0.0, 0.0)
+        c.drawString(x + h.diameter / 2 + 0.8, y + h.diameter / 2 + 0.8,
+                     f"{h.id} ({x:.2f}, {y:.2f})")
+    if plate.clamp is not None:
+        cl = plate.clamp
+        c.setStrokeColorRGB(0.1, 0.3, 0.75)
+        p = c.beginPath()
+        p.moveTo(*cl.envelope[0])
+        for q in cl.envelope[1:]:
+            p.lineTo(*q)
+        p.close()
+        c.drawPath(p, stroke=1, fill=0)
+        for q in cl.mounting_holes:
+            c.circle(q[0], q[1], 3.0, stroke=1, fill=0)
+        mid = np.mean(np.asarray(cl.envelope), axis=0)
+        c.setFont("Helvetica", 2.5)
+        c.setFillColorRGB(0.1, 0.3, 0.75)
+        c.drawCentredString(mid[0], mid[1], f"clamp {cl.locator}")
+    _alignment_marks(c, org, ww, wh, total)
+    c.restoreState()
+    _strip(c, wx, number, total, name, plate, context)
+
+
+def _alignment_marks(c, org, ww: float, wh: float, total: int) -> None:
+    """Crosses every (window - overlap) mm of plate coordinates: the same cross
+    appears on both tiles of an overlap."""
+    if total == 1:
+        return
+    step = (ww - OVERLAP, wh - OVERLAP)
+    c.setStrokeColorRGB(0, 0, 0)
+    c.setFillColorRGB(0, 0, 0)
+    c.setLineWidth(0.2)
+    c.setFont("Helvetica", 2.2)
+    i0 = math.floor((org[0] + 5.0) / step[0])
+    j0 = math.floor((org[1] + 5.0) / step[1])
+    for i in range(i0 - 1, i0 + 3):
+        for j in range(j0 - 1, j0 + 3):
+            x, y = -5.0 + i * step[0] + OVERLAP / 2, -5.0 + j * step[1] + OVERLAP / 2
+            c.line(x - 4, y, x + 4, y)
+            c.line(x, y - 4, x, y + 4)
+            c.circle(x, y, 2, stroke=1, fill=0)
+            c.drawString(x + 1, y + 1, f"A{i}.{j}")
+
+
+def _strip(c, wx: float, number: int, total: int, name: str, plate: Plate,
+           context: ReportContext) -> None:
+    """Foot of the page in page coordinates: check line, scale bar, notes."""
+    x0 = wx * MM
+    y = (_MARGIN + 18.0) * MM
+    c.setStrokeColorRGB(0, 0, 0)
+    c.setLineWidth(0.6)
+    c.line(x0, y, x0 + CHECK_LINE_MM * MM, y)  # the 100 mm check line
+    for t in (0.0, CHECK_LINE_MM):
+        c.line(x0 + t * MM, y - 2 * MM, x0 + t * MM, y + 2 * MM)
+    c.setFont("Helvetica", 7)
+    c.setFillColorRGB(0, 0, 0)
+    c.drawString(x0 + (CHECK_LINE_MM + 3) * MM, y - 1 * MM,
+                 f"check: this line must measure {CHECK_LINE_MM:g} mm")
+    yb = (_MARGIN + 9.0) * MM
+    for i in range(5):  # scale bar: 50 mm in 10 mm blocks
+        c.setFillColorRGB(*((0, 0, 0) if i % 2 == 0 else (1, 1, 1)))
+        c.rect(x0 + i * 10 * MM, yb, 10 * MM, 2 * MM, stroke=1, fill=1)
+    c.setFillColorRGB(0, 0, 0)
+    c.drawString(x0, yb + 3 * MM, "0")
+    c.drawString(x0 + 47 * MM, yb + 3 * MM, "50 mm")
+    c.drawString(x0 + 58 * MM, yb + 0.3 * MM, "scale 1:1, print at 100 % (no fit to page)")
+    c.setFont("Helvetica", 6.5)
+    c.drawString(x0, _MARGIN * MM + 2, f"plate template {name}  {plate.size[0]:g} x "
+                                       f"{plate.size[1]:g} mm   page {number} of {total}"
+                                       + (f", tiles overlap {OVERLAP:g} mm: lay the A-crosses "
+                                          "on each other" if total > 1 else "")
+                                       + f"   fixturegen {context.version or '-'}")
