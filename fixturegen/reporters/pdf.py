@@ -65,6 +65,8 @@ class PdfReporter:
                                     subject="force-closure fixture", creator="fixturegen")
             story = _first_page(result, context, doc.width, doc.height)
             story += [PageBreak()] + _second_page(result, context, doc.width)
+            if result.plate is not None:
+                story += [PageBreak()] + plate_page(result, doc.width, doc.height)
             paint = footer_painter(_footer_text(result, context))
             doc.build(story, onFirstPage=paint, onLaterPages=paint)
 
@@ -427,3 +429,111 @@ class _Sheet:
                           textAnchor="middle"))
         self.d.add(String(x + 4 * seg + 6 * MM, y + 0.3 * MM, f"scale {scale_label(scale)}",
                           fontSize=8, fontName="Helvetica-Bold"))
+
+
+def plate_page(result: Result, width: float, height: float) -> list:
+    """The plate to scale beside its hole table, the clamp, and the bill of materials."""
+    from reportlab.platypus import Paragraph, Spacer
+
+    from .plate import bom_rows, hole_rows
+
+    plate = result.plate
+    assert plate is not None
+    st = _styles()
+    right = 118 * MM
+    drawing, scale = plate_sheet(result, width - right - 6 * MM, height - 30 * MM)
+    holes = hole_rows(plate)
+    cl = plate.clamp
+    col: list = [Paragraph("Holes (mm, from the datum at the plate's lower-left corner)",
+                           st["h"]),
+                 _table(holes, [m * MM for m in (9, 17, 17, 9, 12, 20, 20)], (0, 4, 6))]
+    if cl is not None:
+        kind = "the worst-case unit load" if cl.worst_case else "the configured load"
+        col += [Paragraph(f"Clamp at {cl.locator}", st["h"]),
+                Paragraph(escape(f"Preload {cl.preload:.3f} N: the least clamp force that "
+                                 f"keeps every pin pressing under {kind}. Pushes along "
+                                 f"({cl.direction[0]:.4f}, {cl.direction[1]:.4f}) through "
+                                 f"({cl.center[0]:.3f}, {cl.center[1]:.3f})."), st["cell"]),
+                _table([["pin", "reaction (N)"]] + [[k, f"{v:.3f}"] for k, v in cl.reactions],
+                       [20 * MM, 30 * MM])]
+    else:
+        col += [Paragraph("No clamp: every locator is a fixed pin.", st["cell"])]
+    col += [Paragraph("Bill of materials", st["h"]),
+            _table([[Paragraph(escape(c), st["cell"]) for c in r] for r in bom_rows(plate)],
+                   [m * MM for m in (12, 12, 18, 72)], (0, 1, 2, 3))]
+    for w in plate.warnings:
+        col.append(Paragraph(escape(f"Warning: {w}"), st["small"]))
+    W, H = plate.size
+    title = Paragraph(escape(f"Fixture plate: {W:g} x {H:g} x {plate.thickness:g} mm"),
+                      st["title"])
+    legend = Paragraph(
+        f"Scale {scale_label(scale)}, lengths in mm, datum at the lower-left corner. "
+        f'<font color="{PIN}">Red</font>: reamed pin holes {escape(plate.options.fit)}; '
+        f'<font color="{NORMAL}">blue</font>: clamp body and its mounting holes; grey: the '
+        "part. Position tolerance: radius of the circle the hole centre must lie in. The "
+        "1:1 template (PART.template.pdf) checks the pins on paper.", st["small"])
+    return [title, _side_by_side([drawing, legend], col), Spacer(1, 2 * MM)]
+
+
+def plate_sheet(result: Result, width: float, height: float):
+    """The plate to a standard scale as a reportlab Drawing (and the scale)."""
+    from reportlab.graphics.shapes import Circle, Drawing, Line, Path, Polygon, Rect, String
+    from reportlab.lib import colors
+
+    plate = result.plate
+    assert plate is not None
+    W, H = plate.size
+    pad = 12 * MM
+    scale = standard_scale((W, H), ((width - 2 * pad) / MM, (height - 2 * pad) / MM))
+    k = scale * MM
+
+    def pt(q) -> tuple[float, float]:
+        return (pad + float(q[0]) * k, pad + float(q[1]) * k)
+
+    d = Drawing(width, height)
+    d.add(Rect(pad, pad, W * k, H * k, strokeColor=colors.black, strokeWidth=0.9,
+               fillColor=colors.HexColor("#f4f4f4")))
+    grey = colors.HexColor("#777777")
+    for lk in result.part.links:
+        for loop in lk.loops:
+            ring = plate.to_plate(loop.flatten(max(lk.flatten_tol, 0.05 / max(scale, 1e-9))))
+            path = Path(strokeColor=grey, strokeWidth=0.5, fillColor=None)
+            path.moveTo(*pt(ring[0]))
+            for q in ring[1:]:
+                path.lineTo(*pt(q))
+            path.closePath()
+            d.add(path)
+    red, blue = colors.HexColor(PIN), colors.HexColor(NORMAL)
+    for h in plate.holes:
+        x, y = pt(h.center)
+        d.add(Circle(x, y, max(h.diameter / 2 * k, 1.0), strokeColor=red, strokeWidth=0.8,
+                     fillColor=colors.white))
+        arm = h.diameter / 2 * k + 2.5
+        d.add(Line(x - arm, y, x + arm, y, strokeColor=red, strokeWidth=0.3))
+        d.add(Line(x, y - arm, x, y + arm, strokeColor=red, strokeWidth=0.3))
+        d.add(String(x + arm, y + 2, h.id, fontSize=7.5, fontName="Helvetica-Bold",
+                     fillColor=red))
+    if plate.clamp is not None:
+        cl = plate.clamp
+        d.add(Polygon([c for q in cl.envelope for c in pt(q)], strokeColor=blue,
+                      strokeWidth=0.8, fillColor=colors.Color(0.1, 0.3, 0.75, alpha=0.12)))
+        for q in cl.mounting_holes:
+            x, y = pt(q)
+            d.add(Circle(x, y, max(3.0 * k, 1.0), strokeColor=blue, strokeWidth=0.5,
+                         fillColor=None))
+        shaft, head = arrow(np.asarray(cl.center) - 12 * MM / k * np.asarray(cl.direction),
+                            np.asarray(cl.direction), 10 * MM / k, 2.2 * MM / k)
+        (ax, ay), (bx, by) = pt(shaft[0]), pt(shaft[1])
+        d.add(Line(ax, ay, bx, by, strokeColor=blue, strokeWidth=1.0))
+        d.add(Polygon([c for q in head for c in pt(q)], fillColor=blue, strokeColor=blue))
+        mid = pt(np.mean(np.asarray(cl.envelope), axis=0))
+        d.add(String(mid[0], mid[1] - 3, f"clamp {cl.locator}", fontSize=7,
+                     textAnchor="middle", fillColor=blue))
+    # datum mark and plate size
+    d.add(Line(pad - 6, pad, pad + 10, pad, strokeWidth=0.8))
+    d.add(Line(pad, pad - 6, pad, pad + 10, strokeWidth=0.8))
+    d.add(String(pad - 2, pad - 9, "datum (0, 0)", fontSize=7, textAnchor="end"))
+    d.add(String(pad + W * k / 2, pad + H * k + 4, f"{W:g} mm", fontSize=7.5,
+                 textAnchor="middle"))
+    d.add(String(pad + W * k + 4, pad + H * k / 2, f"{H:g} mm", fontSize=7.5))
+    return d, scale

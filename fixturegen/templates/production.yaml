@@ -7,7 +7,8 @@
 # Drawings to solve: globs ("**" recurses), folders (every .dxf in them) or files.
 inputs: ["*.dxf"]
 # One folder for every output: PART.result.json, PART.fixture.dxf,
-# PART.report.pdf per part, and summary.json, summary.csv, summary.pdf.
+# PART.report.pdf, PART.plate.dxf, PART.template.pdf per part, and
+# summary.json, summary.csv, summary.pdf.
 output: out
 # Output name per part. Fields: {stem} (pliers), {name} (pliers.dxf),
 # {parent} (the drawing's folder); use "{parent}_{stem}" when two folders
@@ -66,9 +67,26 @@ solver:
   #    moment: 0.0            # N·mm about the reference point
   #    hinge_moments: []      # N·mm, one per hinge
 
+# ---------------------------------------------------------------- fixture plate
+# The plate a shop drills: one locator becomes the clamp, the others dowel pins
+# in reamed holes (docs/plate.md).
+plate:
+  clamp: auto            # auto (room for the clamp body, smallest preload), none, or L1, L2, ...
+  clamp_envelope: [40.0, 20.0]  # clamp body [length, width], mm, behind the pin along the normal
+  clamp_thread: M6       # thread of the clamp's two mounting holes
+  clamp_designation: "push clamp, body 40 x 20 mm, pressure pad 6 mm"  # bill of materials
+  margin: 20.0           # plate material round the part, pins and clamp, mm
+  rotation: 0            # 0 (plate axes = drawing axes) or auto (the smallest plate)
+  thickness: 15.0        # plate thickness, mm
+  material: "S355J2 steel plate, ground both faces"  # bill of materials
+  fit: H7                # ISO fit of the pin holes
+  fit_play: 0.01         # pin displacement in its hole besides position error, mm
+  min_tolerance: 0.01    # warn when a hole position tolerance is below this, mm
+  pin: "ISO 8734 - 6 m6 x 20"  # dowel pin designation (bill of materials)
+
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf]   # reporters per part (entry points fixturegen.reporters)
+  formats: [json, dxf, pdf, plate, template]  # reporters per part (entry points fixturegen.reporters)
   summary_pdf: true           # write summary.pdf
   thumbnails: true            # a drawing of each solved part in summary.pdf
 
@@ -84,8 +102,8 @@ resume: false
 
 # Per-input settings, merged onto the ones above in order; `match` is a glob on
 # the input's path relative to this file, or on its file name. Any import key
-# (layers, hinge_source, units, join_tol, hole_tol, flatten_rel, base_link) and
-# any solver key may be given.
+# (layers, hinge_source, units, join_tol, hole_tol, flatten_rel, base_link),
+# any solver key and any plate key may be given.
 overrides: []
 #  - match: "caliper_holes.dxf"
 #    hinge_source: holes
