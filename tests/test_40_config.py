@@ -15,6 +15,7 @@ from fixturegen.config import load_config, parse_config, schema_rows, schema_tab
 from fixturegen.errors import ConfigError
 from fixturegen.importers import ImportSettings
 from fixturegen.options import LoadSpec, SolveOptions
+from fixturegen.plate import PlateOptions
 
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLES = ROOT / "samples"
@@ -105,7 +106,9 @@ def test_defaults_come_from_the_dataclasses(tmp_path):
     s = cfg.settings_for(tmp_path / "a.dxf")
     assert s.solve_options == SolveOptions()
     assert s.import_settings == ImportSettings()
-    assert cfg.executor.kind == "process" and cfg.formats == ("json", "dxf", "pdf")
+    assert s.plate == PlateOptions()
+    assert cfg.executor.kind == "process"
+    assert cfg.formats == ("json", "dxf", "pdf", "plate", "template")
 
 
 def test_every_option_is_in_the_schema():
