@@ -195,7 +195,7 @@ def test_report_has_the_plate_page_and_bill_of_materials(result, tmp_path):
     assert f"Fixture plate: {plate.size[0]:g} x {plate.size[1]:g} x 15 mm" in text
     assert "Bill of materials" in text and "ISO 8734 - 6 m6 x 20" in text
     assert f"Preload {plate.clamp.preload:.3f} N" in text
-    for k, v in plate.clamp.reactions:
+    for _k, v in plate.clamp.reactions:
         assert f"{v:.3f}" in text
     for h in plate.holes:
         assert f"{h.center[0]:.3f}" in text and f"{h.center[1]:.3f}" in text

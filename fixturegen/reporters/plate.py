@@ -120,10 +120,10 @@ def plate_drawing(result: Result, context: ReportContext):
         msp.add_lwpolyline(list(cl.envelope), close=True, dxfattribs={"layer": "PLATE-CLAMP"})
         pad = next((lc.pin_diameter for lc in result.locators if lc.id == cl.locator), 6.0)
         msp.add_circle(cl.center, (pad or 6.0) / 2, dxfattribs={"layer": "PLATE-CLAMP"})
-        d = np.asarray(cl.direction)
+        push = np.asarray(cl.direction)
         tip = np.asarray(cl.center)
-        tail = tip - d * 0.5 * max(np.linalg.norm(np.subtract(cl.envelope[1], cl.envelope[0])),
-                                   1.0)
+        body = float(np.linalg.norm(np.subtract(cl.envelope[1], cl.envelope[0])))
+        tail = tip - push * 0.5 * max(body, 1.0)
         msp.add_line(tuple(tail), tuple(tip), dxfattribs={"layer": "PLATE-CLAMP"})
         for q in cl.mounting_holes:
             size = float(cl.thread.lstrip("Mm").split("x")[0]) if cl.thread[1:2].isdigit() \
@@ -208,6 +208,6 @@ def _tables(result: Result, plate: Plate, context: ReportContext, text, th: floa
         for cell, w in zip(row, (5, 5, 12, 60), strict=True):
             text(cell, (x, y), 0.8 * th)
             x += w * 0.8 * th
-    for w in plate.warnings:
+    for warning in plate.warnings:
         y -= 1.7 * th
-        text(f"WARNING: {w}", (0.0, y), 0.8 * th)
+        text(f"WARNING: {warning}", (0.0, y), 0.8 * th)
