@@ -275,17 +275,25 @@ def _clamp_fits(result: Result, i: int, env: np.ndarray, obstacles) -> str | Non
 
 def _contact_frames(result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Per locator: unit tangent (direction of growing s), tangential wrench,
-    and the stretch factor ``1 + kappa r`` of the pin-centre path."""
+    and the stretch factor ``1 + kappa r`` of the pin-centre path.
+
+    The stretch is measured on each side of the contact separately, a step
+    away from it, so a contact at a piece joint (a polyline vertex) never
+    differences across the joint's tangent jump; the smaller side is kept
+    (the contact moves fastest there).
+    """
     part = result.part
     T, ratio = [], []
     for lc in result.locators:
         loop = part.links[lc.link - 1].loops[lc.loop]
         r = 0.5 * (lc.pin_diameter or result.options.pin_diameter)
-        pts, tan = loop.evaluate(np.array([lc.s - _H, lc.s, lc.s + _H]))
+        pts, tan = loop.evaluate(lc.s + _H * np.array([-2.0, -1.0, 0.0, 1.0, 2.0]))
         nrm = np.column_stack([-tan[:, 1], tan[:, 0]])
         centres = pts - r * nrm
-        ratio.append(float((centres[2] - centres[0]) @ tan[1]) / (2 * _H))
-        T.append(tan[1])
+        left = float((centres[1] - centres[0]) @ tan[2]) / _H
+        right = float((centres[4] - centres[3]) @ tan[2]) / _H
+        ratio.append(min(left, right))
+        T.append(tan[2])
     Tm = np.array(T)
     pts = np.array([lc.point for lc in result.locators])
     link = np.array([lc.link - 1 for lc in result.locators])
@@ -360,6 +368,8 @@ def _rotation(opts: PlateOptions, pts: np.ndarray, discs: np.ndarray, radii: np.
     The grown area ``(w + 2m)(h + 2m)`` is a product of positive concave
     functions of the angle between consecutive hull-edge directions, so its
     minimum is at a hull-edge direction (as for the minimum-area rectangle).
+    Areas are compared in whole millimetres, as the plate is cut, so a turn
+    that saves less than that is not taken (the smaller angle wins a tie).
     """
     if opts.rotation == "0":
         return 0.0
@@ -377,7 +387,7 @@ def _rotation(opts: PlateOptions, pts: np.ndarray, discs: np.ndarray, radii: np.
     m = opts.margin
     for a in sorted(set([0.0, *map(float, angles)]), key=abs):
         lo, hi = _bounds(rotation_matrix(a), pts, discs, radii)
-        area = float(np.prod(hi - lo + 2 * m))
+        area = float(np.prod(np.ceil(hi - lo + 2 * m - 1e-6)))  # the plate as cut
         if area < best_area * (1 - 1e-9):
             best, best_area = a, area
     return best

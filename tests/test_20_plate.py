@@ -285,3 +285,17 @@ def test_preload_closed_form_on_random_grasps(solved):
             ref, f_ref = lp_preload(W, c, load)
             assert P == pytest.approx(ref, rel=1e-6, abs=1e-7)
             assert np.allclose(f, f_ref, atol=1e-6 * max(1.0, ref))
+
+
+def test_contact_stretch_is_one_sided_at_a_polygon_vertex():
+    """A contact on a vertex of a polygon (a flattened curve) must not difference
+    across the tangent jump: both sides are straight, the stretch is 1."""
+    from fixturegen.plate import _contact_frames
+
+    result = solve(plate_with_hole(), FAST.with_changes(tolerances=False))
+    loop = result.part.links[0].outer
+    for s in loop.offsets[:-1]:  # every vertex, convex and concave (the L's inner corner)
+        moved = dataclasses.replace(result, locators=tuple(
+            dataclasses.replace(lc, loop=0, s=float(s)) for lc in result.locators))
+        _, _, ratio = _contact_frames(moved)
+        assert np.allclose(ratio, 1.0, atol=1e-6)

@@ -432,37 +432,38 @@ class _Sheet:
 
 
 def plate_page(result: Result, width: float, height: float) -> list:
-    """The plate to scale beside its hole table, the clamp, and the bill of materials."""
-    from reportlab.platypus import Paragraph, Spacer
+    """The plate to scale over the page width, then the hole table and the clamp
+    beside the bill of materials."""
+    from reportlab.platypus import Paragraph
 
     from .plate import bom_rows, hole_rows
 
     plate = result.plate
     assert plate is not None
     st = _styles()
-    right = 118 * MM
-    drawing, scale = plate_sheet(result, width - right - 6 * MM, height - 30 * MM)
-    holes = hole_rows(plate)
+    drawing, scale = plate_sheet(result, width, 0.55 * height)
     cl = plate.clamp
-    col: list = [Paragraph("Holes (mm, from the datum at the plate's lower-left corner)",
-                           st["h"]),
-                 _table(holes, [m * MM for m in (9, 17, 17, 9, 12, 20, 20)], (0, 4, 6))]
+    left: list = [Paragraph("Holes (mm, from the datum at the plate's lower-left corner)",
+                            st["h"]),
+                  _table(hole_rows(plate), [m * MM for m in (9, 17, 17, 9, 12, 20, 20)],
+                         (0, 4, 6))]
     if cl is not None:
         kind = "the worst-case unit load" if cl.worst_case else "the configured load"
-        col += [Paragraph(f"Clamp at {cl.locator}", st["h"]),
-                Paragraph(escape(f"Preload {cl.preload:.3f} N: the least clamp force that "
-                                 f"keeps every pin pressing under {kind}. Pushes along "
-                                 f"({cl.direction[0]:.4f}, {cl.direction[1]:.4f}) through "
-                                 f"({cl.center[0]:.3f}, {cl.center[1]:.3f})."), st["cell"]),
-                _table([["pin", "reaction (N)"]] + [[k, f"{v:.3f}"] for k, v in cl.reactions],
-                       [20 * MM, 30 * MM])]
+        left += [Paragraph(f"Clamp at {cl.locator}", st["h"]),
+                 Paragraph(escape(f"Preload {cl.preload:.3f} N: the least clamp force that "
+                                  f"keeps every pin pressing under {kind}. Pushes along "
+                                  f"({cl.direction[0]:.4f}, {cl.direction[1]:.4f}) through "
+                                  f"({cl.center[0]:.3f}, {cl.center[1]:.3f})."), st["cell"]),
+                 _table([["pin", "reaction (N)"]] + [[k, f"{v:.3f}"] for k, v in cl.reactions],
+                        [20 * MM, 30 * MM])]
     else:
-        col += [Paragraph("No clamp: every locator is a fixed pin.", st["cell"])]
-    col += [Paragraph("Bill of materials", st["h"]),
-            _table([[Paragraph(escape(c), st["cell"]) for c in r] for r in bom_rows(plate)],
-                   [m * MM for m in (12, 12, 18, 72)], (0, 1, 2, 3))]
+        left += [Paragraph("No clamp: every locator is a fixed pin.", st["cell"])]
+    right: list = [Paragraph("Bill of materials", st["h"]),
+                   _table([[Paragraph(escape(c), st["cell"]) for c in r]
+                           for r in bom_rows(plate)], [m * MM for m in (12, 12, 18, 76)],
+                          (0, 1, 2, 3))]
     for w in plate.warnings:
-        col.append(Paragraph(escape(f"Warning: {w}"), st["small"]))
+        right.append(Paragraph(escape(f"Warning: {w}"), st["small"]))
     W, H = plate.size
     title = Paragraph(escape(f"Fixture plate: {W:g} x {H:g} x {plate.thickness:g} mm"),
                       st["title"])
@@ -472,7 +473,7 @@ def plate_page(result: Result, width: float, height: float) -> list:
         f'<font color="{NORMAL}">blue</font>: clamp body and its mounting holes; grey: the '
         "part. Position tolerance: radius of the circle the hole centre must lie in. The "
         "1:1 template (PART.template.pdf) checks the pins on paper.", st["small"])
-    return [title, _side_by_side([drawing, legend], col), Spacer(1, 2 * MM)]
+    return [title, drawing, legend, _side_by_side(left, right)]
 
 
 def plate_sheet(result: Result, width: float, height: float):
@@ -486,6 +487,7 @@ def plate_sheet(result: Result, width: float, height: float):
     pad = 12 * MM
     scale = standard_scale((W, H), ((width - 2 * pad) / MM, (height - 2 * pad) / MM))
     k = scale * MM
+    height = H * k + 2 * pad  # no empty band above a wide plate
 
     def pt(q) -> tuple[float, float]:
         return (pad + float(q[0]) * k, pad + float(q[1]) * k)
