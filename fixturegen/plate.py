@@ -290,8 +290,8 @@ def _contact_frames(result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]
         pts, tan = loop.evaluate(lc.s + _H * np.array([-2.0, -1.0, 0.0, 1.0, 2.0]))
         nrm = np.column_stack([-tan[:, 1], tan[:, 0]])
         centres = pts - r * nrm
-        left = float((centres[1] - centres[0]) @ tan[2]) / _H
-        right = float((centres[4] - centres[3]) @ tan[2]) / _H
+        left = float((centres[1] - centres[0]) @ tan[1]) / _H
+        right = float((centres[4] - centres[3]) @ tan[3]) / _H
         ratio.append(min(left, right))
         T.append(tan[2])
     Tm = np.array(T)

@@ -296,6 +296,6 @@ def test_contact_stretch_is_one_sided_at_a_polygon_vertex():
     loop = result.part.links[0].outer
     for s in loop.offsets[:-1]:  # every vertex, convex and concave (the L's inner corner)
         moved = dataclasses.replace(result, locators=tuple(
-            dataclasses.replace(lc, loop=0, s=float(s)) for lc in result.locators))
+            dataclasses.replace(lc, link=1, loop=0, s=float(s)) for lc in result.locators))
         _, _, ratio = _contact_frames(moved)
         assert np.allclose(ratio, 1.0, atol=1e-6)
