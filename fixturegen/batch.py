@@ -57,7 +57,8 @@ CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "secon
 TIMING_FIELDS = (("search", "seconds"), ("part_seconds",), ("seconds",), ("parts", "seconds"))
 SUMMARY_FILES = ("summary.json", "summary.csv", "summary.pdf")
 # Outputs the default reporters write, for sweeping stale temporary files.
-_SUFFIX_BY_NAME = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf"}
+_SUFFIX_BY_NAME = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf",
+                   "plate": ".plate.dxf", "template": ".template.pdf"}
 
 
 @dataclass(frozen=True)
@@ -325,7 +326,9 @@ def _mp_context():
         # so starting (or replacing) one costs milliseconds, not a second.
         ctx.set_forkserver_preload(["fixturegen.batch", "fixturegen.solver",
                                     "fixturegen.importers.dxf", "fixturegen.reporters.json",
-                                    "fixturegen.reporters.dxf", "fixturegen.reporters.pdf"])
+                                    "fixturegen.reporters.dxf", "fixturegen.reporters.pdf",
+                                    "fixturegen.plate", "fixturegen.reporters.plate",
+                                    "fixturegen.reporters.template"])
         return ctx
     return mp.get_context("spawn")
 

@@ -96,7 +96,7 @@ def test_summary_files(mixed_run):
             assert (out / p["result"]).is_file()
     rows = list(csv.DictReader((out / "summary.csv").open(encoding="utf-8")))
     assert list(rows[0]) == ["source", "status", "links", "quality_initial", "quality",
-                             "seconds", "error"]
+                             "seconds", "error", "clamp", "preload"]
     assert [r["source"] for r in rows] == sources
     assert [r["status"] for r in rows] == [p["status"] for p in doc["parts"]]
     parse_output(out / "summary.pdf")
