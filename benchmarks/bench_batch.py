@@ -5,7 +5,7 @@
 
 The parts are copies of the good samples (``samples/*.dxf``) under distinct
 names in a temporary folder. Each run is end to end, as ``fixturegen run``
-does it: import, solve, the three per-part reports, summary.json/.csv/.pdf.
+does it: import, solve, the five per-part reports, summary.json/.csv/.pdf.
 A per-stage breakdown (import / solve / each reporter, one process) shows
 what dominates.
 """
@@ -58,7 +58,9 @@ def breakdown(settings: str, repeat: int = 2) -> dict[str, float]:
     cfg = parse_config(f'inputs: ["{SAMPLES.as_posix()}/*.dxf"]\n'
                        "overrides:\n  - {match: 'caliper_holes*', hinge_source: holes}\n"
                        + settings, base_dir=SAMPLES)
-    reps = reporters(["json", "dxf", "pdf"])
+    from fixturegen.plate import with_plate
+
+    reps = reporters(["json", "dxf", "pdf", "plate", "template"])
     totals: dict[str, float] = {}
     n = 0
     with tempfile.TemporaryDirectory() as tmp:
@@ -71,6 +73,9 @@ def breakdown(settings: str, repeat: int = 2) -> dict[str, float]:
                 t = time.perf_counter()
                 result = solve(part, s.solve_options)
                 stages["solve"] = time.perf_counter() - t
+                t = time.perf_counter()
+                result = with_plate(result, s.plate)
+                stages["plate"] = time.perf_counter() - t
                 for rep in reps:
                     t = time.perf_counter()
                     rep.write(result, Path(tmp) / f"x{rep.suffix}", ReportContext(path))
