@@ -221,3 +221,16 @@ def test_summary_has_clamp_and_preload(tmp_path):
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["parts"][0]["clamp"] == clamp["locator"]
     assert (tmp_path / "out" / "pliers.plate.dxf").is_file()
+
+
+def test_no_plate_without_force_closure_is_said_not_failed(result, tmp_path):
+    import dataclasses
+
+    bad = dataclasses.replace(result, force_closure=False, plate=None)
+    assert with_plate(bad).plate is None
+    PlateReporter().write(bad, tmp_path / "x.plate.dxf", CTX)
+    texts = [t.dxf.text for t in ezdxf.readfile(tmp_path / "x.plate.dxf").modelspace()
+             .query("TEXT")]
+    assert any("NO PLATE" in t for t in texts)
+    TemplateReporter().write(bad, tmp_path / "x.template.pdf", CTX)
+    assert "No plate" in PdfReader(tmp_path / "x.template.pdf").pages[0].extract_text()

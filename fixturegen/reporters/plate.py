@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import atomic_path
-from ..errors import FixturegenError
 from ..plate import Plate
 from ..result import Result
 from . import ReportContext
@@ -66,12 +65,23 @@ class PlateReporter:
     suffix = ".plate.dxf"
 
     def write(self, result: Result, out_path: Path, context: ReportContext) -> None:
-        if result.plate is None:
-            raise FixturegenError(f"{result.part.name}: no plate (the grasp is not force "
-                                  "closure)")
-        doc = plate_drawing(result, context)
+        doc = plate_drawing(result, context) if result.plate is not None else _no_plate(result)
         with atomic_path(out_path) as tmp:
             doc.saveas(tmp)
+
+
+def _no_plate(result: Result):
+    """A drawing that says why there is no plate (the part's other outputs stay)."""
+    import ezdxf
+
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    for name, colour in LAYERS.items():
+        doc.layers.add(name, color=colour)
+    doc.modelspace().add_text(f"NO PLATE: the locators of {result.part.source or result.part.name}"
+                              " are not in force closure", height=5.0,
+                              dxfattribs={"layer": "PLATE-TEXT"})
+    return doc
 
 
 def plate_drawing(result: Result, context: ReportContext):

@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 
 from ..atomic import atomic_path
-from ..errors import FixturegenError
 from ..plate import Plate
 from ..result import Result
 from . import ReportContext
@@ -79,12 +78,17 @@ class TemplateReporter:
         from reportlab.pdfgen.canvas import Canvas
 
         plate = result.plate
-        if plate is None:
-            raise FixturegenError(f"{result.part.name}: no plate (the grasp is not force "
-                                  "closure)")
+        name = result.part.source or result.part.name
+        if plate is None:  # say why, keep the part's other outputs
+            with atomic_path(out_path) as tmp:
+                c = Canvas(str(tmp), pagesize=A4)
+                c.drawString(20 * MM, 270 * MM, f"No plate: the locators of {name} are not "
+                                                "in force closure.")
+                c.showPage()
+                c.save()
+            return
         is_land, origins, ww, wh = tiles(plate.size)
         page = landscape(A4) if is_land else A4
-        name = result.part.source or result.part.name
         with atomic_path(out_path) as tmp:
             c = Canvas(str(tmp), pagesize=page, pageCompression=0)
             c.setTitle(f"Plate template 1:1: {name}")
