@@ -299,3 +299,64 @@ def test_contact_stretch_is_one_sided_at_a_polygon_vertex():
             dataclasses.replace(lc, link=1, loop=0, s=float(s)) for lc in result.locators))
         _, _, ratio = _contact_frames(moved)
         assert np.allclose(ratio, 1.0, atol=1e-6)
+
+
+def test_position_tolerance_keeps_every_contact_in_its_interval_nonlinear():
+    """Independent of the first-order analysis: move every hole of a rigid
+    part by its position tolerance plus the fit's play (random directions),
+    let the part settle on the fixed pins with the clamp's pad sliding on its
+    axis (solved exactly on the outline, fsolve), and measure how far each
+    contact went along the outline."""
+    from scipy.optimize import fsolve
+    from shapely.geometry import LinearRing
+
+    from fixturegen.model import Link, Part
+    from fixturegen.testing import rounded_bar
+
+    outer, _ = rounded_bar((0, 0), (80, 20), 15)
+    result = solve(Part((Link("BAR", outer),), name="bar"), FAST)
+    plate = compute_plate(result)
+    ids = [lc.id for lc in result.locators]
+    c = ids.index(plate.clamp.locator)
+    fixed = [ids.index(h.locator) for h in plate.holes]
+    ring_pts = outer.flatten(1e-4)
+    ring = LinearRing(ring_pts)
+    r = 3.0
+    pins0 = np.array([lc.pin_center for lc in result.locators])
+    pad_axis = np.array(result.locators[c].normal)
+    s0 = np.array([ring.project(Point(lc.point)) for lc in result.locators])
+    budget = np.array([min(lc.tolerance_mm) for lc in result.locators])
+    e = np.array([h.position_tolerance for h in plate.holes]) + plate.options.fit_play
+    assert e.min() > 0.05
+
+    def moved(pose):
+        x, y, th = pose
+        rot = R(math.degrees(th))
+        return LinearRing(ring_pts @ rot.T + (x, y)), rot
+
+    rng = np.random.default_rng(11)
+    worst = 0.0
+    for _ in range(25):
+        ang = rng.uniform(0, 2 * np.pi, len(fixed))
+        pins = pins0.copy()
+        pins[fixed] += e[:, None] * np.column_stack([np.cos(ang), np.sin(ang)])
+
+        def gaps(v, pins=pins):
+            lr, _ = moved(v[:3])
+            pads = pins.copy()
+            pads[c] = pins0[c] + v[3] * pad_axis
+            return [lr.distance(Point(p)) - r for p in pads]
+
+        sol, info, ok, _ = fsolve(gaps, np.zeros(4), full_output=True, xtol=1e-12)
+        assert ok == 1 and np.max(np.abs(gaps(sol))) < 1e-7
+        lr, rot = moved(sol[:3])
+        pads = pins.copy()
+        pads[c] = pins0[c] + sol[3] * pad_axis
+        for i in range(len(pads)):
+            foot = np.array(lr.interpolate(lr.project(Point(pads[i]))).coords[0])
+            back = (foot - sol[:2]) @ rot  # into the part's own frame
+            ds = ring.project(Point(back)) - s0[i]
+            ds = (ds + ring.length / 2) % ring.length - ring.length / 2
+            assert abs(ds) <= budget[i], (i, ds, budget[i])
+            worst = max(worst, abs(ds) / budget[i])
+    assert 0.05 < worst <= 0.5 * 1.1  # first order with its factor 2, and not vacuous
