@@ -360,3 +360,14 @@ def test_position_tolerance_keeps_every_contact_in_its_interval_nonlinear():
             assert abs(ds) <= budget[i], (i, ds, budget[i])
             worst = max(worst, abs(ds) / budget[i])
     assert 0.05 < worst <= 0.5 * 1.1  # first order with its factor 2, and not vacuous
+
+
+def test_plate_is_core_no_file_formats():
+    import subprocess
+    import sys
+
+    code = ("import sys, fixturegen.plate; bad = [m for m in ('ezdxf', 'reportlab', 'yaml', "
+            "'pydantic', 'fixturegen.cli', 'fixturegen.config') if m in sys.modules]; "
+            "print(bad); sys.exit(1 if bad else 0)")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
