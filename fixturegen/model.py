@@ -403,6 +403,7 @@ class Part:
     source_units: str = "mm"
     unit_scale: float = 1.0
     warnings: tuple[str, ...] = ()
+    index: int | None = None  # k of part ``{stem}-{k}`` of a sheet of several parts
 
     def __post_init__(self) -> None:
         n = len(self.links)

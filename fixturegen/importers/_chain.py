@@ -49,9 +49,11 @@ def merge_marks(points: np.ndarray, tol: float) -> np.ndarray:
     return out[np.lexsort((out[:, 1], out[:, 0]))]
 
 
-def hinges_from_marks(points: np.ndarray, links: list[LinkInfo], source: str
+def hinges_from_marks(points: np.ndarray, links: list[LinkInfo], source: str,
+                      problems: list[str] | None = None
                       ) -> list[tuple[np.ndarray, tuple[int, int]]]:
-    """Each hinge joins the two links whose outer outlines contain it."""
+    """Each hinge joins the two links whose outer outlines contain it. With
+    ``problems`` given, a mark that joins no two links is noted there, not raised."""
     shells = np.array([lk.shell for lk in links], dtype=object)
     out = []
     for p in points:
@@ -65,12 +67,16 @@ def hinges_from_marks(points: np.ndarray, links: list[LinkInfo], source: str
             why = f"lies only in link {links[inside[0]].name} (a hinge joins two links)"
         else:
             why = f"lies in {len(inside)} links ({_names(links, inside)}); a hinge joins two"
+        if problems is not None:
+            problems.append(f"hinge mark at {_at(p)} ignored: it {why}")
+            continue
         raise HingeError(f"hinge at {_at(p)} {why}", source=source)
     return out
 
 
 def hinges_from_holes(holes: list[tuple[int, np.ndarray]], links: list[LinkInfo],
-                      tol: float, source: str) -> list[tuple[np.ndarray, tuple[int, int]]]:
+                      tol: float, source: str, problems: list[str] | None = None
+                      ) -> list[tuple[np.ndarray, tuple[int, int]]]:
     """A hinge wherever round pin holes of two links share a centre (within
     ``tol``); one hole loop shared by two overlapping links counts for both."""
     if not holes:
@@ -85,6 +91,10 @@ def hinges_from_holes(holes: list[tuple[int, np.ndarray]], links: list[LinkInfo]
         if len(who) < 2:
             continue
         p = centres[sel].mean(axis=0)
+        if len(who) > 2 and problems is not None:
+            problems.append(f"pin hole at {_at(p)} shared by {len(who)} links "
+                            f"({_names(links, who)}) ignored: a hinge joins two")
+            continue
         if len(who) > 2:
             raise HingeError(f"pin hole at {_at(p)} is shared by {len(who)} links "
                              f"({_names(links, who)}); a hinge joins two", source=source)
@@ -138,7 +148,8 @@ def chain_order(links: list[LinkInfo], hinges, base: str | None, source: str
         others = [i for g in groups[1:] for i in g]
         raise ChainError(f"not one serial chain (disconnected): {len(groups)} separate "
                          f"groups; links {_names(links, others)} are not joined to "
-                         f"{_names(links, groups[0])}", source=source)
+                         f"{_names(links, groups[0])} (parts: each, or --each, fixtures "
+                         f"the {len(groups)} groups one by one)", source=source)
     ends = [i for i in range(n) if len(adj[i]) <= 1]
     if base is not None:
         match = [i for i in range(n) if links[i].name.upper() == base.upper()]
@@ -160,3 +171,38 @@ def chain_order(links: list[LinkInfo], hinges, base: str | None, source: str
         order.append(v)
         via.append(h)
     return order, via
+
+
+def groups_of(n: int, hinges) -> list[list[int]]:
+    """Links joined by hinges, one list per group (link indices ascending)."""
+    parent = list(range(n))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for _, (i, j) in hinges:
+        parent[find(i)] = find(j)
+    out: dict[int, list[int]] = {}
+    for i in range(n):
+        out.setdefault(find(i), []).append(i)
+    return list(out.values())
+
+
+def reading_order(boxes: list[tuple[float, float, float, float]]) -> list[int]:
+    """Indices of bounding boxes (xmin, ymin, xmax, ymax) in reading order:
+    rows from the top, left to right within a row. A row is led by the highest
+    box left; a box belongs to it when its vertical middle lies within the
+    leader's height."""
+    left = sorted(range(len(boxes)), key=lambda i: (-boxes[i][3], boxes[i][0]))
+    order: list[int] = []
+    while left:
+        lead = boxes[left[0]]
+        row = [i for i in left if 0.5 * (boxes[i][1] + boxes[i][3]) >= lead[1]]
+        row.sort(key=lambda i: (boxes[i][0], -boxes[i][3]))
+        order.extend(row)
+        taken = set(row)
+        left = [i for i in left if i not in taken]
+    return order

@@ -9,6 +9,7 @@ flattened polygon. Each piece remembers the entity it came from, for messages.
 from __future__ import annotations
 
 import math
+import re
 from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
@@ -80,6 +81,69 @@ class Collected:
     layers: set[str] = field(default_factory=set)
     skipped: Counter = field(default_factory=Counter)
     problems: list[str] = field(default_factory=list)
+    #: entities left out on purpose, by reason -> "KIND #handle on layer L"
+    ignored: dict[str, list[str]] = field(default_factory=dict)
+
+
+#: Entity kinds that annotate a drawing and never outline a part.
+ANNOTATION = frozenset({
+    "TEXT", "MTEXT", "DIMENSION", "ARC_DIMENSION", "LARGE_RADIAL_DIMENSION", "LEADER",
+    "MLEADER", "MULTILEADER", "TOLERANCE", "ATTRIB", "ATTDEF", "HATCH", "MPOLYGON",
+    "SOLID", "TRACE", "WIPEOUT", "IMAGE", "UNDERLAY", "PDFUNDERLAY", "DWFUNDERLAY",
+    "DGNUNDERLAY", "VIEWPORT", "XLINE", "RAY", "SHAPE", "OLE2FRAME", "TABLE",
+    "ACAD_TABLE", "HELIX", "ACAD_PROXY_ENTITY",
+})
+#: Layers that CAD programs never plot (dimension definition points).
+NEVER_PLOTTED = frozenset({"DEFPOINTS"})
+_MAX_ITEMS = 2000  # per reason: what ``check -v`` can list, counts stay exact
+
+
+class LayerTable:
+    """Visibility and linetype of the drawing's layers and linetypes, so that
+    construction geometry (centre, hidden, phantom lines) and hidden layers
+    never become outlines."""
+
+    def __init__(self, doc, include_hidden: bool = False, linetypes: bool = True) -> None:
+        self.include_hidden = include_hidden
+        self.linetypes = linetypes
+        self._layers: dict[str, tuple[bool, str]] = {}
+        self._dashed: dict[str, bool] = {}
+        if doc is None:
+            return
+        for lay in doc.layers:
+            try:
+                hidden = bool(lay.is_frozen() or lay.is_off())
+            except Exception:  # noqa: BLE001 - a damaged flag: treat as visible
+                hidden = False
+            self._layers[lay.dxf.name.upper()] = (hidden, lay.dxf.get("linetype", "") or "")
+        for lt in doc.linetypes:
+            try:
+                gaps = any(t.code == 49 and float(t.value) < 0 for t in lt.pattern_tags.tags)
+            except Exception:  # noqa: BLE001
+                gaps = False
+            self._dashed[lt.dxf.name.upper()] = gaps
+
+    def hidden(self, layer: str) -> bool:
+        if self.include_hidden:
+            return False
+        return self._layers.get(layer.upper(), (False, ""))[0]
+
+    def layer_linetype(self, layer: str) -> str:
+        return self._layers.get(layer.upper(), (False, ""))[1]
+
+    def dashed(self, linetype: str) -> bool:
+        """True for a linetype with gaps in its pattern (CENTER, HIDDEN, ...);
+        an unknown name is judged by the usual names."""
+        up = linetype.upper()
+        if not self.linetypes or up in ("", "BYLAYER", "BYBLOCK", "CONTINUOUS"):
+            return False
+        if up in self._dashed:
+            return self._dashed[up]
+        return bool(_DASHED_NAME.search(up))
+
+
+_DASHED_NAME = re.compile(
+    r"CENT|HIDDEN|DASH|PHANTOM|DOT|DIVIDE|BORDER|ACAD_ISO0[2-9]|ACAD_ISO1")
 
 
 def _xy(v) -> np.ndarray:
@@ -208,8 +272,9 @@ class Reader:
     """Walks the modelspace, expanding INSERTs, into a :class:`Collected`."""
 
     def __init__(self, roles: Roles, scale: float, flatten_rel: float,
-                 min_len: float) -> None:
+                 min_len: float, table: LayerTable | None = None) -> None:
         self.roles = roles
+        self.table = table or LayerTable(None)
         self.s = scale
         self.rel = flatten_rel
         self.min_len = min_len
@@ -239,9 +304,42 @@ class Reader:
     def _skip(self, why: str) -> None:
         self.out.skipped[why] += 1
 
+    def ignore(self, why: str, e, layer: str, path: str = "", count: int = 1) -> None:
+        """Leave an entity out on purpose, remembering why and which one."""
+        items = self.out.ignored.setdefault(why, [])
+        own = e.dxf.get("handle") if e is not None else None
+        handle = f"{path}>{own or '?'}" if path else (own or "?")
+        kind = e.dxftype() if e is not None else "?"
+        for _ in range(count):
+            if len(items) >= _MAX_ITEMS:
+                items.append("")  # counted, not listed
+            else:
+                items.append(f"{kind} #{handle} on layer {layer}")
+
+    def _noise(self, e, kind: str, layer: str, linetype: str) -> str | None:
+        """Why an entity is not part geometry, or None when it may be."""
+        if kind in ANNOTATION:
+            return f"{kind} (annotation)"
+        if layer.upper() in NEVER_PLOTTED:
+            return f"on layer {layer.upper()} (never plotted)"
+        if self.table.hidden(layer):
+            return "on a frozen or switched-off layer"
+        if self.table.dashed(linetype):
+            return f"linetype {linetype.upper()} (construction line, not continuous)"
+        return None
+
+    def _linetype(self, e, layer: str, parent_ltype: str) -> str:
+        """The entity's effective linetype: BYLAYER and BYBLOCK resolved."""
+        lt = e.dxf.get("linetype", "BYLAYER") or "BYLAYER"
+        if lt.upper() == "BYBLOCK":
+            lt = parent_ltype or "BYLAYER"
+        if lt.upper() == "BYLAYER":
+            lt = self.table.layer_linetype(layer) or "CONTINUOUS"
+        return lt
+
     # -- traversal ---------------------------------------------------------
     def read(self, entities, parent_layer: str | None = None, path: str = "",
-             depth: int = 0) -> Collected:
+             depth: int = 0, parent_ltype: str = "") -> Collected:
         for e in entities:
             kind = e.dxftype()
             layer = e.dxf.get("layer", "0") or "0"
@@ -249,16 +347,30 @@ class Reader:
                 layer = parent_layer  # layer 0 inside a block takes the INSERT's layer
             self.out.layers.add(layer)
             try:
+                linetype = self._linetype(e, layer, parent_ltype)
+                role = self.roles.of(layer)
+                why = self._noise(e, kind, layer, linetype if role != "hinge" else "")
+                if why is not None:
+                    self.ignore(why, e, layer, path)
+                    continue
                 if kind == "INSERT":
-                    self._insert(e, layer, path, depth)
+                    self._insert(e, layer, path, depth, linetype)
                     continue
                 handler = self.handlers.get(kind)
                 if handler is None:
-                    continue  # TEXT, HATCH, DIMENSION, ...: not outline geometry
-                role = self.roles.of(layer)
-                if role is None or (role == "hinge" and kind not in ("POINT", "CIRCLE")) or (
-                        role != "hinge" and kind == "POINT"):
-                    continue  # hinge layers hold marks, other layers outlines
+                    self.ignore(f"{kind} (not 2D outline geometry)", e, layer, path)
+                    continue
+                if role is None:
+                    self.ignore("on a layer that is not a link, hinge or keep-out layer",
+                                e, layer, path)
+                    continue
+                if role == "hinge" and kind not in ("POINT", "CIRCLE"):
+                    self.ignore(f"{kind} on a hinge layer (hinges are POINTs, CIRCLEs "
+                                "or INSERTs)", e, layer, path)
+                    continue
+                if role != "hinge" and kind == "POINT":
+                    self.ignore("POINT not on a hinge layer", e, layer, path)
+                    continue
                 handler(e, layer, path, role)
             except Exception as exc:  # noqa: BLE001 - one bad entity must not stop the rest
                 handle = e.dxf.get("handle") or "?"
@@ -266,8 +378,11 @@ class Reader:
                                          f"({type(exc).__name__}: {exc})")
         return self.out
 
-    def _insert(self, e, layer: str, path: str, depth: int) -> None:
+    def _insert(self, e, layer: str, path: str, depth: int, linetype: str = "") -> None:
         handle = e.dxf.get("handle") or "?"
+        attribs = len(getattr(e, "attribs", ()) or ())
+        if attribs:
+            self.ignore("ATTRIB (annotation)", e, layer, path, attribs)
         if self.roles.of(layer) == "hinge":
             oid = self._origin(e, layer, path)
             self.out.marks.append((_xy(e.ocs().to_wcs(e.dxf.insert)) * self.s, oid))
@@ -283,7 +398,7 @@ class Reader:
 
         for ref in e.multi_insert():  # MINSERT arrays; a plain INSERT yields itself
             children = list(ref.virtual_entities(skipped_entity_callback=skipped))
-            self.read(children, layer, here, depth + 1)
+            self.read(children, layer, here, depth + 1, linetype)
 
     # -- entity kinds --------------------------------------------------------
     def _line(self, e, layer, path, role):

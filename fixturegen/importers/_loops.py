@@ -97,21 +97,163 @@ def cluster_points(pts: np.ndarray, tol: float) -> tuple[int, np.ndarray]:
     return _components(len(pts), pairs[:, 0], pairs[:, 1])
 
 
+@dataclass(frozen=True)
+class Joined:
+    """Gaps the chaining closed on a layer: how many and the widest, so the
+    user hears about drafting slop instead of having it silently fixed."""
+
+    layer: str
+    count: int
+    widest: float
+    at: np.ndarray
+
+    def describe(self) -> str:
+        s = "s" if self.count != 1 else ""
+        return (f"layer {self.layer}: closed {self.count} gap{s} between entities, up to "
+                f"{fmt_mm(self.widest)} mm (widest at ({self.at[0]:.1f}, {self.at[1]:.1f}))")
+
+
+def _nodes(pts: np.ndarray, lengths: np.ndarray, join_tol: float
+           ) -> tuple[int, np.ndarray, list[tuple[float, np.ndarray]]]:
+    """Endpoints (2N, 2; ends 2i and 2i+1 belong to piece i) to graph nodes.
+
+    First ends that coincide (within a tiny tolerance far below any piece) are
+    one node. Then dangling ends are paired, closest pair first, if within
+    ``join_tol``; a piece's own two ends are paired only when the piece is long
+    (a closed curve), so a loop made of pieces shorter than the tolerance (a
+    fine tessellation) keeps its shape. A dangling end still left within
+    ``join_tol`` of a node joins that node (a line drawn up to a corner).
+    Returns the node count, the node of each end and the gaps closed.
+    """
+    n_ends = len(pts)
+    extent = float(np.hypot(*np.ptp(pts, axis=0))) if n_ends else 0.0
+    eps = min(0.1 * join_tol, max(1e-9, 1e-7 * extent))
+    k, label = cluster_points(pts, eps)
+    piece_of = np.arange(n_ends) // 2
+    # node pairs joined by a piece: never merged by the gap closing below
+    na, nb = label[0::2], label[1::2]
+    linked = set(zip(np.minimum(na, nb).tolist(), np.maximum(na, nb).tolist(), strict=True))
+    deg = np.bincount(label, minlength=k)
+    node_xy = np.zeros((k, 2))
+    np.add.at(node_xy, label, pts)
+    node_xy /= np.maximum(np.bincount(label, minlength=k), 1)[:, None]
+    closed: list[tuple[float, np.ndarray]] = []
+    dangling = np.nonzero(deg == 1)[0]
+    if len(dangling) == 0:
+        return k, label, closed
+    parent = np.arange(k)
+    end_of = np.full(k, -1)
+    end_of[label] = np.arange(n_ends)  # for dangling nodes: their one end
+    tree = cKDTree(node_xy[dangling])
+    pairs = tree.query_pairs(join_tol, output_type="ndarray")
+    if len(pairs):
+        u, v = dangling[pairs[:, 0]], dangling[pairs[:, 1]]
+        dist = np.hypot(*(node_xy[u] - node_xy[v]).T)
+        used = np.zeros(k, bool)
+        for i in np.argsort(dist, kind="stable"):
+            a, b = int(u[i]), int(v[i])
+            if used[a] or used[b]:
+                continue
+            own = piece_of[end_of[a]] == piece_of[end_of[b]]
+            if own and lengths[piece_of[end_of[a]]] <= 4 * join_tol:
+                continue
+            if not own and (min(a, b), max(a, b)) in linked:
+                continue
+            used[a] = used[b] = True
+            parent[b] = a
+            if dist[i] > eps:
+                closed.append((float(dist[i]), 0.5 * (node_xy[a] + node_xy[b])))
+        left = dangling[~used[dangling]]
+    else:
+        left = dangling
+    if len(left):
+        others = np.nonzero(deg >= 2)[0]
+        if len(others):
+            dist, near = cKDTree(node_xy[others]).query(node_xy[left],
+                                                       distance_upper_bound=join_tol)
+            for a, d, j in zip(left, dist, near, strict=True):
+                if not np.isfinite(d):
+                    continue
+                b = int(others[j])
+                if (min(a, b), max(a, b)) in linked:
+                    continue
+                parent[a] = b
+                if d > eps:
+                    closed.append((float(d), 0.5 * (node_xy[a] + node_xy[b])))
+    root = parent[label]
+    _, label = np.unique(root, return_inverse=True)
+    return int(label.max()) + 1, label, closed
+
+
+def merge_collinear(items: list[tuple[Piece, int]], tol: float
+                    ) -> tuple[list[tuple[Piece, int]], int]:
+    """Straight pieces on one line that overlap (by more than ``tol``) become
+    one piece spanning both: an entity drawn twice, or an edge drawn in
+    overlapping pieces. Returns the pieces and how many were merged away."""
+    seg = [i for i, (p, _) in enumerate(items) if isinstance(p, Segment)]
+    if len(seg) < 2:
+        return items, 0
+    p = np.array([items[i][0].start for i in seg], float)
+    q = np.array([items[i][0].end for i in seg], float)
+    d = q - p
+    ln = np.hypot(d[:, 0], d[:, 1])
+    d = d / np.where(ln > 0, ln, 1.0)[:, None]
+    flip = (d[:, 0] < 0) | ((d[:, 0] == 0) & (d[:, 1] < 0))
+    d[flip] *= -1
+    extent = max(float(np.hypot(*np.ptp(np.vstack([p, q]), axis=0))), tol)
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    off = d[:, 0] * p[:, 1] - d[:, 1] * p[:, 0]
+    key = np.stack([np.round(ang / (tol / extent)), np.round(off / tol)], axis=1)
+    _, grp, cnt = np.unique(key, axis=0, return_inverse=True, return_counts=True)
+    grp = grp.ravel()
+    if (cnt < 2).all():
+        return items, 0
+    t0 = np.minimum(np.einsum("ij,ij->i", p, d), np.einsum("ij,ij->i", q, d))
+    t1 = np.maximum(np.einsum("ij,ij->i", p, d), np.einsum("ij,ij->i", q, d))
+    drop: set[int] = set()
+    replace: dict[int, Piece] = {}
+    for g in np.nonzero(cnt >= 2)[0]:
+        members = np.nonzero(grp == g)[0]
+        members = members[np.argsort(t0[members], kind="stable")]
+        run = [int(members[0])]
+        hi = t1[members[0]]
+        for m in [*members[1:].tolist(), None]:
+            if m is not None and t0[m] < hi - tol:
+                run.append(m)
+                hi = max(hi, t1[m])
+                continue
+            if len(run) > 1:
+                ends = np.vstack([p[run], q[run]])
+                t = ends @ d[run[0]]
+                replace[seg[run[0]]] = Segment(ends[int(np.argmin(t))], ends[int(np.argmax(t))])
+                drop.update(seg[r] for r in run[1:])
+            if m is not None:
+                run, hi = [m], t1[m]
+    out = [(replace.get(i, pc), o) for i, (pc, o) in enumerate(items) if i not in drop]
+    return out, len(drop)
+
+
 def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
-          ) -> tuple[list[RawLoop], list[Gap], int]:
-    """Join open pieces end to end: the loops, the gaps, and how many duplicate
-    pieces were dropped."""
+          ) -> tuple[list[RawLoop], list[Gap], int, Joined | None]:
+    """Join open pieces end to end: the loops, the gaps, how many duplicate
+    pieces were dropped, and the gaps closed."""
     if not items:
-        return [], [], 0
+        return [], [], 0, None
+    items, merged = merge_collinear(items, join_tol)
     pieces = [p for p, _ in items]
     oids = np.array([o for _, o in items])
     ends = np.array([(p.start, p.end) for p in pieces], dtype=float)  # (N, 2, 2)
     pts = ends.reshape(-1, 2)
-    k, label = cluster_points(pts, join_tol)
+    lengths = np.array([p.length for p in pieces], float)
+    k, label, closed = _nodes(pts, lengths, join_tol)
     node_xy = np.zeros((k, 2))
     np.add.at(node_xy, label, pts)
     node_xy /= np.bincount(label, minlength=k)[:, None]
     a, b = label[0::2], label[1::2]
+    joined = None
+    if closed:
+        w = max(closed, key=lambda c: c[0])
+        joined = Joined(layer, len(closed), w[0], w[1])
 
     loops: list[RawLoop] = []
     # a piece whose own ends meet is a loop by itself (a closed spline, a full
@@ -127,7 +269,7 @@ def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
     mids = np.array([p.evaluate(np.array([p.length / 2]))[0][0] for p in pieces])
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     order = np.lexsort((hi, lo))
-    dup = 0
+    dup = merged
     seen: dict[tuple[int, int], list[int]] = {}
     for i in order:
         if not keep[i]:
@@ -141,7 +283,7 @@ def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
             group.append(int(i))
     idx = np.nonzero(keep)[0]
     if len(idx) == 0:
-        return loops, [], dup
+        return loops, [], dup, joined
     ea, eb = a[idx], b[idx]
     deg = np.bincount(np.concatenate([ea, eb]), minlength=k)
     ncomp, comp_of_node = _components(k, ea, eb)
@@ -159,7 +301,7 @@ def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
         else:
             loops.extend(_polygonize(layer, [pieces[i] for i in sel], a[sel], b[sel],
                                      node_xy, oids[sel], join_tol))
-    return loops, gaps, dup
+    return loops, gaps, dup, joined
 
 
 def _gaps(layer, deg, node_xy, ea, eb, idx, oids) -> list[Gap]:
@@ -202,7 +344,22 @@ def _walk(layer, pieces, a, b, node_xy, oids) -> RawLoop:
         out.append(_snap(p, node_xy[node], node_xy[nxt]))
         node = nxt
         e = next((f for f in at[node] if not used[f]), e)
+    out = _bridged(out)
     return RawLoop(layer, Loop(tuple(out)), _ring_of(out), frozenset(int(o) for o in oids))
+
+
+def _bridged(pieces: list[Piece]) -> list[Piece]:
+    """Arcs keep their exact ends, which may miss the joint by up to the join
+    tolerance: a short straight bridge closes each such gap, so the loop is
+    closed exactly and the arcs stay exact."""
+    total = sum(p.length for p in pieces)
+    out: list[Piece] = []
+    for p, q in zip(pieces, pieces[1:] + pieces[:1], strict=True):
+        out.append(p)
+        a, b = np.asarray(p.end, float), np.asarray(q.start, float)
+        if np.hypot(*(b - a)) > 1e-8 * total + 1e-12:
+            out.append(Segment(a, b))
+    return out
 
 
 def _polygonize(layer, pieces, a, b, node_xy, oids, join_tol) -> list[RawLoop]:
@@ -253,17 +410,22 @@ class Outline:
 
 
 def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float
-         ) -> tuple[list[Outline], list[int]]:
-    """Outer loops and their holes among the loops of one layer, plus the
-    indices of duplicate loops dropped.
+         ) -> tuple[list[Outline], list[int], list[int]]:
+    """Outer loops and their holes among the loops of one layer, the indices
+    of duplicate loops dropped, and of sheet borders left out.
 
     A loop is a hole of every outer loop that contains it, unless it also lies
     inside one of that outer loop's holes (then it is an island: a new outer
     loop). Larger loops are classified first, so containers are always known.
+
+    A sheet border (a frame drawn around the parts on their layer) would make
+    every part a hole: an outer loop one of whose holes holds islands covering
+    less than half of it (a part with its own holes, not a part nested in a
+    cut-out) is a border; it is left out and the rest classified again.
     """
     n = len(loops)
     if n == 0:
-        return [], []
+        return [], [], []
     dropped = set(_duplicates(polys, join_tol))
     tree = shapely.STRtree(polys)
     inner, outer_ = tree.query(polys, predicate="within")  # polys[inner] within polys[outer]
@@ -273,19 +435,33 @@ def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float
         if i != j and i not in dropped and j not in dropped and (j, i) not in pairs:
             containers.setdefault(i, []).append(j)
     area = shapely.area(polys)
-    order = sorted((i for i in range(n) if i not in dropped), key=lambda i: -area[i])
-    is_outer: dict[int, bool] = {}
-    holes: dict[int, list[int]] = {}
-    for i in order:
-        cs = containers.get(i, [])
-        parents = [c for c in cs if is_outer.get(c)
-                   and not any(h in cs for h in holes.get(c, []))]
-        is_outer[i] = not parents
-        for c in parents:
-            holes.setdefault(c, []).append(i)
+    frames: set[int] = set()
+    for _ in range(4):
+        order = sorted((i for i in range(n) if i not in dropped and i not in frames),
+                       key=lambda i: -area[i])
+        is_outer: dict[int, bool] = {}
+        holes: dict[int, list[int]] = {}
+        for i in order:
+            cs = [c for c in containers.get(i, []) if c not in frames]
+            parents = [c for c in cs if is_outer.get(c)
+                       and not any(h in cs for h in holes.get(c, []))]
+            is_outer[i] = not parents
+            for c in parents:
+                holes.setdefault(c, []).append(i)
+        islands: dict[int, float] = {}
+        for i in order:
+            if is_outer[i]:
+                for c in containers.get(i, []):
+                    if c not in frames and not is_outer.get(c, True):
+                        islands[c] = islands.get(c, 0.0) + float(area[i])
+        new = {i for i in order if is_outer[i] and any(
+            0 < islands.get(h, 0.0) < 0.5 * area[h] for h in holes.get(i, []))}
+        if not new:
+            break
+        frames |= new
     outlines = [Outline(loops[i].layer, i, tuple(sorted(holes.get(i, []))))
                 for i in order if is_outer[i]]
-    return outlines, sorted(dropped)
+    return outlines, sorted(dropped), sorted(frames)
 
 
 def _duplicates(polys: np.ndarray, tol: float) -> list[int]:

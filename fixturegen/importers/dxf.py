@@ -9,10 +9,11 @@ not (yet) prepared as parts; :meth:`DxfImporter.load_with_report` adds what
 
 from __future__ import annotations
 
+import math
 import re
 import time
 from collections import defaultdict
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ import shapely
 from shapely.geometry import Polygon
 
 from ..errors import (
+    ChainError,
     FixturegenError,
     ImportFailure,
     NoLinks,
@@ -27,10 +29,18 @@ from ..errors import (
     SelfIntersection,
     ZeroArea,
 )
-from ..model import Hinge, Link, Part
+from ..model import Arc, Hinge, Link, Part
 from . import ImportSettings
-from ._chain import LinkInfo, chain_order, hinges_from_holes, hinges_from_marks, merge_marks
-from ._entities import Origin, Reader, Roles
+from ._chain import (
+    LinkInfo,
+    chain_order,
+    groups_of,
+    hinges_from_holes,
+    hinges_from_marks,
+    merge_marks,
+    reading_order,
+)
+from ._entities import LayerTable, Origin, Reader, Roles
 from ._loops import Gap, Outline, RawLoop, chain, circle_of, closed_loops, nest
 from ._read import drawing_units, open_document, quiet_ezdxf
 
@@ -71,6 +81,10 @@ class Outlines:
     origins: tuple[Origin, ...]
     roles: dict[str, str]
     warnings: tuple[str, ...]
+    join_tol: float = 0.01  # the tolerance used (the default scales with the extent)
+    extent: float = 0.0  # diagonal of the drawing's geometry, mm
+    ignored: dict[str, int] = field(default_factory=dict)  # reason -> entities
+    ignored_items: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     @property
     def count(self) -> int:
@@ -101,6 +115,11 @@ class ImportReport:
     loops: int
     seconds: float
     warnings: tuple[str, ...]
+    join_tol: float = 0.01
+    ignored: dict[str, int] = field(default_factory=dict)  # reason -> entities
+    ignored_items: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    part: int | None = None  # k of ``{stem}-{k}`` on a sheet read with parts: each
+    parts_skipped: tuple[str, ...] = ()  # groups of the sheet that are not parts
 
 
 def _validate(raw: RawLoop, origins) -> tuple[RawLoop | None, Issue | None]:
@@ -130,13 +149,67 @@ def _validate(raw: RawLoop, origins) -> tuple[RawLoop | None, Issue | None]:
                        f"itself{where} ({who})", raw.layer)
 
 
+def auto_join_tol(extent: float) -> float:
+    """The default join tolerance: 1e-4 of the drawing's extent, at least 0.01 mm,
+    so a large drawing's drafting slop is closed while a small one stays exact."""
+    return max(0.01, 1e-4 * extent)
+
+
+def _extent(got) -> float:
+    pts = [p.start for items in got.open_pieces.values() for p, _ in items]
+    pts += [p.end for items in got.open_pieces.values() for p, _ in items]
+    for items in got.closed.values():
+        for lp, _ in items:
+            for pc in lp.pieces:
+                pts.append(pc.start)
+                if isinstance(pc, Arc):
+                    pts.extend([np.asarray(pc.center) - pc.radius,
+                                np.asarray(pc.center) + pc.radius])
+    if not pts:
+        return 0.0
+    arr = np.asarray(pts, float)
+    return float(np.hypot(*np.ptp(arr, axis=0)))
+
+
+def _paper_space(doc) -> tuple[int, list[str]]:
+    """Entities on paper-space layouts (title blocks, viewports): never read."""
+    items = []
+    try:
+        for layout in doc.layouts:
+            if layout.is_modelspace:
+                continue
+            for e in layout:
+                items.append(f"{e.dxftype()} #{e.dxf.get('handle') or '?'} on layout "
+                             f"{layout.name}")
+    except Exception:  # noqa: BLE001 - a damaged layout: nothing to report
+        pass
+    return len(items), items[:2000]
+
+
 def _read(path: Path, settings: ImportSettings) -> Outlines:
     name = path.name
     doc, data, notes = open_document(path)
     units = drawing_units(doc, data, settings.units, name)
     roles = Roles(settings.links, settings.hinges, settings.keepout)
-    reader = Reader(roles, units.scale, settings.flatten_rel, min_len=1e-9)
+    table = LayerTable(doc, settings.include_hidden)
+    reader = Reader(roles, units.scale, settings.flatten_rel, min_len=1e-9, table=table)
     got = reader.read(doc.modelspace())
+    notes = list(notes)
+    dashed = [w for w in got.ignored if w.startswith("linetype ")]
+    if dashed and not got.open_pieces and not got.closed:
+        # everything drawn in a dashed linetype (often layer 0's default): the
+        # linetype says nothing about construction lines here, so read it all
+        table = LayerTable(doc, settings.include_hidden, linetypes=False)
+        reader = Reader(roles, units.scale, settings.flatten_rel, min_len=1e-9, table=table)
+        got = reader.read(doc.modelspace())
+        notes.append(f"every outline entity has a dashed linetype "
+                     f"({', '.join(w.split()[1] for w in dashed)}): read all the same")
+    n_paper, paper_items = _paper_space(doc)
+    if n_paper:
+        got.ignored["in paper space (layouts are not read)"] = paper_items + [""] * (
+            n_paper - len(paper_items))
+    extent = _extent(got)
+    join_tol = settings.join_tol if settings.join_tol is not None else auto_join_tol(extent)
     warnings = list(notes)
     if units.warning:
         warnings.append(units.warning)
@@ -144,14 +217,17 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     outlines: list[Outline] = []
     gaps: list[Gap] = []
     issues: list[Issue] = []
+    joins: list[str] = []
+    borders: list[str] = []
     dups = 0
     layer_roles = {lay: roles.of(lay) for lay in got.layers}
     for layer in sorted(set(got.open_pieces) | set(got.closed)):
         raws = closed_loops(layer, got.closed.get(layer, []))
-        found, layer_gaps, dup = chain(layer, got.open_pieces.get(layer, []),
-                                       settings.join_tol)
+        found, layer_gaps, dup, joined = chain(layer, got.open_pieces.get(layer, []), join_tol)
         dups += dup
         gaps.extend(layer_gaps)
+        if joined is not None:
+            joins.append(joined.describe())
         good = []
         for raw in raws + found:
             ok, issue = _validate(raw, got.origins)
@@ -161,25 +237,35 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
                 assert issue is not None  # _validate returns a loop or an issue
                 issues.append(issue)
         polys = np.array([r.polygon for r in good], dtype=object)
-        nested, dropped = nest(good, polys, settings.join_tol)
+        nested, dropped, frames = nest(good, polys, join_tol)
         dups += len(dropped)
+        for f in frames:
+            c = good[f].polygon.bounds
+            borders.append(f"layer {layer}: the outline from ({c[0]:.1f}, {c[1]:.1f}) to "
+                           f"({c[2]:.1f}, {c[3]:.1f}) encloses outlines that have holes of "
+                           "their own: read as a sheet border, not a part")
         keep = [i for i in range(len(good)) if i not in set(dropped)]
         remap = {old: new for new, old in enumerate(keep)}
         loops[layer] = tuple(good[i] for i in keep)
         outlines.extend(Outline(o.layer, remap[o.outer], tuple(remap[h] for h in o.holes))
                         for o in nested)
+    warnings.extend(joins)
     if dups:
-        warnings.append(f"{dups} duplicate entities or loops ignored")
+        warnings.append(f"{dups} duplicate or overlapping entities or loops merged")
+    warnings.extend(borders)
     for why, count in sorted(got.skipped.items()):
         warnings.append(f"{count} entities ignored: {why}")
     if got.problems:
         more = f" (and {len(got.problems) - 3} more)" if len(got.problems) > 3 else ""
         warnings.append("; ".join(got.problems[:3]) + more)
     marks = np.array([m for m, _ in got.marks]).reshape(-1, 2)
+    ignored = {why: len(v) for why, v in sorted(got.ignored.items())}
+    items = {why: tuple(x for x in v if x) for why, v in sorted(got.ignored.items())}
     return Outlines(name, doc.dxfversion, units.name, units.scale,
                     tuple(sorted(got.layers)), loops, tuple(outlines), tuple(gaps),
                     tuple(issues), marks, tuple(got.origins),
-                    {k: v for k, v in layer_roles.items() if v}, tuple(warnings))
+                    {k: v for k, v in layer_roles.items() if v}, tuple(warnings),
+                    join_tol, extent, ignored, items)
 
 
 def read_outlines(path, settings: ImportSettings | None = None) -> Outlines:
@@ -234,41 +320,108 @@ def _link_names(outs: list[Outline], loops) -> list[str]:
     return names
 
 
-def _build(path: Path, settings: ImportSettings) -> tuple[Part, ImportReport]:
+def _close_with(width: float) -> str:
+    """A join_tol (two significant digits, rounded up) that closes a gap."""
+    if not np.isfinite(width) or width <= 0:
+        return ""
+    e = math.floor(math.log10(width)) - 1
+    v = math.ceil(width * 1.05 / 10 ** e) * 10 ** e
+    return f"; join_tol: {v:.{max(0, -e)}f} would close it"
+
+
+def _no_links(out: Outlines, settings: ImportSettings, link_layers, name: str) -> NoLinks:
+    if not link_layers:
+        seen = ", ".join(out.layers[:12]) or "none"
+        return NoLinks(f"no outline on a layer matching {settings.links!r} "
+                       f"(layers: {seen})", source=name)
+    ign = sum(out.ignored.values())
+    why = (f"; {ign} entities ignored (see fixturegen check)" if ign else "")
+    shown = ", ".join(link_layers[:12]) + (" ..." if len(link_layers) > 12 else "")
+    return NoLinks(f"no closed outline on layers {shown}{why}", source=name)
+
+
+def _leftovers(out: Outlines, link_layers: set[str]) -> list[str]:
+    """What a drawing read with ``links: "*"`` leaves over, as warnings."""
+    w = []
+    gaps = sorted((g for g in out.gaps if g.layer in link_layers),
+                  key=lambda g: (g.layer, g.at[0], g.at[1]))
+    if gaps:
+        layers = sorted({g.layer for g in gaps})
+        w.append(f"{len(gaps)} open ends of linework ignored (not closed outlines) on "
+                 f"layer{'s' if len(layers) > 1 else ''} {', '.join(layers[:6])}"
+                 f"{' ...' if len(layers) > 6 else ''}; first: "
+                 f"{gaps[0].describe(out.origins)}")
+    issues = [i for i in out.issues if i.layer in link_layers]
+    if issues:
+        more = f" (and {len(issues) - 1} more)" if len(issues) > 1 else ""
+        w.append(f"{len(issues)} closed loops ignored: {issues[0].message}{more}")
+    return w
+
+
+def _build(path: Path, settings: ImportSettings
+           ) -> tuple[list[tuple[Part, ImportReport]], list[str]]:
+    """The parts of a drawing (one, or every hinge-joined group with
+    ``parts: each``) and, for a sheet, the groups that are not parts."""
     t0 = time.perf_counter()
     name = path.name
     out = _read(path, settings)
+    each = settings.parts == "each"
+    lenient = settings.links.strip() == "*"
     link_layers = sorted(k for k, v in out.roles.items() if v == "link")
-    if not link_layers or not any(out.loops.get(k) for k in link_layers) and not any(
+    extra: list[str] = []
+    has_links = any(out.loops.get(k) for k in link_layers)
+    if not link_layers or not has_links and not any(
             g.layer in link_layers for g in out.gaps) and not any(
             i.layer in link_layers for i in out.issues):
-        seen = ", ".join(out.layers[:12]) or "none"
-        raise NoLinks(f"no outline on a layer matching {settings.links!r} "
-                      f"(layers: {seen})", source=name)
+        raise _no_links(out, settings, link_layers, name)
+    outs = out.of_role("link")
     for role in ("link", "keepout"):
+        if role == "link" and lenient and outs:
+            continue
         gaps = sorted((g for g in out.gaps if out.roles.get(g.layer) == role),
                       key=lambda g: (g.layer, g.at[0], g.at[1]))
         if gaps:
             more = f" (and {len(gaps) - 1} more)" if len(gaps) > 1 else ""
-            raise OpenOutline(gaps[0].describe(out.origins) + more, source=name)
+            raise OpenOutline(gaps[0].describe(out.origins) + more
+                              + _close_with(gaps[0].width), source=name)
     for issue in out.issues:
+        if lenient and outs and out.roles.get(issue.layer) == "link":
+            continue
         raise issue.kind(issue.message, source=name)
-    outs = out.of_role("link")
+    if lenient:
+        extra.extend(_leftovers(out, set(link_layers)))
     if not outs:
-        raise NoLinks(f"no closed outline on layers {', '.join(link_layers)}", source=name)
+        raise NoLinks(f"no closed outline on layers {', '.join(link_layers[:12])}",
+                      source=name)
     names = _link_names(outs, out.loops)
-    links, infos = [], []
+    links, infos, kept, flat = [], [], [], []
     for nm, o in zip(names, outs, strict=True):
         loops = out.loops[o.layer]
-        link = Link(nm, loops[o.outer].loop, tuple(loops[h].loop for h in o.holes))
         try:
+            link = Link(nm, loops[o.outer].loop, tuple(loops[h].loop for h in o.holes))
             area, cen = link.area, link.centroid
+            why = None
+            if area <= 1e-12 * max(loops[o.outer].polygon.area, 1e-300) or not np.isfinite(
+                    area):
+                why = ZeroArea(f"link {nm} on layer {o.layer} has no material area",
+                               source=name)
         except FixturegenError as exc:
-            raise ZeroArea(f"link {nm} on layer {o.layer}: {exc}", source=name) from exc
-        if area <= 1e-12 * max(loops[o.outer].polygon.area, 1e-300) or not np.isfinite(area):
-            raise ZeroArea(f"link {nm} on layer {o.layer} has no material area", source=name)
+            why = ZeroArea(f"link {nm} on layer {o.layer}: {exc}", source=name)
+        if why is not None:
+            if not lenient:
+                raise why
+            flat.append(nm)
+            continue
         links.append(link)
         infos.append(LinkInfo(nm, loops[o.outer].polygon, area, cen))
+        kept.append(o)
+    if flat:
+        extra.append(f"{len(flat)} outlines without material area ignored "
+                     f"({', '.join(flat[:3])}{' ...' if len(flat) > 3 else ''})")
+    if not links:
+        raise ZeroArea(f"no outline with material area (of {len(outs)})", source=name)
+    outs = kept
+    problems: list[str] | None = [] if each else None
     if settings.hinge_source == "holes":
         holes = []
         for k, o in enumerate(outs):
@@ -276,34 +429,70 @@ def _build(path: Path, settings: ImportSettings) -> tuple[Part, ImportReport]:
                 c = circle_of(out.loops[o.layer][h])
                 if c is not None:
                     holes.append((k, c[0]))
-        hinges = hinges_from_holes(holes, infos, settings.hole_tol, name)
+        hinges = hinges_from_holes(holes, infos, settings.hole_tol, name, problems)
     elif settings.hinge_source == "layer":
-        hinges = hinges_from_marks(merge_marks(out.marks, settings.join_tol), infos, name)
+        hinges = hinges_from_marks(merge_marks(out.marks, out.join_tol), infos, name,
+                                   problems)
     else:
         raise ImportFailure(f"unknown hinge_source {settings.hinge_source!r} "
                             "(layer or holes)", source=name)
-    order, via = chain_order(infos, hinges, settings.base_link, name)
-    keepouts = []
+    keep_polys = []
     for o in out.of_role("keepout"):
         loops = out.loops[o.layer]
-        keepouts.append(Polygon(loops[o.outer].ring, [loops[h].ring for h in o.holes]))
-    part = Part(
-        links=tuple(links[i] for i in order),
-        hinges=tuple(Hinge(hinges[h][0], (j, j + 1)) for j, h in enumerate(via)),
-        keepouts=tuple(keepouts), name=path.stem, source=name,
-        source_units=out.units, unit_scale=out.unit_scale, warnings=out.warnings)
-    ents = []
-    for i in order:
-        o = outs[i]
-        loops = out.loops[o.layer]
-        ents.append(len(set().union(*(loops[k].origins for k in (o.outer, *o.holes)))))
-    report = ImportReport(
-        source=name, dxf_version=out.dxf_version, units=out.units,
-        unit_scale=out.unit_scale, layers=out.layers, link_layers=tuple(link_layers),
-        link_entities=tuple(ents), link_holes=tuple(len(outs[i].holes) for i in order),
-        hinge_source=settings.hinge_source, hinge_marks=len(out.marks), loops=out.count,
-        seconds=time.perf_counter() - t0, warnings=out.warnings)
-    return part, report
+        keep_polys.append(Polygon(loops[o.outer].ring, [loops[h].ring for h in o.holes]))
+    if each:
+        groups = groups_of(len(infos), hinges)
+        boxes = []
+        for g in groups:
+            b = np.array([infos[i].shell.bounds for i in g])
+            boxes.append((b[:, 0].min(), b[:, 1].min(), b[:, 2].max(), b[:, 3].max()))
+        groups = [groups[i] for i in reading_order(boxes)]
+    else:
+        groups = [list(range(len(infos)))]
+    warnings = [*out.warnings, *extra]
+    sheet: list[str] = list(problems or [])
+    built: list[tuple[Part, ImportReport]] = []
+    for g in groups:
+        pos = {old: new for new, old in enumerate(g)}
+        sub_h = [(p, (pos[i], pos[j])) for p, (i, j) in hinges if i in pos and j in pos]
+        sub = [infos[i] for i in g]
+        try:
+            order_local, via = chain_order(sub, sub_h, settings.base_link if not each
+                                           else None, name)
+        except ImportFailure as exc:
+            if not each:
+                raise
+            sheet.append(f"links {', '.join(infos[i].name for i in g[:6])}"
+                         f"{' ...' if len(g) > 6 else ''} not fixtured: {exc.detail}")
+            continue
+        order = [g[i] for i in order_local]
+        k = len(built) + 1
+        shells = shapely.union_all([infos[i].shell for i in order])
+        kos = tuple(kp for kp in keep_polys if not each or kp.intersects(shells))
+        part = Part(
+            links=tuple(links[i] for i in order),
+            hinges=tuple(Hinge(sub_h[h][0], (j, j + 1)) for j, h in enumerate(via)),
+            keepouts=kos, name=f"{path.stem}-{k}" if each else path.stem, source=name,
+            source_units=out.units, unit_scale=out.unit_scale,
+            warnings=tuple(warnings), index=k if each else None)
+        ents = []
+        for i in order:
+            o = outs[i]
+            loops = out.loops[o.layer]
+            ents.append(len(set().union(*(loops[q].origins for q in (o.outer, *o.holes)))))
+        report = ImportReport(
+            source=name, dxf_version=out.dxf_version, units=out.units,
+            unit_scale=out.unit_scale, layers=out.layers, link_layers=tuple(link_layers),
+            link_entities=tuple(ents), link_holes=tuple(len(outs[i].holes) for i in order),
+            hinge_source=settings.hinge_source, hinge_marks=len(out.marks), loops=out.count,
+            seconds=time.perf_counter() - t0, warnings=tuple(warnings),
+            join_tol=out.join_tol, ignored=out.ignored, ignored_items=out.ignored_items,
+            part=k if each else None, parts_skipped=tuple(sheet))
+        built.append((part, report))
+    if not built:
+        raise ChainError(f"no part: {len(groups)} groups of links, none a serial chain "
+                         f"({sheet[0] if sheet else 'no links'})", source=name)
+    return built, sheet
 
 
 class DxfImporter:
@@ -316,6 +505,15 @@ class DxfImporter:
 
     def load_with_report(self, path, settings: ImportSettings | None = None
                          ) -> tuple[Part, ImportReport]:
-        """The part and what ``fixturegen check`` shows about the import."""
+        """The part and what ``fixturegen check`` shows about the import (the
+        first part of a sheet read with ``parts: each``)."""
+        return self.load_parts_with_report(path, settings)[0]
+
+    def load_parts(self, path, settings: ImportSettings | None = None) -> list[Part]:
+        """Every part of the drawing: one, or each group with ``parts: each``."""
+        return [p for p, _ in self.load_parts_with_report(path, settings)]
+
+    def load_parts_with_report(self, path, settings: ImportSettings | None = None
+                               ) -> list[tuple[Part, ImportReport]]:
         path = Path(path)
-        return _guard(path, lambda: _build(path, settings or ImportSettings()))
+        return _guard(path, lambda: _build(path, settings or ImportSettings())[0])
