@@ -48,7 +48,7 @@ __all__ = ["Job", "Outcome", "Row", "BatchReport", "plan", "run_batch", "run_par
 
 SUMMARY_SCHEMA = "fixturegen.summary/1"
 CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "seconds", "error",
-               "clamp", "preload")
+               "clamp", "preload", "part")
 #: Fields that measure time and differ from run to run (everything else is
 #: deterministic for the same inputs, settings and seeds): ``search.seconds`` and
 #: ``part_seconds`` in result.json, ``seconds`` in summary.json (top level and
@@ -101,6 +101,8 @@ class Outcome:
     trace: str | None = None
     clamp: str | None = None  # the clamp locator and its preload (N), docs/plate.md
     preload: float | None = None
+    part: int | None = None  # k of ``{stem}-{k}`` for one part of a sheet (parts: each)
+    parts: tuple[Outcome, ...] = ()  # a sheet read with parts: each: one per part
 
 
 @dataclass(frozen=True)
@@ -119,6 +121,7 @@ class Row:
     error_kind: str | None = None
     input_sha256: str = ""
     config_hash: str = ""
+    part: int | None = None
     resumed: bool = field(default=False, compare=False)
     result_obj: Any = field(default=None, compare=False, repr=False)
     trace: str | None = field(default=None, compare=False, repr=False)
@@ -126,12 +129,15 @@ class Row:
     preload: float | None = None
 
     def to_json(self) -> dict[str, Any]:
-        return {"source": self.source, "status": self.status, "result": self.result,
-                "quality": self.quality, "seconds": round(self.seconds, 4),
-                "error": self.error, "links": self.links,
-                "quality_initial": self.quality_initial, "outputs": list(self.outputs),
-                "error_kind": self.error_kind, "input_sha256": self.input_sha256,
-                "config_hash": self.config_hash, "clamp": self.clamp, "preload": self.preload}
+        doc = {"source": self.source, "status": self.status, "result": self.result,
+               "quality": self.quality, "seconds": round(self.seconds, 4),
+               "error": self.error, "links": self.links,
+               "quality_initial": self.quality_initial, "outputs": list(self.outputs),
+               "error_kind": self.error_kind, "input_sha256": self.input_sha256,
+               "config_hash": self.config_hash, "clamp": self.clamp, "preload": self.preload}
+        if self.part is not None:
+            doc["part"] = self.part
+        return doc
 
 
 @dataclass(frozen=True)
@@ -187,21 +193,60 @@ def run_part(job: Job) -> Outcome:
     scratch = Path(tempfile.mkdtemp(prefix="fixturegen-"))
     try:
         from .importers import load_part
+
+        src = scratch / Path(job.path).name
+        src.write_bytes(data)
+        if job.settings.import_settings.parts == "each":
+            from .importers import load_parts
+
+            subs = []
+            for sheet_part in load_parts(src, job.settings.import_settings):
+                k = sheet_part.index or len(subs) + 1
+                one = dataclasses.replace(job, stem=f"{job.stem}-{k}")
+                subs.append(dataclasses.replace(
+                    _solve_and_report(one, sheet_part, src, scratch / str(k), sha, t0),
+                    part=k))
+            return Outcome(index=job.index, ok=True, seconds=time.perf_counter() - t0,
+                           input_sha256=sha, parts=tuple(subs))
+        part = load_part(src, job.settings.import_settings)
+        return _solve_and_report(job, part, src, scratch, sha, t0)
+    except FixturegenError as exc:
+        return _error(job, exc, sha, t0)
+    except Exception as exc:  # noqa: BLE001 - one part's bug must not stop the run
+        return Outcome(index=job.index, ok=False, seconds=time.perf_counter() - t0,
+                       error=f"internal error: {type(exc).__name__}: {exc}".splitlines()[0],
+                       kind="internal", input_sha256=sha, trace=traceback.format_exc())
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _error(job: Job, exc: FixturegenError, sha: str, t0: float) -> Outcome:
+    kind = ("import" if isinstance(exc, ImportFailure) else "timeout"
+            if isinstance(exc, PartTimeout) else "solve" if isinstance(exc, SolverError)
+            else "error")
+    message = exc.detail if isinstance(exc, ImportFailure) else str(exc)
+    return Outcome(index=job.index, ok=False, seconds=time.perf_counter() - t0,
+                   error=message.splitlines()[0] if message else type(exc).__name__,
+                   kind=kind, input_sha256=sha)
+
+
+def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: float
+                      ) -> Outcome:
+    """Solve one imported part and render its reports; never raises."""
+    try:
         from .plugins import reporters
         from .reporters import ReportContext
         from .solver import solve
 
-        src = scratch / Path(job.path).name
-        src.write_bytes(data)
-        part = load_part(src, job.settings.import_settings)
         from .plate import with_plate
 
+        t_part = time.perf_counter()
         result = with_plate(solve(part, job.settings.solve_options), job.settings.plate)
         ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
         files: list[tuple[str, bytes]] = []
         json_file: tuple[str, bytes] | None = None
         out_dir = scratch / "out"
-        out_dir.mkdir()
+        out_dir.mkdir(parents=True)
         for rep in reporters(list(job.formats)):
             name = job.stem + rep.suffix
             rep.write(result, out_dir / name, ctx)
@@ -210,7 +255,7 @@ def run_part(job: Job) -> Outcome:
                 json_file = (name, content)
             else:
                 files.append((name, content))
-        seconds = time.perf_counter() - t0
+        seconds = time.perf_counter() - (t0 if part.index is None else t_part)
         if json_file is not None:
             files.append((json_file[0], _stamp(json_file[1], job, sha, seconds)))
         clamp = result.plate.clamp if result.plate is not None else None
@@ -221,19 +266,13 @@ def run_part(job: Job) -> Outcome:
                        clamp=clamp.locator if clamp else None,
                        preload=round(clamp.preload, 6) if clamp else None)
     except FixturegenError as exc:
-        kind = ("import" if isinstance(exc, ImportFailure) else "timeout"
-                if isinstance(exc, PartTimeout) else "solve" if isinstance(exc, SolverError)
-                else "error")
-        message = exc.detail if isinstance(exc, ImportFailure) else str(exc)
-        return Outcome(index=job.index, ok=False, seconds=time.perf_counter() - t0,
-                       error=message.splitlines()[0] if message else type(exc).__name__,
-                       kind=kind, input_sha256=sha)
+        if isinstance(exc, PartTimeout):
+            raise  # the whole drawing's time is up
+        return _error(job, exc, sha, t0)
     except Exception as exc:  # noqa: BLE001 - one part's bug must not stop the run
         return Outcome(index=job.index, ok=False, seconds=time.perf_counter() - t0,
                        error=f"internal error: {type(exc).__name__}: {exc}".splitlines()[0],
                        kind="internal", input_sha256=sha, trace=traceback.format_exc())
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def _with_data(job: Job) -> Job:
@@ -650,7 +689,8 @@ def summary_csv(rows: Sequence[Row]) -> str:
     for r in rows:
         w.writerow([r.source, r.status, "" if r.links is None else r.links,
                     _num(r.quality_initial), _num(r.quality), f"{r.seconds:.4f}",
-                    r.error or "", r.clamp or "", _num(r.preload)])
+                    r.error or "", r.clamp or "", _num(r.preload),
+                    "" if r.part is None else r.part])
     return buf.getvalue()
 
 
@@ -659,7 +699,8 @@ def _summary_pdf(rows: Sequence[Row], target: Path, config: RunConfig) -> None:
 
     dict_rows = []
     for r in rows:
-        d = {"source": r.source, "status": r.status, "links": r.links,
+        d = {"source": r.source if r.part is None else f"{r.source} part {r.part}",
+             "status": r.status, "links": r.links,
              "quality_initial": r.quality_initial, "quality": r.quality,
              "seconds": r.seconds, "error": r.error}
         if r.result_obj is not None:
@@ -743,13 +784,13 @@ def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | N
     output.mkdir(parents=True, exist_ok=True)
     _sweep_temporaries(output)
     suffixes = _suffixes(config.formats)
-    rows: dict[int, Row] = {}
+    rows: dict[int, tuple[Row, ...]] = {}
     progress = _Progress(len(jobs), stream, quiet, verbose)
     todo = []
     for job in jobs:
         row = _resumable(job, output, suffixes) if resume else None
         if row is not None:
-            rows[job.index] = row
+            rows[job.index] = (row,)
             progress.part(row)
         else:
             todo.append(job)
@@ -757,14 +798,19 @@ def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | N
 
     def done(out: Outcome) -> None:
         job = by_index[out.index]
-        row = _row(job, out, suffixes)
-        if out.ok:
-            for name, content in out.files:  # result.json comes last
-                write_bytes(output / name, content)
-        rows[job.index] = row
-        progress.part(row)
-        if debug and row.trace:
-            progress.log(row.trace.rstrip())
+        got = []
+        for sub in out.parts or (out,):  # a sheet (parts: each): one row per part
+            one = job if sub.part is None else dataclasses.replace(
+                job, stem=f"{job.stem}-{sub.part}")
+            row = dataclasses.replace(_row(one, sub, suffixes), part=sub.part)
+            if sub.ok:
+                for name, content in sub.files:  # result.json comes last
+                    write_bytes(output / name, content)
+            got.append(row)
+            progress.part(row)
+            if debug and row.trace:
+                progress.log(row.trace.rstrip())
+        rows[job.index] = tuple(got)
 
     try:
         if kind == "dask":
@@ -773,7 +819,7 @@ def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | N
             _EXECUTORS[kind](todo, work, config.timeout, done, n_workers)
     finally:
         progress.close()
-    ordered = tuple(rows[j.index] for j in jobs)
+    ordered = tuple(r for j in jobs for r in rows[j.index])
     seconds = time.perf_counter() - t0
     write_text(output / "summary.json", summary_json(ordered, seconds, config))
     write_text(output / "summary.csv", summary_csv(ordered))

@@ -62,6 +62,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="take import, solver and report settings from a run config "
                         "(its inputs are ignored)")
     s.add_argument("--seed", metavar="N", type=int, help="seed of the search")
+    s.add_argument("--each", action="store_true",
+                   help="every group of hinge-joined links is a part of its own "
+                        "(parts: each): writes PART-1.*, PART-2.*, ...")
 
     r = sub.add_parser("run", parents=[common], help="run a YAML-configured production batch",
                        description="Solve every input of a production config; write each "
@@ -80,6 +83,8 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("part", metavar="PART.dxf", type=Path)
     c.add_argument("--config", metavar="FILE.yaml", type=Path,
                    help="take the import settings from a run config")
+    c.add_argument("--each", action="store_true",
+                   help="list every part of a sheet (parts: each)")
 
     i = sub.add_parser("init", parents=[common], help="write a commented production config",
                        description=f"Write DIR/{TEMPLATE} from a template (default: "
@@ -103,6 +108,16 @@ def _settings(config: Path | None, part: Path):
     return cfg.settings_for(part), cfg.formats
 
 
+def _each(settings, args):
+    """``--each``: the drawing is a sheet of parts."""
+    import dataclasses
+
+    if not getattr(args, "each", False):
+        return settings
+    return dataclasses.replace(settings, import_settings=dataclasses.replace(
+        settings.import_settings, parts="each"))
+
+
 def _cmd_solve(args, out) -> int:
     import dataclasses
 
@@ -113,6 +128,7 @@ def _cmd_solve(args, out) -> int:
     if not part.is_file():
         raise _Usage(f"{part}: no such file")
     settings, formats = _settings(args.config, part)
+    settings = _each(settings, args)
     if args.seed is not None:
         if args.seed < 0:
             raise _Usage(f"--seed must be >= 0 (got {args.seed})")
@@ -131,13 +147,19 @@ def _cmd_solve(args, out) -> int:
             print(outcome.trace.rstrip(), file=sys.stderr)
         print(f"{part}: {outcome.error}", file=sys.stderr)
         return EXIT_FAILED
-    for name, content in outcome.files:
-        write_bytes(out_dir / name, content)
-    if not args.quiet:
-        files = ", ".join(str(out_dir / n) for n, _ in outcome.files)
-        print(f"{part}: Q1 {outcome.quality:.4g} (initial {outcome.quality_initial:.4g}), "
-              f"{outcome.links} links; wrote {files}", file=out)
-    return EXIT_OK
+    status = EXIT_OK
+    for sub in outcome.parts or (outcome,):
+        for name, content in sub.files:
+            write_bytes(out_dir / name, content)
+        label = f"{part} part {sub.part}" if sub.part is not None else f"{part}"
+        if not sub.ok:
+            print(f"{label}: {sub.error}", file=sys.stderr)
+            status = EXIT_FAILED
+        elif not args.quiet:
+            files = ", ".join(str(out_dir / n) for n, _ in sub.files)
+            print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
+                  f"{sub.links} links; wrote {files}", file=out)
+    return status
 
 
 def _cmd_check(args, out) -> int:
@@ -147,19 +169,22 @@ def _cmd_check(args, out) -> int:
     if not part_path.is_file():
         raise _Usage(f"{part_path}: no such file")
     settings, _ = _settings(args.config, part_path)
+    settings = _each(settings, args)
     imp = importer_for(part_path)
     try:
-        if hasattr(imp, "load_with_report"):
-            part, report = imp.load_with_report(part_path, settings.import_settings)
+        if hasattr(imp, "load_parts_with_report"):
+            found = imp.load_parts_with_report(part_path, settings.import_settings)
+        elif hasattr(imp, "load_with_report"):
+            found = [imp.load_with_report(part_path, settings.import_settings)]
         else:
-            part, report = imp.load(part_path, settings.import_settings), None
+            found = [(imp.load(part_path, settings.import_settings), None)]
     except ImportFailure as exc:
         # name the file as the user gave it, keeping the error's own class
         exc.source, exc.args = str(part_path), (f"{part_path}: {exc.detail}",)
         raise
-    from .importers.describe import describe
+    from .importers.describe import describe_all
 
-    print(describe(part, report), file=out)
+    print(describe_all(found, verbose=args.verbose), file=out)
     return EXIT_OK
 
 

@@ -95,6 +95,8 @@ class Layers(_Model):
     links: StrictStr = Field(_i("links"), description="layers whose closed outlines are links")
     hinges: StrictStr = Field(_i("hinges"), description="layers whose marks are hinges")
     keepout: StrictStr = Field(_i("keepout"), description="layers whose outlines are keep-outs")
+    include_hidden: StrictBool = Field(_i("include_hidden"),
+                                       description="also read frozen and switched-off layers")
 
 
 class Load(_Model):
@@ -202,8 +204,13 @@ class PartFields(_Model):
         _i("hinge_source"), description="layer (hinge marks) or holes (coincident pin holes)")
     units: Literal["mm", "cm", "m", "inch", "in", "ft", "um"] | None = Field(
         _i("units"), description="override of the drawing's $INSUNITS (null: honour it)")
-    join_tol: Num = Field(_i("join_tol"), gt=0, description="largest gap closed when chaining "
-                                                            "open pieces, mm")
+    join_tol: Num | None = Field(_i("join_tol"), gt=0,
+                                 description="largest gap closed when chaining open pieces, mm "
+                                             "(null: 1e-4 of the drawing's extent, at least "
+                                             "0.01)")
+    parts: Literal["one", "each"] = Field(
+        _i("parts"), description="one (the drawing is one part) or each (every group of "
+                                 "hinge-joined links is a part of its own)")
     hole_tol: Num = Field(_i("hole_tol"), gt=0, description="largest distance between pin-hole "
                                                             "centres that make a hinge, mm")
     flatten_rel: Num = Field(_i("flatten_rel"), gt=0, lt=0.1,
@@ -492,9 +499,11 @@ def part_settings_from(fields: PartFields) -> PartSettings:
     """Map the validated YAML onto the importer's and the solver's dataclasses."""
     imp = ImportSettings(links=fields.layers.links, hinges=fields.layers.hinges,
                          keepout=fields.layers.keepout, hinge_source=fields.hinge_source,
-                         join_tol=float(fields.join_tol), hole_tol=float(fields.hole_tol),
+                         join_tol=None if fields.join_tol is None else float(fields.join_tol),
+                         hole_tol=float(fields.hole_tol),
                          flatten_rel=float(fields.flatten_rel), units=fields.units,
-                         base_link=fields.base_link)
+                         base_link=fields.base_link, parts=fields.parts,
+                         include_hidden=fields.layers.include_hidden)
     raw = fields.solver.model_dump()
     load = raw.pop("load")
     kwargs = {k: _tuples(v) for k, v in raw.items()}

@@ -156,4 +156,7 @@ class Result:
             doc["plate"] = self.plate.to_json()
         if part.warnings:
             doc["warnings"] = list(part.warnings)
+            doc["import"] = {"warnings": list(part.warnings)}
+        if part.index is not None:
+            doc["part"] = part.index  # part k of a sheet: output {stem}-{k}
         return doc

@@ -22,14 +22,19 @@ layers:
   links: "LINK*"        # closed outlines: one link per outermost loop
   hinges: "HINGE*"      # POINT, CIRCLE centre or INSERT point: one hinge each
   keepout: "KEEPOUT*"   # closed outlines no locator may touch
+  include_hidden: false # also read frozen and switched-off layers
 # Where hinges come from: layer (marks on the hinge layers) or holes
 # (coincident round pin holes of two links; no hinge layer needed).
 hinge_source: layer
 # Drawing units: null honours $INSUNITS (none: millimetres, with a warning);
 # or one of mm, cm, m, inch, in, ft, um to override it.
 units: null
-# Largest gap closed when chaining open LINE/ARC/polyline pieces, mm.
-join_tol: 0.01
+# Largest gap closed when chaining open LINE/ARC/polyline pieces, mm;
+# null: 1e-4 of the drawing's extent, at least 0.01 mm (closed gaps are warned of).
+join_tol: null
+# one: the drawing is one part; each: every group of hinge-joined links is a
+# part of its own (a sheet of parts), written as {stem}-1, {stem}-2, ...
+parts: one
 # hinge_source holes: largest distance between two pin-hole centres, mm.
 hole_tol: 0.05
 # Curve flattening error, relative to the part's size.
@@ -103,7 +108,7 @@ resume: false
 
 # Per-input settings, merged onto the ones above in order; `match` is a glob on
 # the input's path relative to this file, or on its file name. Any import key
-# (layers, hinge_source, units, join_tol, hole_tol, flatten_rel, base_link),
+# (layers, hinge_source, units, join_tol, parts, hole_tol, flatten_rel, base_link),
 # any solver key and any plate key may be given.
 overrides: []
 #  - match: "caliper_holes.dxf"

@@ -117,7 +117,8 @@ def test_every_option_is_in_the_schema():
         assert f"solver.load.{f.name}" in keys, f.name
     for f in dataclasses.fields(ImportSettings):
         name = {"links": "layers.links", "hinges": "layers.hinges",
-                "keepout": "layers.keepout"}.get(f.name, f.name)
+                "keepout": "layers.keepout",
+                "include_hidden": "layers.include_hidden"}.get(f.name, f.name)
         assert name in keys, f.name
 
 

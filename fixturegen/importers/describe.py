@@ -36,3 +36,51 @@ def describe(part: Part, report=None) -> str:
     for w in part.warnings:
         lines.append(f"warning: {w}")
     return "\n".join(lines)
+
+
+def _ignored(report, verbose: bool) -> list[str]:
+    """Entities left out on purpose: a count per reason, each one with ``-v``."""
+    ignored = getattr(report, "ignored", None) or {}
+    if not ignored:
+        return []
+    lines = [f"ignored: {sum(ignored.values())} entities"]
+    for why, count in sorted(ignored.items(), key=lambda kv: (-kv[1], kv[0])):
+        lines.append(f"  {count:6d}  {why}")
+        if verbose:
+            items = report.ignored_items.get(why, ())
+            lines.extend(f"            {it}" for it in items)
+            if len(items) < count:
+                lines.append(f"            ... and {count - len(items)} more")
+    return lines
+
+
+def describe_all(found, verbose: bool = False) -> str:
+    """``check`` output for every part found: one part as :func:`describe`; a
+    sheet (``parts: each``) part by part, then what was not a part, and, once,
+    what was ignored and the warnings of the drawing."""
+    if not found:
+        return ""
+    first_part, first = found[0]
+    if len(found) == 1 and (first is None or first.part is None):
+        text = [describe(first_part, first)]
+        text.extend(_ignored(first, verbose))
+        return "\n".join(text)
+    src = first_part.source or first_part.name
+    lines = [f"{src}: {len(found)} part{'s' if len(found) != 1 else ''} (parts: each)"]
+    for part, report in found:
+        body = describe(part, report).splitlines()
+        # warnings are the drawing's, listed once below
+        body = [ln for ln in body if not ln.startswith("warning: ")]
+        lines.append(f"part {part.index}: {part.name} — " + body[0].split(": ", 1)[1])
+        lines.extend("  " + ln for ln in body[1:]
+                     if not ln.startswith(("units:", "layers:")))
+    if first is not None:
+        lines.append(f"units: {first.units} ({first.unit_scale:g} mm per drawing unit); "
+                     f"DXF {first.dxf_version}; hinges from {first.hinge_source}; "
+                     f"join_tol {first.join_tol:.3g} mm")
+        for skipped in first.parts_skipped:
+            lines.append(f"not a part: {skipped}")
+        lines.extend(_ignored(first, verbose))
+    for w in first_part.warnings:
+        lines.append(f"warning: {w}")
+    return "\n".join(lines)

@@ -186,6 +186,28 @@ def _paper_space(doc) -> tuple[int, list[str]]:
     return len(items), items[:2000]
 
 
+POOL = ""  # the key of the loops of every link layer, read together (links: "*")
+
+
+def _nest_layer(layer: str, good: list[RawLoop], join_tol: float, loops, outlines,
+                borders) -> int:
+    """Outer loops and holes of one layer's (or the pool's) loops, recorded in
+    ``loops``/``outlines``/``borders``; returns the duplicates dropped."""
+    polys = np.array([r.polygon for r in good], dtype=object)
+    nested, dropped, frames = nest(good, polys, join_tol)
+    for f in frames:
+        c = good[f].polygon.bounds
+        borders.append(f"layer {good[f].layer}: the outline from ({c[0]:.1f}, {c[1]:.1f}) "
+                       f"to ({c[2]:.1f}, {c[3]:.1f}) encloses outlines that have holes of "
+                       "their own: read as a sheet border, not a part")
+    keep = [i for i in range(len(good)) if i not in set(dropped)]
+    remap = {old: new for new, old in enumerate(keep)}
+    loops[layer] = tuple(good[i] for i in keep)
+    outlines.extend(Outline(o.layer if layer != POOL else POOL, remap[o.outer],
+                            tuple(remap[h] for h in o.holes)) for o in nested)
+    return len(dropped)
+
+
 def _read(path: Path, settings: ImportSettings) -> Outlines:
     name = path.name
     doc, data, notes = open_document(path)
@@ -221,6 +243,11 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     borders: list[str] = []
     dups = 0
     layer_roles = {lay: roles.of(lay) for lay in got.layers}
+    # links: "*" reads a drawing as drawn: a layer is a pen or a tool, not a
+    # part, so link loops of all layers nest together (a hole cut with another
+    # tool is still a hole); they are pooled under the layer key POOL
+    pool = settings.links.strip() == "*"
+    pooled: list[RawLoop] = []
     for layer in sorted(set(got.open_pieces) | set(got.closed)):
         raws = closed_loops(layer, got.closed.get(layer, []))
         found, layer_gaps, dup, joined = chain(layer, got.open_pieces.get(layer, []), join_tol)
@@ -236,19 +263,13 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
             else:
                 assert issue is not None  # _validate returns a loop or an issue
                 issues.append(issue)
-        polys = np.array([r.polygon for r in good], dtype=object)
-        nested, dropped, frames = nest(good, polys, join_tol)
-        dups += len(dropped)
-        for f in frames:
-            c = good[f].polygon.bounds
-            borders.append(f"layer {layer}: the outline from ({c[0]:.1f}, {c[1]:.1f}) to "
-                           f"({c[2]:.1f}, {c[3]:.1f}) encloses outlines that have holes of "
-                           "their own: read as a sheet border, not a part")
-        keep = [i for i in range(len(good)) if i not in set(dropped)]
-        remap = {old: new for new, old in enumerate(keep)}
-        loops[layer] = tuple(good[i] for i in keep)
-        outlines.extend(Outline(o.layer, remap[o.outer], tuple(remap[h] for h in o.holes))
-                        for o in nested)
+        if pool and layer_roles.get(layer) == "link":
+            pooled.extend(good)
+            continue
+        dups += _nest_layer(layer, good, join_tol, loops, outlines, borders)
+    if pooled:
+        layer_roles[POOL] = "link"
+        dups += _nest_layer(POOL, pooled, join_tol, loops, outlines, borders)
     warnings.extend(joins)
     if dups:
         warnings.append(f"{dups} duplicate or overlapping entities or loops merged")
@@ -297,7 +318,7 @@ def _link_names(outs: list[Outline], loops) -> list[str]:
     ``<LAYER>-1``, ``<LAYER>-2`` ... by centroid, left to right then bottom to top."""
     by_layer: dict[str, list[int]] = defaultdict(list)
     for i, o in enumerate(outs):
-        by_layer[o.layer].append(i)
+        by_layer[loops[o.layer][o.outer].layer].append(i)
     names = [""] * len(outs)
     for layer, idx in by_layer.items():
         if len(idx) == 1:
@@ -482,7 +503,7 @@ def _build(path: Path, settings: ImportSettings
             ents.append(len(set().union(*(loops[q].origins for q in (o.outer, *o.holes)))))
         report = ImportReport(
             source=name, dxf_version=out.dxf_version, units=out.units,
-            unit_scale=out.unit_scale, layers=out.layers, link_layers=tuple(link_layers),
+            unit_scale=out.unit_scale, layers=out.layers, link_layers=tuple(k for k in link_layers if k != POOL),
             link_entities=tuple(ents), link_holes=tuple(len(outs[i].holes) for i in order),
             hinge_source=settings.hinge_source, hinge_marks=len(out.marks), loops=out.count,
             seconds=time.perf_counter() - t0, warnings=tuple(warnings),

@@ -72,9 +72,11 @@ class PdfReporter:
 
 
 def _source_name(result: Result, context: ReportContext) -> str:
-    if context.source_path is not None:
-        return Path(context.source_path).name
-    return result.part.source or result.part.name
+    name = (Path(context.source_path).name if context.source_path is not None
+            else result.part.source or result.part.name)
+    if result.part.index is not None:  # one part of a sheet
+        name += f", part {result.part.index}"
+    return name
 
 
 def _footer_text(result: Result, context: ReportContext) -> str:
@@ -218,6 +220,13 @@ def _second_page(result: Result, context: ReportContext, width: float) -> list:
               _side_by_side(_table(links, [m * MM for m in (12, 40, 28, 58, 14)], (0, 1)),
                             _table(hinges, [m * MM for m in (14, 16, 58)])
                             if doc["hinges"] else Spacer(1, 1))]
+    warns = doc.get("import", {}).get("warnings", [])
+    if warns:  # what the import repaired or left out: the shop should know
+        story += [Paragraph("Import warnings", st["h"])]
+        story += [Paragraph(escape(f"- {w}"), st["small"]) for w in warns[:40]]
+        if len(warns) > 40:
+            story.append(Paragraph(escape(f"... and {len(warns) - 40} more "
+                                          "(result.json)"), st["small"]))
     return story
 
 
