@@ -305,25 +305,38 @@ def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
 
 
 def _gaps(layer, deg, node_xy, ea, eb, idx, oids) -> list[Gap]:
+    """Dangling ends, each paired with the nearest dangling end of another
+    piece (the two ends of one open line are not a gap but two open ends)."""
     dangling = np.nonzero(deg == 1)[0]
     if len(dangling) == 0:
         return []
     where = node_xy[dangling]
-    # the entity at each dangling node
+    # the entity and the piece at each dangling node
     owner: dict[int, int] = {}
+    piece: dict[int, int] = {}
     for e, (x, y) in enumerate(zip(ea, eb, strict=True)):
-        owner.setdefault(int(x), int(oids[idx[e]]))
-        owner.setdefault(int(y), int(oids[idx[e]]))
+        for nd in (int(x), int(y)):
+            owner.setdefault(nd, int(oids[idx[e]]))
+            piece.setdefault(nd, e)
     out = []
-    if len(dangling) == 1:
-        return [Gap(layer, math.inf, where[0], owner[int(dangling[0])])]
-    dist, near = cKDTree(where).query(where, k=2)
+    k = min(len(dangling), 3)
+    dist, near = cKDTree(where).query(where, k=k)
+    dist, near = np.asarray(dist).reshape(len(where), k), np.asarray(near).reshape(len(where), k)
+    partner = {}
     for i, node in enumerate(dangling):
-        j = int(near[i, 1])
-        if near[j, 1] == i and j < i:
+        for c in range(k):
+            j = int(near[i, c])
+            if j != i and piece[int(dangling[j])] != piece[int(node)]:
+                partner[i] = (j, float(dist[i, c]))
+                break
+    for i, node in enumerate(dangling):
+        if i not in partner:
+            out.append(Gap(layer, math.inf, where[i], owner[int(node)]))
+            continue
+        j, d = partner[i]
+        if partner.get(j, (None,))[0] == i and j < i:
             continue  # the two ends of one gap: reported once
-        out.append(Gap(layer, float(dist[i, 1]), 0.5 * (where[i] + where[j]),
-                       owner[int(node)]))
+        out.append(Gap(layer, d, 0.5 * (where[i] + where[j]), owner[int(node)]))
     return out
 
 

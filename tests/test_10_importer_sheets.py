@@ -1,0 +1,222 @@
+"""Drawings as engineers have them: sheets of several parts, drafting slop,
+annotation and construction lines, sheet borders, fine tessellations."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import ezdxf
+import numpy as np
+import pytest
+
+from fixturegen.errors import ChainError, NoLinks, OpenOutline
+from fixturegen.importers import ImportSettings
+from fixturegen.importers._chain import reading_order
+from fixturegen.importers.dxf import DxfImporter
+
+SHEET = ImportSettings(links="*", hinge_source="holes", parts="each")
+
+
+def _bar(msp, a, b, half=8.0, hole=3.0, layer="0", gap=0.0):
+    """A straight bar from a to b drawn as LINEs and ARCs with a pin hole at
+    each end; ``gap`` opens one joint by that much (drafting slop)."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = (b - a) / np.linalg.norm(b - a)
+    n = np.array([-d[1], d[0]])
+    ang = math.degrees(math.atan2(d[1], d[0]))
+    p1, p2 = a + n * half, b + n * half
+    q1, q2 = b - n * half, a - n * half
+    msp.add_line(tuple(p1 + d * gap), tuple(p2), dxfattribs={"layer": layer})
+    msp.add_arc(tuple(b), half, ang - 90, ang + 90, dxfattribs={"layer": layer})
+    msp.add_line(tuple(q1), tuple(q2), dxfattribs={"layer": layer})
+    msp.add_arc(tuple(a), half, ang + 90, ang + 270, dxfattribs={"layer": layer})
+    for c in (a, b):
+        msp.add_circle(tuple(c), hole, dxfattribs={"layer": layer})
+
+
+def make_sheet(path, slop=0.02, border=True, leftover=True):
+    doc = ezdxf.new("R2000", setup=True)
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    # top row: a 2-link pair (joined at (100, 300)) left, a 1-link bar right
+    _bar(msp, (0, 300), (100, 300), gap=slop)
+    _bar(msp, (100, 300), (180, 340))
+    _bar(msp, (300, 310), (400, 310))
+    # bottom row: a 3-link chain
+    _bar(msp, (0, 100), (80, 100))
+    _bar(msp, (80, 100), (160, 60))
+    _bar(msp, (160, 60), (240, 100))
+    msp.add_line((300, 60), (350, 60))  # an edge drawn twice ...
+    msp.add_line((300, 60), (350, 60))
+    msp.add_line((320, 60), (380, 60))  # ... and overlapping collinear pieces
+    msp.add_line((380, 60), (380, 110))
+    msp.add_line((380, 110), (300, 110))
+    msp.add_line((300, 110), (300, 60))
+    # noise: annotation, construction lines, a frozen layer, paper space
+    msp.add_text("PART 1", dxfattribs={"insert": (0, 330)})
+    msp.add_linear_dim(base=(0, 360), p1=(0, 300), p2=(100, 300)).render()
+    hatch = msp.add_hatch()
+    hatch.paths.add_polyline_path([(300, 60), (380, 60), (380, 110)], is_closed=True)
+    msp.add_line((-20, 300), (200, 300), dxfattribs={"linetype": "CENTER"})
+    doc.layers.add("CENTRE", linetype="DASHED")
+    msp.add_line((50, 0), (50, 400), dxfattribs={"layer": "CENTRE"})
+    doc.layers.add("OLD").freeze()
+    msp.add_lwpolyline([(500, 0), (560, 0), (560, 40), (500, 40)], close=True,
+                       dxfattribs={"layer": "OLD"})
+    msp.add_point((450, 200))
+    if leftover:
+        msp.add_line((450, 0), (470, 0))  # a construction leftover
+    doc.paperspace().add_text("title block")
+    if border:
+        msp.add_lwpolyline([(-50, -50), (700, -50), (700, 450), (-50, 450)], close=True)
+    doc.saveas(path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def sheet(tmp_path_factory):
+    return make_sheet(tmp_path_factory.mktemp("sheet") / "sheet.dxf")
+
+
+def test_each_group_of_a_sheet_is_a_part_in_reading_order(sheet):
+    found = DxfImporter().load_parts_with_report(sheet, SHEET)
+    parts = [p for p, _ in found]
+    # top row left to right, then the bottom row
+    assert [p.n for p in parts] == [2, 1, 3, 1]
+    assert [p.index for p in parts] == [1, 2, 3, 4]
+    assert [p.name for p in parts] == [f"sheet-{k}" for k in (1, 2, 3, 4)]
+    assert all(p.source == "sheet.dxf" for p in parts)
+    assert parts[0].hinge_points == pytest.approx(np.array([[100.0, 300.0]]), abs=1e-6)
+    chain3 = parts[2].hinge_points
+    assert sorted(map(tuple, np.round(chain3, 6))) == [(80.0, 100.0), (160.0, 60.0)]
+    # the rectangle of overlapping pieces is one link with its full area
+    assert parts[3].links[0].area == pytest.approx(80 * 50, rel=1e-9)
+    # a bar: two stadium halves minus two pin holes
+    bar = parts[1].links[0]
+    assert bar.area == pytest.approx(100 * 16 + math.pi * 64 - 2 * math.pi * 9, rel=1e-5)
+
+
+def test_sheet_warns_of_what_it_repaired_and_ignored(sheet):
+    part, report = DxfImporter().load_parts_with_report(sheet, SHEET)[0]
+    text = "\n".join(part.warnings)
+    assert "closed 1 gap" in text and "0.02 mm" in text
+    assert "duplicate or overlapping" in text
+    assert "sheet border" in text
+    assert "open ends of linework ignored" in text
+    ign = report.ignored
+    assert ign["TEXT (annotation)"] == 1
+    assert ign["DIMENSION (annotation)"] == 1
+    assert ign["HATCH (annotation)"] == 1
+    assert ign["linetype CENTER (construction line, not continuous)"] == 1
+    assert ign["linetype DASHED (construction line, not continuous)"] == 1
+    assert ign["on a frozen or switched-off layer"] == 1
+    assert ign["POINT not on a hinge layer"] == 1
+    assert ign["in paper space (layouts are not read)"] >= 1
+    assert any(it.startswith("TEXT #") for it in report.ignored_items["TEXT (annotation)"])
+
+
+def test_hidden_layers_on_request(sheet):
+    parts = DxfImporter().load_parts(sheet, ImportSettings(
+        links="*", hinge_source="holes", parts="each", include_hidden=True))
+    assert len(parts) == 5 and parts[-1].links[0].area == pytest.approx(60 * 40)
+
+
+def test_parts_one_names_the_groups_and_the_way_out(sheet):
+    with pytest.raises(ChainError) as info:
+        DxfImporter().load(sheet, ImportSettings(links="*", hinge_source="holes"))
+    msg = str(info.value)
+    assert msg.startswith("sheet.dxf: ") and "4 separate groups" in msg
+    assert "parts: each" in msg
+
+
+def test_gap_above_the_tolerance_names_the_join_tol_that_closes_it(tmp_path):
+    path = make_sheet(tmp_path / "gappy.dxf", slop=0.3, border=False,
+                      leftover=False)
+    strict = ImportSettings(links="0", hinge_source="holes", parts="each")
+    with pytest.raises(OpenOutline) as info:
+        DxfImporter().load_parts(path, strict)
+    msg = str(info.value)
+    assert "gap of 0.30 mm" in msg and "join_tol: 0.32 would close it" in msg
+    parts = DxfImporter().load_parts(path, ImportSettings(
+        links="0", hinge_source="holes", parts="each", join_tol=0.32))
+    assert [p.n for p in parts] == [2, 1, 3, 1]
+
+
+def test_default_join_tol_scales_with_the_drawing(tmp_path):
+    """0.02 mm slop: closed in a 750 mm sheet (tolerance 0.09 mm), an error in
+    the same sheet with the tolerance pinned at 0.01 mm."""
+    path = make_sheet(tmp_path / "s.dxf", slop=0.02, leftover=False)
+    with pytest.raises(OpenOutline, match="gap of 0.02 mm"):
+        DxfImporter().load_parts(path, ImportSettings(links="0", hinge_source="holes",
+                                                      parts="each", join_tol=0.01))
+
+
+def test_fine_tessellation_is_an_outline(tmp_path):
+    """A closed outline of 0.005 mm segments (finer than the join tolerance)."""
+    doc = ezdxf.new("R2000")
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    r, n = 5.0, 6284
+    t = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    pts = np.c_[r * np.cos(t), r * np.sin(t)]
+    for i in range(n):
+        msp.add_line(tuple(pts[i]), tuple(pts[(i + 1) % n]), dxfattribs={"layer": "LINK-1"})
+    doc.saveas(tmp_path / "fine.dxf")
+    part = DxfImporter().load(tmp_path / "fine.dxf")
+    seg = np.hypot(*(pts[1] - pts[0]))
+    assert seg < 0.01
+    exact = 0.5 * n * r * r * math.sin(2 * math.pi / n)
+    assert part.links[0].area == pytest.approx(exact, rel=1e-9)
+
+
+def test_no_closed_outline_is_said_plainly(tmp_path):
+    doc = ezdxf.new("R2000")
+    doc.modelspace().add_line((0, 0), (10, 0), dxfattribs={"layer": "LINK-1"})
+    doc.saveas(tmp_path / "open.dxf")
+    with pytest.raises(OpenOutline, match="open end"):
+        DxfImporter().load(tmp_path / "open.dxf")
+    doc = ezdxf.new("R2000")
+    doc.modelspace().add_text("x", dxfattribs={"layer": "LINK-1"})
+    doc.saveas(tmp_path / "text.dxf")
+    with pytest.raises(NoLinks) as info:
+        DxfImporter().load(tmp_path / "text.dxf")
+    assert "no closed outline on layers LINK-1" in str(info.value)
+    assert "matching" not in str(info.value)
+
+
+def test_reading_order_rows_then_left_to_right():
+    boxes = [(200, 0, 300, 50), (0, 100, 50, 190), (100, 120, 150, 200), (0, 0, 60, 40)]
+    assert reading_order(boxes) == [1, 2, 3, 0]
+
+
+def _cli(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "fixturegen", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_cli_check_and_solve_each(sheet, tmp_path):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text('layers: {links: "*"}\nhinge_source: holes\n'
+                   "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, "
+                   "tolerances: false}\n")
+    r = _cli("check", "--each", "--config", str(cfg), str(sheet), cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "4 parts (parts: each)" in r.stdout and "part 4: sheet-4" in r.stdout
+    assert "TEXT (annotation)" in r.stdout and "TEXT #" not in r.stdout
+    r = _cli("check", "-v", "--each", "--config", str(cfg), str(sheet), cwd=tmp_path)
+    assert "TEXT #" in r.stdout
+    r = _cli("check", "--config", str(cfg), str(sheet), cwd=tmp_path)
+    assert r.returncode == 1 and "parts: each" in r.stderr and len(r.stderr.splitlines()) == 1
+    out = tmp_path / "out"
+    r = _cli("solve", "--each", "--config", str(cfg), "--out", str(out), str(sheet),
+             cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    for k, n in enumerate([2, 1, 3, 1], start=1):
+        doc = json.loads((out / f"sheet-{k}.result.json").read_text())
+        assert doc["source"] == "sheet.dxf" and doc["part"] == k
+        assert len(doc["links"]) == n and doc["force_closure"] is True
+        assert any("closed 1 gap" in w for w in doc["import"]["warnings"])
+        assert (out / f"sheet-{k}.report.pdf").stat().st_size > 0
