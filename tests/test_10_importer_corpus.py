@@ -1,8 +1,12 @@
 """Real drawings from other CAD programs, every layer read as a link layer:
-each gives its closed outlines or a clear importer error, quickly."""
+each gives its closed outlines and its parts, or a clear one-line refusal.
+
+Without the corpus folder these tests are skipped, and say so; in CI
+(``CI=true``) a missing corpus fails them."""
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
@@ -14,6 +18,8 @@ from fixturegen.importers.dxf import DxfImporter, read_outlines
 
 CORPUS = Path(__file__).resolve().parents[2] / "shared" / "dxf-corpus"
 ALL = ImportSettings(links="*")
+SHEET = ImportSettings(links="*", hinge_source="holes", parts="each")
+IN_CI = os.environ.get("CI", "").lower() == "true"
 
 # file -> (closed loops, outer outlines, open ends/gaps, loops refused) as observed;
 # a change in any of them is a change in what the importer reads
@@ -21,36 +27,98 @@ EXPECTED = {
     "d2g_132_r14.dxf": (6, 1, 0, 0),
     "d2g_132_r2004.dxf": (6, 1, 0, 0),
     "d2g_1997_ac1003.dxf": (6, 4, 0, 0),
-    "d2g_blocks_ellipses_turbocad.dxf": (39, 39, 16, 0),
-    "d2g_demo_r10.dxf": (13, 7, 38, 0),
+    "d2g_blocks_ellipses_turbocad.dxf": (39, 39, 21, 0),
+    "d2g_demo_r10.dxf": (14, 5, 44, 0),
     "d2g_flh001_r12.dxf": (3, 1, 0, 0),
-    "d2g_frontplatte_qcad2.dxf": (18, 18, 51, 0),
+    "d2g_frontplatte_qcad2.dxf": (18, 3, 55, 0),
     "d2g_inkscape_old_splines.dxf": (1, 1, 0, 0),
     "d2g_stir1_r12.dxf": (14, 1, 0, 0),
-    "d2g_test_spline_ellipse.dxf": (4, 4, 6, 0),
+    "d2g_test_spline_ellipse.dxf": (4, 4, 7, 0),
     "d2g_wing_ribs_r2004.dxf": (27, 27, 36, 0),
-    "d2gp_celtic_knot_librecad.dxf": (40, 1, 1, 0),
+    "d2gp_celtic_knot_librecad.dxf": (27, 1, 1, 13),
     "d2gp_fc_mounting_r12.dxf": (8, 8, 0, 0),
     "d2gp_fc_mounting_r2013.dxf": (8, 8, 0, 0),
     "d2gp_layers_nested_librecad.dxf": (60, 30, 0, 0),
-    "d2gp_pumpenteile.dxf": (58, 36, 2, 0),
-    "d2gp_schluessel_andi.dxf": (13, 3, 20, 0),
+    "d2gp_pumpenteile.dxf": (58, 24, 2, 0),
+    "d2gp_schluessel_andi.dxf": (13, 3, 0, 0),
     "ezdxf_ac1003_lines_arcs.dxf": (0, 0, 1, 0),
     "ezdxf_bin_r2000.dxf": (0, 0, 0, 0),
-    "ezdxf_cadman_no_handles.dxf": (2, 2, 0, 0),
+    "ezdxf_cadman_no_handles.dxf": (2, 1, 0, 0),
     "ezdxf_closed_loop_arcs_r2013.dxf": (0, 0, 0, 1),
-    "ezdxf_dup_handles_r13.dxf": (3, 1, 102, 0),
+    "ezdxf_dup_handles_r13.dxf": (3, 1, 104, 0),
     "ezdxf_forms_r2018.dxf": (40, 23, 0, 0),
-    "ezdxf_hatches1_r2018_inch.dxf": (16, 10, 0, 0),
+    "ezdxf_hatches1_r2018_inch.dxf": (16, 8, 0, 0),
     "ezdxf_issue1106_r12.dxf": (3, 3, 7, 0),
     "ezdxf_polylines_r2018.dxf": (8, 5, 2, 0),
-    "librecad_dim_sample.dxf": (5, 1, 1, 0),
-    "mearm_2of2_inkscape.dxf": (724, 556, 36, 34),
-    "obh_lefthand_4mm.dxf": (103, 83, 4, 0),
+    "librecad_dim_sample.dxf": (5, 1, 2, 0),
+    "mearm_2of2_inkscape.dxf": (724, 556, 41, 34),
+    "obh_lefthand_4mm.dxf": (105, 75, 0, 0),
     "openfixture_rfid_fob.dxf": (2, 1, 0, 0),
 }
 
-pytestmark = pytest.mark.skipif(not CORPUS.is_dir(), reason="no dxf-corpus folder")
+# file -> parts it yields read as a sheet (links "*", hinge_source holes,
+# parts each); for none, why, as the error must say
+PARTS: dict[str, int | tuple[int, str]] = {
+    "d2g_132_r14.dxf": 1,
+    "d2g_132_r2004.dxf": 1,
+    "d2g_1997_ac1003.dxf": 4,  # the four letters of "1997" (inner counters are holes)
+    "d2g_blocks_ellipses_turbocad.dxf": 39,
+    "d2g_demo_r10.dxf": 5,  # all drawn dash-dot on layer 0: read all the same
+    "d2g_flh001_r12.dxf": 1,
+    "d2g_frontplatte_qcad2.dxf": 3,  # cut-outs on other layers are holes of the panel
+    "d2g_inkscape_old_splines.dxf": 1,
+    "d2g_stir1_r12.dxf": 1,
+    "d2g_test_spline_ellipse.dxf": 4,
+    "d2g_wing_ribs_r2004.dxf": 27,
+    "d2gp_celtic_knot_librecad.dxf": 1,  # the frame; the knot's strands cross themselves
+    "d2gp_fc_mounting_r12.dxf": 8,  # eight holes and no outline: eight discs
+    "d2gp_fc_mounting_r2013.dxf": 8,
+    "d2gp_layers_nested_librecad.dxf": 30,
+    "d2gp_pumpenteile.dxf": 22,  # one of them a 2-link part pinned through shared holes
+    "d2gp_schluessel_andi.dxf": 3,
+    "ezdxf_ac1003_lines_arcs.dxf": (0, "gap of 1.80 mm"),  # its outline is open: 1.8 mm
+    # is far more than slop, so it is not closed silently
+    "ezdxf_bin_r2000.dxf": (0, "no closed outline"),  # only a TEXT: nothing to fixture
+    "ezdxf_cadman_no_handles.dxf": 1,
+    "ezdxf_closed_loop_arcs_r2013.dxf": (0, "crosses itself"),  # its only loop is a
+    # figure of eight (the polygon and the heart touch): no part outline
+    "ezdxf_dup_handles_r13.dxf": 1,
+    "ezdxf_forms_r2018.dxf": 23,
+    "ezdxf_hatches1_r2018_inch.dxf": 8,
+    "ezdxf_issue1106_r12.dxf": 3,
+    "ezdxf_polylines_r2018.dxf": 5,
+    "librecad_dim_sample.dxf": 1,
+    "mearm_2of2_inkscape.dxf": 556,
+    "obh_lefthand_4mm.dxf": 75,
+    "openfixture_rfid_fob.dxf": 1,
+}
+
+if not CORPUS.is_dir() and not IN_CI:
+    pytestmark = pytest.mark.skip(
+        reason=f"corpus tests skipped: no DXF corpus at {CORPUS} (in CI, CI=true, a "
+               "missing corpus fails them instead)")
+
+
+def test_corpus_is_there_in_ci():
+    """In CI the corpus must be present: a missing folder fails, it never skips."""
+    assert CORPUS.is_dir(), f"no DXF corpus at {CORPUS}"
+
+
+@pytest.mark.parametrize("name", sorted(PARTS))
+def test_corpus_parts_as_a_sheet(name):
+    """Read as a sheet: the pinned number of parts, or, for none, one line
+    with the pinned reason; never another exception."""
+    want = PARTS[name]
+    try:
+        parts = DxfImporter().load_parts(CORPUS / name, SHEET)
+    except ImportFailure as exc:
+        msg = str(exc)
+        assert isinstance(want, tuple), msg
+        assert msg.startswith(name) and want[1] in msg and "\n" not in msg
+    else:
+        assert len(parts) == want
+        assert [p.index for p in parts] == list(range(1, len(parts) + 1))
+        assert all(p.source == name and p.n >= 1 for p in parts)
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
@@ -64,25 +132,14 @@ def test_corpus_outlines(name):
         assert all(r.polygon.is_valid or r.polygon.buffer(0).area > 0 for r in loops)
 
 
-@pytest.mark.parametrize("name", sorted(n for n in EXPECTED if not n.startswith("mearm")))
-def test_corpus_load_fails_only_cleanly(name):
-    """As a part: either a part or an ImportFailure, never another exception."""
-    try:
-        part = DxfImporter().load(CORPUS / name, ALL)
-    except ImportFailure as exc:
-        assert str(exc).startswith(name)
-    else:
-        assert part.n >= 1
-
-
 def test_corpus_is_all_covered():
-    assert {p.name for p in CORPUS.glob("*.dxf")} == set(EXPECTED)
+    assert {p.name for p in CORPUS.glob("*.dxf")} == set(EXPECTED) == set(PARTS)
 
 
 def test_hinges_from_pin_holes_in_a_real_drawing():
-    """A nesting sheet of 23 unrelated plates, unprepared, read with pin holes as
-    hinges: not one chain, and the error says so and names the links."""
+    """A nesting sheet of 23 unrelated plates read as one part: not one chain,
+    and the error says how many groups and that parts: each takes them apart."""
     with pytest.raises((ChainError, HingeError)) as info:
         DxfImporter().load(CORPUS / "ezdxf_forms_r2018.dxf",
                            ImportSettings(links="*", hinge_source="holes"))
-    assert "disconnected" in str(info.value) or "pin hole" in str(info.value)
+    assert "23 separate groups" in str(info.value) and "parts: each" in str(info.value)

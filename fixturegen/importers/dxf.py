@@ -503,7 +503,8 @@ def _build(path: Path, settings: ImportSettings
             ents.append(len(set().union(*(loops[q].origins for q in (o.outer, *o.holes)))))
         report = ImportReport(
             source=name, dxf_version=out.dxf_version, units=out.units,
-            unit_scale=out.unit_scale, layers=out.layers, link_layers=tuple(k for k in link_layers if k != POOL),
+            unit_scale=out.unit_scale, layers=out.layers,
+            link_layers=tuple(k for k in link_layers if k != POOL),
             link_entities=tuple(ents), link_holes=tuple(len(outs[i].holes) for i in order),
             hinge_source=settings.hinge_source, hinge_marks=len(out.marks), loops=out.count,
             seconds=time.perf_counter() - t0, warnings=tuple(warnings),
