@@ -199,7 +199,7 @@ def run_part(job: Job) -> Outcome:
         if job.settings.import_settings.parts == "each":
             from .importers import load_parts
 
-            subs = []
+            subs: list[Outcome] = []
             for sheet_part in load_parts(src, job.settings.import_settings):
                 k = sheet_part.index or len(subs) + 1
                 one = dataclasses.replace(job, stem=f"{job.stem}-{k}")
