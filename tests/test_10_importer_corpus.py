@@ -30,7 +30,7 @@ EXPECTED = {
     "d2g_blocks_ellipses_turbocad.dxf": (39, 39, 21, 0),
     "d2g_demo_r10.dxf": (14, 5, 44, 0),
     "d2g_flh001_r12.dxf": (3, 1, 0, 0),
-    "d2g_frontplatte_qcad2.dxf": (18, 3, 55, 0),
+    "d2g_frontplatte_qcad2.dxf": (18, 3, 40, 0),
     "d2g_inkscape_old_splines.dxf": (1, 1, 0, 0),
     "d2g_stir1_r12.dxf": (14, 1, 0, 0),
     "d2g_test_spline_ellipse.dxf": (4, 4, 7, 0),
@@ -97,6 +97,28 @@ if not CORPUS.is_dir() and not IN_CI:
     pytestmark = pytest.mark.skip(
         reason=f"corpus tests skipped: no DXF corpus at {CORPUS} (in CI, CI=true, a "
                "missing corpus fails them instead)")
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _read_each_file_once():
+    """The outline and the sheet tests read a file with the same reading
+    settings: read it once (the MeArm sheet alone takes seconds)."""
+    import dataclasses
+
+    import fixturegen.importers.dxf as dxf
+
+    real, memo = dxf._read, {}
+
+    def cached(path, settings):
+        key = (str(path), dataclasses.replace(settings, hinge_source="layer", parts="one",
+                                              hole_tol=0.05, base_link=None))
+        if key not in memo:
+            memo[key] = real(path, settings)
+        return memo[key]
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(dxf, "_read", cached)
+        yield
 
 
 def test_corpus_is_there_in_ci():

@@ -220,3 +220,43 @@ def test_cli_check_and_solve_each(sheet, tmp_path):
         assert len(doc["links"]) == n and doc["force_closure"] is True
         assert any("closed 1 gap" in w for w in doc["import"]["warnings"])
         assert (out / f"sheet-{k}.report.pdf").stat().st_size > 0
+
+
+def test_batch_sheet_override_gives_one_row_and_outputs_per_part(sheet, tmp_path):
+    """``parts: each`` as a per-input override: the sheet gives one summary row
+    per part (``part`` k, outputs ``sheet-k.*``), the other input one row."""
+    import csv
+    import shutil
+
+    from fixturegen.batch import run_batch
+    from fixturegen.config import parse_config
+
+    shutil.copy(sheet, tmp_path / "sheet.dxf")
+    one = tmp_path / "single.dxf"
+    doc = ezdxf.new("R2000")
+    doc.header["$INSUNITS"] = 4
+    _bar(doc.modelspace(), (0, 0), (60, 20), layer="LINK-A")
+    doc.saveas(one)
+    text = ('inputs: ["*.dxf"]\noutput: out\nlayers: {links: "*"}\nhinge_source: holes\n'
+            "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, tolerances: false}\n"
+            "report: {summary_pdf: false}\nexecutor: {kind: serial}\n"
+            'overrides:\n  - {match: "sheet.dxf", parts: each}\n')
+    cfg = parse_config(text, base_dir=tmp_path, path=tmp_path / "run.yaml")
+    report = run_batch(cfg, quiet=True)
+    rows = [(r.source, r.part, r.status, r.links) for r in report.rows]
+    assert rows == [("sheet.dxf", 1, "ok", 2), ("sheet.dxf", 2, "ok", 1),
+                    ("sheet.dxf", 3, "ok", 3), ("sheet.dxf", 4, "ok", 1),
+                    ("single.dxf", None, "ok", 1)]
+    out = tmp_path / "out"
+    for k in range(1, 5):
+        doc = json.loads((out / f"sheet-{k}.result.json").read_text())
+        assert doc["part"] == k and doc["source"] == "sheet.dxf"
+        assert (out / f"sheet-{k}.fixture.dxf").is_file()
+    assert "part" not in json.loads((out / "single.result.json").read_text())
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["counts"] == {"parts": 5, "ok": 5, "failed": 0}
+    assert [p.get("part") for p in summary["parts"]] == [1, 2, 3, 4, None]
+    assert [p["result"] for p in summary["parts"]][:2] == ["sheet-1.result.json",
+                                                         "sheet-2.result.json"]
+    csv_rows = list(csv.DictReader((out / "summary.csv").open(encoding="utf-8")))
+    assert [r["part"] for r in csv_rows] == ["1", "2", "3", "4", ""]

@@ -233,6 +233,13 @@ def merge_collinear(items: list[tuple[Piece, int]], tol: float
     return out, len(drop)
 
 
+def piece_ends(pieces) -> np.ndarray:
+    """(2N, 2): start and end of each piece, in turn."""
+    if not pieces:
+        return np.empty((0, 2))
+    return np.array([end_xy(p, e) for p in pieces for e in (False, True)], dtype=float)
+
+
 def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
           ) -> tuple[list[RawLoop], list[Gap], int, Joined | None]:
     """Join open pieces end to end: the loops, the gaps, how many duplicate
@@ -242,8 +249,7 @@ def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
     items, merged = merge_collinear(items, join_tol)
     pieces = [p for p, _ in items]
     oids = np.array([o for _, o in items])
-    ends = np.array([(p.start, p.end) for p in pieces], dtype=float)  # (N, 2, 2)
-    pts = ends.reshape(-1, 2)
+    pts = piece_ends(pieces)
     lengths = np.array([p.length for p in pieces], float)
     k, label, closed = _nodes(pts, lengths, join_tol)
     node_xy = np.zeros((k, 2))
@@ -266,7 +272,7 @@ def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
                                  frozenset([int(oids[i])])))
     keep = ~self_loop
     # duplicates: same two nodes and the same middle point
-    mids = np.array([p.evaluate(np.array([p.length / 2]))[0][0] for p in pieces])
+    mids = np.array([mid_xy(p) for p in pieces])
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     order = np.lexsort((hi, lo))
     dup = merged
@@ -365,14 +371,41 @@ def _bridged(pieces: list[Piece]) -> list[Piece]:
     """Arcs keep their exact ends, which may miss the joint by up to the join
     tolerance: a short straight bridge closes each such gap, so the loop is
     closed exactly and the arcs stay exact."""
+    if not any(isinstance(p, Arc) for p in pieces):
+        return pieces  # segments and curves are snapped onto their nodes
     total = sum(p.length for p in pieces)
     out: list[Piece] = []
     for p, q in zip(pieces, pieces[1:] + pieces[:1], strict=True):
         out.append(p)
-        a, b = np.asarray(p.end, float), np.asarray(q.start, float)
-        if np.hypot(*(b - a)) > 1e-8 * total + 1e-12:
+        if not (isinstance(p, Arc) or isinstance(q, Arc)):
+            continue
+        a, b = end_xy(p, True), end_xy(q, False)
+        if math.hypot(b[0] - a[0], b[1] - a[1]) > 1e-8 * total + 1e-12:
             out.append(Segment(a, b))
     return out
+
+
+def mid_xy(p: Piece) -> np.ndarray:
+    """The point halfway along a piece (cheap for segments and arcs)."""
+    if isinstance(p, Segment):
+        return 0.5 * (np.asarray(p.start, float) + np.asarray(p.end, float))
+    if isinstance(p, Arc):
+        t = p.start_angle + 0.5 * p.sweep
+        return np.array((p.center[0] + p.radius * math.cos(t),
+                         p.center[1] + p.radius * math.sin(t)))
+    return p.evaluate(np.array([p.length / 2]))[0][0]
+
+
+def end_xy(p: Piece, end: bool) -> np.ndarray:
+    """A piece's start or end point, cheaply (an arc's from its angles)."""
+    if isinstance(p, Arc):
+        t = p.start_angle + (p.sweep if end else 0.0)
+        return np.array((p.center[0] + p.radius * math.cos(t),
+                         p.center[1] + p.radius * math.sin(t)))
+    if isinstance(p, Segment):
+        return np.asarray(p.end if end else p.start, float)
+    pts = p.points
+    return np.asarray(pts[-1] if end else pts[0], float)
 
 
 def _polygonize(layer, pieces, a, b, node_xy, oids, join_tol) -> list[RawLoop]:

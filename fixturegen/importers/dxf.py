@@ -29,7 +29,7 @@ from ..errors import (
     SelfIntersection,
     ZeroArea,
 )
-from ..model import Arc, Hinge, Link, Part
+from ..model import Arc, Curve, Hinge, Link, Part, Segment
 from . import ImportSettings
 from ._chain import (
     LinkInfo,
@@ -41,7 +41,16 @@ from ._chain import (
     reading_order,
 )
 from ._entities import LayerTable, Origin, Reader, Roles
-from ._loops import Gap, Outline, RawLoop, chain, circle_of, closed_loops, nest
+from ._loops import (
+    Gap,
+    Outline,
+    RawLoop,
+    chain,
+    circle_of,
+    closed_loops,
+    nest,
+    piece_ends,
+)
 from ._read import drawing_units, open_document, quiet_ezdxf
 
 __all__ = ["DxfImporter", "ImportReport", "Outlines", "read_outlines"]
@@ -156,19 +165,25 @@ def auto_join_tol(extent: float) -> float:
 
 
 def _extent(got) -> float:
-    pts = [p.start for items in got.open_pieces.values() for p, _ in items]
-    pts += [p.end for items in got.open_pieces.values() for p, _ in items]
-    for items in got.closed.values():
-        for lp, _ in items:
-            for pc in lp.pieces:
-                pts.append(pc.start)
-                if isinstance(pc, Arc):
-                    pts.extend([np.asarray(pc.center) - pc.radius,
-                                np.asarray(pc.center) + pc.radius])
-    if not pts:
+    """Diagonal of the bounding box of every piece read (mm)."""
+    lo, hi = np.full(2, np.inf), np.full(2, -np.inf)
+    pieces = [p for items in got.open_pieces.values() for p, _ in items]
+    pieces += [pc for items in got.closed.values() for lp, _ in items for pc in lp.pieces]
+    arcs = [p for p in pieces if isinstance(p, Arc)]
+    if arcs:
+        c = np.array([p.center for p in arcs], float)
+        r = np.array([p.radius for p in arcs], float)[:, None]
+        lo, hi = np.minimum(lo, (c - r).min(axis=0)), np.maximum(hi, (c + r).max(axis=0))
+    for p in pieces:
+        if isinstance(p, Curve):
+            lo, hi = np.minimum(lo, p.points.min(axis=0)), np.maximum(hi, p.points.max(axis=0))
+    segs = [p for p in pieces if isinstance(p, Segment)]
+    if segs:
+        pts = piece_ends(segs)
+        lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
+    if not np.isfinite(lo).all():
         return 0.0
-    arr = np.asarray(pts, float)
-    return float(np.hypot(*np.ptp(arr, axis=0)))
+    return float(np.hypot(*(hi - lo)))
 
 
 def _paper_space(doc) -> tuple[int, list[str]]:
