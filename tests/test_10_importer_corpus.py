@@ -35,7 +35,7 @@ EXPECTED = {
     "d2g_stir1_r12.dxf": (14, 1, 0, 0),
     "d2g_test_spline_ellipse.dxf": (4, 4, 7, 0),
     "d2g_wing_ribs_r2004.dxf": (27, 27, 36, 0),
-    "d2gp_celtic_knot_librecad.dxf": (27, 1, 1, 13),
+    "d2gp_celtic_knot_librecad.dxf": (40, 1, 1, 0),
     "d2gp_fc_mounting_r12.dxf": (8, 8, 0, 0),
     "d2gp_fc_mounting_r2013.dxf": (8, 8, 0, 0),
     "d2gp_layers_nested_librecad.dxf": (60, 30, 0, 0),
@@ -70,7 +70,7 @@ PARTS: dict[str, int | tuple[int, str]] = {
     "d2g_stir1_r12.dxf": 1,
     "d2g_test_spline_ellipse.dxf": 4,
     "d2g_wing_ribs_r2004.dxf": 27,
-    "d2gp_celtic_knot_librecad.dxf": 1,  # the frame; the knot's strands cross themselves
+    "d2gp_celtic_knot_librecad.dxf": 1,  # the square panel, the knot cut out of it
     "d2gp_fc_mounting_r12.dxf": 8,  # eight holes and no outline: eight discs
     "d2gp_fc_mounting_r2013.dxf": 8,
     "d2gp_layers_nested_librecad.dxf": 30,

@@ -118,16 +118,17 @@ def _nodes(pts: np.ndarray, lengths: np.ndarray, join_tol: float
     """Endpoints (2N, 2; ends 2i and 2i+1 belong to piece i) to graph nodes.
 
     First ends that coincide (within a tiny tolerance far below any piece) are
-    one node. Then dangling ends are paired, closest pair first, if within
-    ``join_tol``; a piece's own two ends are paired only when the piece is long
-    (a closed curve), so a loop made of pieces shorter than the tolerance (a
-    fine tessellation) keeps its shape. A dangling end still left within
+    one node. Then dangling ends within ``join_tol`` of each other are one
+    node, unless that would join the two ends of a short piece: there they are
+    paired, closest pair first (a piece's own two ends only when the piece is
+    long, a closed curve), so a loop made of pieces shorter than the tolerance
+    (a fine tessellation) keeps its shape. A dangling end still left within
     ``join_tol`` of a node joins that node (a line drawn up to a corner).
     Returns the node count, the node of each end and the gaps closed.
     """
     n_ends = len(pts)
     extent = float(np.hypot(*np.ptp(pts, axis=0))) if n_ends else 0.0
-    eps = min(0.1 * join_tol, max(1e-9, 1e-7 * extent))
+    eps = min(0.1 * join_tol, max(1e-9, 1e-6 * extent))
     k, label = cluster_points(pts, eps)
     piece_of = np.arange(n_ends) // 2
     # node pairs joined by a piece: never merged by the gap closing below
@@ -144,8 +145,39 @@ def _nodes(pts: np.ndarray, lengths: np.ndarray, join_tol: float
     parent = np.arange(k)
     end_of = np.full(k, -1)
     end_of[label] = np.arange(n_ends)  # for dangling nodes: their one end
+    # dangling ends within join_tol of each other, transitively: a group with
+    # no short piece's two ends in it is one node (two ends: a closed gap;
+    # more: a junction, as where strands of a pattern meet); the others (a
+    # fine tessellation with slop) are paired closest pair first
+    n_grp, grp = cluster_points(node_xy[dangling], join_tol)
+    size = np.bincount(grp, minlength=n_grp)
+    pc = piece_of[end_of[dangling]]
+    short = lengths[pc] <= 4 * join_tol
+    order = np.lexsort((grp, pc))
+    same = (pc[order][1:] == pc[order][:-1]) & (grp[order][1:] == grp[order][:-1]) & short[
+        order][1:]
+    conflict = np.zeros(n_grp, bool)
+    conflict[grp[order][1:][same]] = True
+    whole = (size >= 2) & ~conflict
+    merged_any = np.zeros(k, bool)
+    if whole.any():
+        first = np.full(n_grp, -1)
+        sel = np.nonzero(whole[grp])[0]
+        for i in sel:  # one pass over the dangling ends of such groups
+            g = grp[i]
+            node = int(dangling[i])
+            if first[g] < 0:
+                first[g] = node
+            else:
+                d = float(np.hypot(*(node_xy[node] - node_xy[first[g]])))
+                parent[node] = first[g]
+                if d > eps:
+                    closed.append((d, 0.5 * (node_xy[node] + node_xy[first[g]])))
+            merged_any[node] = True
     tree = cKDTree(node_xy[dangling])
     pairs = tree.query_pairs(join_tol, output_type="ndarray")
+    if len(pairs):
+        pairs = pairs[conflict[grp[pairs[:, 0]]]]
     if len(pairs):
         u, v = dangling[pairs[:, 0]], dangling[pairs[:, 1]]
         dist = np.hypot(*(node_xy[u] - node_xy[v]).T)
@@ -163,9 +195,9 @@ def _nodes(pts: np.ndarray, lengths: np.ndarray, join_tol: float
             parent[b] = a
             if dist[i] > eps:
                 closed.append((float(dist[i]), 0.5 * (node_xy[a] + node_xy[b])))
-        left = dangling[~used[dangling]]
+        left = dangling[~used[dangling] & ~merged_any[dangling]]
     else:
-        left = dangling
+        left = dangling[~merged_any[dangling]]
     if len(left):
         others = np.nonzero(deg >= 2)[0]
         if len(others):
@@ -380,7 +412,7 @@ def _bridged(pieces: list[Piece]) -> list[Piece]:
         if not (isinstance(p, Arc) or isinstance(q, Arc)):
             continue
         a, b = end_xy(p, True), end_xy(q, False)
-        if math.hypot(b[0] - a[0], b[1] - a[1]) > 1e-8 * total + 1e-12:
+        if math.hypot(b[0] - a[0], b[1] - a[1]) > 5e-7 * total:  # what Loop would refuse
             out.append(Segment(a, b))
     return out
 
