@@ -172,6 +172,27 @@ def test_fine_tessellation_is_an_outline(tmp_path):
     assert part.links[0].area == pytest.approx(exact, rel=1e-9)
 
 
+def test_fine_tessellation_with_slop_keeps_its_shape(tmp_path):
+    """0.004 mm segments with 0.001 mm gaps between some of them: the gaps are
+    closed, no segment collapses (the area is the polygon's, not less)."""
+    doc = ezdxf.new("R2000")
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    r, n = 2.0, 3142
+    t = np.linspace(0, 2 * math.pi, n, endpoint=False)
+    pts = np.c_[r * np.cos(t), r * np.sin(t)]
+    for i in range(n):
+        a, b = pts[i], pts[(i + 1) % n]
+        if i % 7 == 0:  # shorten this one by 0.001 mm: a gap finer than a segment
+            b = b - 0.001 * (b - a) / np.hypot(*(b - a))
+        msp.add_line(tuple(a), tuple(b), dxfattribs={"layer": "LINK-1"})
+    doc.saveas(tmp_path / "fine_slop.dxf")
+    part = DxfImporter().load(tmp_path / "fine_slop.dxf")
+    exact = 0.5 * n * r * r * math.sin(2 * math.pi / n)
+    assert part.links[0].area == pytest.approx(exact, rel=1e-6)
+    assert any("closed 449 gaps" in w for w in part.warnings), part.warnings
+
+
 def test_no_closed_outline_is_said_plainly(tmp_path):
     doc = ezdxf.new("R2000")
     doc.modelspace().add_line((0, 0), (10, 0), dxfattribs={"layer": "LINK-1"})
