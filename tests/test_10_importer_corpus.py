@@ -62,19 +62,20 @@ PARTS: dict[str, int | tuple[int, str]] = {
     "d2g_132_r14.dxf": 1,
     "d2g_132_r2004.dxf": 1,
     "d2g_1997_ac1003.dxf": 4,  # the four letters of "1997" (inner counters are holes)
-    "d2g_blocks_ellipses_turbocad.dxf": 39,
+    "d2g_blocks_ellipses_turbocad.dxf": 32,
     "d2g_demo_r10.dxf": 5,  # all drawn dash-dot on layer 0: read all the same
     "d2g_flh001_r12.dxf": 1,
-    "d2g_frontplatte_qcad2.dxf": 3,  # cut-outs on other layers are holes of the panel
+    "d2g_frontplatte_qcad2.dxf": 1,  # the panel: cut-outs on other layers are its holes
     "d2g_inkscape_old_splines.dxf": 1,
     "d2g_stir1_r12.dxf": 1,
     "d2g_test_spline_ellipse.dxf": 4,
-    "d2g_wing_ribs_r2004.dxf": 27,
+    "d2g_wing_ribs_r2004.dxf": 22,
     "d2gp_celtic_knot_librecad.dxf": 1,  # the square panel, the knot cut out of it
-    "d2gp_fc_mounting_r12.dxf": 8,  # eight holes and no outline: eight discs
-    "d2gp_fc_mounting_r2013.dxf": 8,
+    "d2gp_fc_mounting_r12.dxf": (0, "plain circles"),  # eight mounting holes, no
+    # outline: holes, not parts (and a disc turns freely)
+    "d2gp_fc_mounting_r2013.dxf": (0, "plain circles"),  # the same drawing
     "d2gp_layers_nested_librecad.dxf": 30,
-    "d2gp_pumpenteile.dxf": 22,  # one of them a 2-link part pinned through shared holes
+    "d2gp_pumpenteile.dxf": 20,  # one of them a 2-link part pinned through shared holes
     "d2gp_schluessel_andi.dxf": 3,
     "ezdxf_ac1003_lines_arcs.dxf": (0, "gap of 1.80 mm"),  # its outline is open: 1.8 mm
     # is far more than slop, so it is not closed silently
@@ -83,13 +84,14 @@ PARTS: dict[str, int | tuple[int, str]] = {
     "ezdxf_closed_loop_arcs_r2013.dxf": (0, "crosses itself"),  # its only loop is a
     # figure of eight (the polygon and the heart touch): no part outline
     "ezdxf_dup_handles_r13.dxf": 1,
-    "ezdxf_forms_r2018.dxf": 23,
+    "ezdxf_forms_r2018.dxf": 22,
     "ezdxf_hatches1_r2018_inch.dxf": 8,
-    "ezdxf_issue1106_r12.dxf": 3,
+    "ezdxf_issue1106_r12.dxf": (0, "plain circles"),  # three circles and loose
+    # lines and arcs: no outline of a part
     "ezdxf_polylines_r2018.dxf": 5,
     "librecad_dim_sample.dxf": 1,
-    "mearm_2of2_inkscape.dxf": 556,
-    "obh_lefthand_4mm.dxf": 75,
+    "mearm_2of2_inkscape.dxf": 476,
+    "obh_lefthand_4mm.dxf": 49,
     "openfixture_rfid_fob.dxf": 1,
 }
 
@@ -159,9 +161,9 @@ def test_corpus_is_all_covered():
 
 
 def test_hinges_from_pin_holes_in_a_real_drawing():
-    """A nesting sheet of 23 unrelated plates read as one part: not one chain,
-    and the error says how many groups and that parts: each takes them apart."""
+    """A nesting sheet of plates read as one part: not one chain, and the error
+    says how many groups and that parts: each takes them apart."""
     with pytest.raises((ChainError, HingeError)) as info:
         DxfImporter().load(CORPUS / "ezdxf_forms_r2018.dxf",
                            ImportSettings(links="*", hinge_source="holes"))
-    assert "23 separate groups" in str(info.value) and "parts: each" in str(info.value)
+    assert "22 separate groups" in str(info.value) and "parts: each" in str(info.value)

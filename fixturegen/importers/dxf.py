@@ -371,7 +371,10 @@ def _no_links(out: Outlines, settings: ImportSettings, link_layers, name: str) -
         return NoLinks(f"no outline on a layer matching {settings.links!r} "
                        f"(layers: {seen})", source=name)
     ign = sum(out.ignored.values())
-    why = (f"; {ign} entities ignored (see fixturegen check)" if ign else "")
+    top = max(out.ignored.items(), key=lambda kv: kv[1])[0] if ign else ""
+    many = ", most" if len(out.ignored) > 1 else ""
+    why = (f"; {ign} entit{'y' if ign == 1 else 'ies'} ignored{many}: {top} "
+           "(see fixturegen check)" if ign else "")
     shown = ", ".join(link_layers[:12]) + (" ..." if len(link_layers) > 12 else "")
     return NoLinks(f"no closed outline on layers {shown}{why}", source=name)
 
@@ -430,9 +433,12 @@ def _build(path: Path, settings: ImportSettings
         raise NoLinks(f"no closed outline on layers {', '.join(link_layers[:12])}",
                       source=name)
     names = _link_names(outs, out.loops)
-    links, infos, kept, flat = [], [], [], []
+    links, infos, kept, flat, discs = [], [], [], [], 0
     for nm, o in zip(names, outs, strict=True):
         loops = out.loops[o.layer]
+        if lenient and not o.holes and circle_of(loops[o.outer]) is not None:
+            discs += 1  # a bare circle on a sheet: a hole or a mark, never a part
+            continue
         try:
             link = Link(nm, loops[o.outer].loop, tuple(loops[h].loop for h in o.holes))
             area, cen = link.area, link.centroid
@@ -454,6 +460,12 @@ def _build(path: Path, settings: ImportSettings
     if flat:
         extra.append(f"{len(flat)} outlines without material area ignored "
                      f"({', '.join(flat[:3])}{' ...' if len(flat) > 3 else ''})")
+    if discs:
+        extra.append(f"{discs} plain round outline{'s' if discs > 1 else ''} (no holes) "
+                     "ignored: a disc turns freely, no locator can hold it")
+    if not links and discs:
+        raise NoLinks(f"no part: the only outlines are {discs} plain circles (holes "
+                      "or marks; a disc turns freely, no locator can hold it)", source=name)
     if not links:
         raise ZeroArea(f"no outline with material area (of {len(outs)})", source=name)
     outs = kept
