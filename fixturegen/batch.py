@@ -234,11 +234,10 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
                       ) -> Outcome:
     """Solve one imported part and render its reports; never raises."""
     try:
+        from .plate import with_plate
         from .plugins import reporters
         from .reporters import ReportContext
         from .solver import solve
-
-        from .plate import with_plate
 
         t_part = time.perf_counter()
         result = with_plate(solve(part, job.settings.solve_options), job.settings.plate)
