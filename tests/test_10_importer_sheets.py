@@ -281,3 +281,25 @@ def test_batch_sheet_override_gives_one_row_and_outputs_per_part(sheet, tmp_path
                                                          "sheet-2.result.json"]
     csv_rows = list(csv.DictReader((out / "summary.csv").open(encoding="utf-8")))
     assert [r["part"] for r in csv_rows] == ["1", "2", "3", "4", ""]
+
+
+def test_corpus_tests_fail_in_ci_and_skip_elsewhere_without_the_corpus(tmp_path):
+    """A clone without the corpus folder: the corpus tests skip and say why; with
+    CI=true they fail instead (a CI run must not pass by skipping them)."""
+    import os
+    import shutil
+    from pathlib import Path
+
+    here = tmp_path / "clone" / "tests"
+    here.mkdir(parents=True)
+    shutil.copy(Path(__file__).with_name("test_10_importer_corpus.py"), here)
+    assert not (tmp_path / "shared").exists()
+    env = {k: v for k, v in os.environ.items() if k != "CI"}
+    cmd = [sys.executable, "-m", "pytest", "-q", "-rs", "-p", "no:cacheprovider",
+           str(here / "test_10_importer_corpus.py")]
+    r = subprocess.run(cmd, cwd=here, env=env, capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0 and "skipped" in r.stdout and "failed" not in r.stdout
+    assert "corpus tests skipped: no DXF corpus at" in r.stdout
+    r = subprocess.run(cmd, cwd=here, env={**env, "CI": "true"}, capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 1 and "failed" in r.stdout and "skipped" not in r.stdout
