@@ -40,11 +40,20 @@ from typing import Any, TextIO
 
 from . import __version__
 from .atomic import write_bytes, write_text
-from .config import PartSettings, RunConfig, display_path, settings_hash
-from .errors import ConfigError, FixturegenError, ImportFailure, PartTimeout, SolverError
+from .config import PartSettings, RunConfig, display_path, plain_name, printable, settings_hash
+from .errors import (
+    ConfigError,
+    FixturegenError,
+    ImportFailure,
+    LimitExceeded,
+    PartTimeout,
+    SetupError,
+    SolverError,
+)
 
 __all__ = ["Job", "Outcome", "Row", "BatchReport", "plan", "run_batch", "run_part",
-           "TIMING_FIELDS", "SUMMARY_SCHEMA", "strip_timing"]
+           "TIMING_FIELDS", "SUMMARY_SCHEMA", "strip_timing", "part_scratch", "output_lock",
+           "check_output_folder"]
 
 SUMMARY_SCHEMA = "fixturegen.summary/1"
 CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "seconds", "error",
@@ -77,6 +86,7 @@ class Job:
     config_hash: str
     want_result: bool = False
     data: bytes | None = None
+    scratch: str | None = None  # private folder of this part, owned (and removed) by the run
 
 
 @dataclass(frozen=True)
@@ -185,16 +195,75 @@ def warm_up() -> None:
         pass
 
 
+#: Memory limit of this worker process in MB (set by the parent's executor), for messages.
+_MEMORY_LIMIT_MB: int | None = None
+
+
+@contextlib.contextmanager
+def part_scratch(job: Job):
+    """The part's private scratch folder, removed when the part ends.
+
+    It is ``job.scratch`` (inside a folder the run creates and removes, so the
+    parent cleans up after a worker it killed) when that folder is reachable
+    here, else a new temporary folder (a dask worker on another machine).
+    """
+    path: Path | None = None
+    if job.scratch and Path(job.scratch).parent.is_dir():
+        path = Path(job.scratch)
+        path.mkdir(exist_ok=True)
+    else:
+        path = Path(tempfile.mkdtemp(prefix="fixturegen-"))
+    try:
+        yield path
+    finally:
+        shutil.rmtree(path, ignore_errors=True)
+
+
+def _check_links(job: Job, n_links: int) -> None:
+    """Settings that can only be checked against the imported part."""
+    allowed = job.settings.solve_options.allowed_links
+    if allowed:
+        missing = sorted({a for a in allowed if a > n_links})
+        if missing:
+            which = ", ".join(map(str, missing))
+            raise ConfigError(f"solver.allowed_links: no link {which} (the part has "
+                              f"{n_links} link{'s' if n_links != 1 else ''})")
+
+
 def run_part(job: Job) -> Outcome:
     """Import, solve and report one part; never raises (the outcome says why)."""
     t0 = time.perf_counter()
-    data = job.data if job.data is not None else Path(job.path).read_bytes()
+    try:
+        data = job.data if job.data is not None else read_drawing(job.path)
+    except OSError as exc:
+        return _failed(job, "input", _unreadable(exc), time.perf_counter() - t0)
+    except LimitExceeded as exc:
+        return _failed(job, "import", exc.detail, time.perf_counter() - t0)
     sha = _sha256(data)
-    scratch = Path(tempfile.mkdtemp(prefix="fixturegen-"))
+    try:
+        with part_scratch(job) as scratch:
+            return _pipeline(job, data, sha, scratch, t0)
+    except MemoryError:
+        return _out_of_memory(job, time.perf_counter() - t0, sha)
+
+
+def _out_of_memory(job: Job, seconds: float, sha: str = "") -> Outcome:
+    limit = f" (worker limit {_MEMORY_LIMIT_MB} MB)" if _MEMORY_LIMIT_MB else ""
+    return Outcome(index=job.index, ok=False, seconds=seconds, error=f"out of memory{limit}",
+                   kind="memory", input_sha256=sha)
+
+
+def _unreadable(exc: OSError) -> str:
+    return f"cannot read the drawing: {exc.strerror or type(exc).__name__}"
+
+
+def _pipeline(job: Job, data: bytes, sha: str, scratch: Path, t0: float) -> Outcome:
     try:
         from .importers import load_part
 
-        src = scratch / Path(job.path).name
+        # the reporters see the drawing's name as valid Unicode (undecodable bytes
+        # as \xNN), so every report can show it
+        src = scratch / printable(Path(job.path).name)
         src.write_bytes(data)
         if job.settings.import_settings.parts == "each":
             from .importers import load_parts
@@ -210,20 +279,20 @@ def run_part(job: Job) -> Outcome:
                            input_sha256=sha, parts=tuple(subs))
         part = load_part(src, job.settings.import_settings)
         return _solve_and_report(job, part, src, scratch, sha, t0)
+    except MemoryError:
+        raise
     except FixturegenError as exc:
         return _error(job, exc, sha, t0)
     except Exception as exc:  # noqa: BLE001 - one part's bug must not stop the run
         return Outcome(index=job.index, ok=False, seconds=time.perf_counter() - t0,
                        error=f"internal error: {type(exc).__name__}: {exc}".splitlines()[0],
                        kind="internal", input_sha256=sha, trace=traceback.format_exc())
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
 
 
 def _error(job: Job, exc: FixturegenError, sha: str, t0: float) -> Outcome:
     kind = ("import" if isinstance(exc, ImportFailure) else "timeout"
             if isinstance(exc, PartTimeout) else "solve" if isinstance(exc, SolverError)
-            else "error")
+            else "config" if isinstance(exc, ConfigError) else "error")
     message = exc.detail if isinstance(exc, ImportFailure) else str(exc)
     return Outcome(index=job.index, ok=False, seconds=time.perf_counter() - t0,
                    error=message.splitlines()[0] if message else type(exc).__name__,
@@ -240,6 +309,7 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         from .solver import solve
 
         t_part = time.perf_counter()
+        _check_links(job, part.n)
         result = with_plate(solve(part, job.settings.solve_options), job.settings.plate)
         ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
         files: list[tuple[str, bytes]] = []
@@ -264,6 +334,8 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
                        result=result if job.want_result else None,
                        clamp=clamp.locator if clamp else None,
                        preload=round(clamp.preload, 6) if clamp else None)
+    except MemoryError:
+        raise
     except FixturegenError as exc:
         if isinstance(exc, PartTimeout):
             raise  # the whole drawing's time is up
@@ -274,39 +346,67 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
                        kind="internal", input_sha256=sha, trace=traceback.format_exc())
 
 
-def _with_data(job: Job) -> Job:
-    return dataclasses.replace(job, data=Path(job.path).read_bytes())
+def _with_data(job: Job, done: Done) -> Job | None:
+    """The job with its drawing's bytes; None (the part recorded as failed) when the
+    drawing cannot be read any more (unreadable, vanished, a folder now)."""
+    try:
+        return dataclasses.replace(job, data=read_drawing(job.path))
+    except OSError as exc:
+        done(_failed(job, "input", _unreadable(exc), 0.0))
+        return None
+    except LimitExceeded as exc:
+        done(_failed(job, "import", exc.detail, 0.0))
+        return None
 
 
-def _failed(job: Job, kind: str, message: str, seconds: float) -> Outcome:
-    return Outcome(index=job.index, ok=False, seconds=seconds, error=message, kind=kind)
+def read_drawing(path: str | os.PathLike) -> bytes:
+    """The drawing's bytes; a file past ``limits.MAX_DRAWING_BYTES`` is refused
+    before it is read (OSError when it cannot be read at all)."""
+    from . import limits
+
+    with open(path, "rb") as fh:
+        size = os.fstat(fh.fileno()).st_size
+        if size > limits.MAX_DRAWING_BYTES:
+            raise LimitExceeded(f"the drawing is {size / 1e6:.3g} MB, more than "
+                                f"{limits.MAX_DRAWING_BYTES / 1e6:g} MB (limit "
+                                "MAX_DRAWING_BYTES)")
+        return fh.read(limits.MAX_DRAWING_BYTES + 1)
 
 
 Work = Callable[[Job], Outcome]
 Done = Callable[[Outcome], None]
 
 
+def _failed(job: Job, kind: str, message: str, seconds: float) -> Outcome:
+    return Outcome(index=job.index, ok=False, seconds=seconds, error=message, kind=kind)
+
+
+
+
 # ---------------------------------------------------------------- executors
 
 def _run_serial(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
-                workers: int | None = None) -> None:
+                workers: int | None = None, memory_mb: int | None = None) -> None:
     """In this process, one part after another. A timeout interrupts Python code
-    (SIGALRM), not a long call into C; a crash ends the run: use ``process``
-    for isolation."""
+    (SIGALRM), not a long call into C; a crash ends the run, and there is no
+    memory limit: use ``process`` for isolation."""
     use_alarm = (timeout is not None and hasattr(signal, "setitimer")
                  and threading.current_thread() is threading.main_thread())
 
     def on_alarm(signum, frame):
         raise PartTimeout(f"timed out after {timeout:g} s")
 
-    for job in jobs:
+    for queued in jobs:
         t0 = time.perf_counter()
+        job = _with_data(queued, done)
+        if job is None:
+            continue
         old = signal.signal(signal.SIGALRM, on_alarm) if use_alarm else None
         try:
             if use_alarm:
                 assert timeout is not None  # use_alarm requires a timeout
                 signal.setitimer(signal.ITIMER_REAL, timeout)
-            outcome = work(_with_data(job))
+            outcome = work(job)
         except PartTimeout as exc:
             outcome = _failed(job, "timeout", str(exc), time.perf_counter() - t0)
         finally:
@@ -329,22 +429,86 @@ def _set_parent_death_signal() -> None:
         pass
 
 
-def _worker_main(conn, work: Work) -> None:
+def limit_memory(memory_mb: int | None) -> None:
+    """Cap this process's address space (RLIMIT_AS), so a part that needs more gets
+    a MemoryError (recorded as ``error_kind: memory``) instead of taking the host
+    down; best effort where the platform has no such limit."""
+    global _MEMORY_LIMIT_MB
+    if not memory_mb:
+        return
+    try:
+        import resource
+
+        _soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+        limit = memory_mb * 2 ** 20
+        if hard != resource.RLIM_INFINITY:
+            limit = min(limit, hard)
+        resource.setrlimit(resource.RLIMIT_AS, (limit, hard))
+        _MEMORY_LIMIT_MB = memory_mb
+    except (ImportError, ValueError, OSError):
+        pass
+
+
+def default_memory_mb(workers: int) -> int:
+    """A fair share of the machine: physical memory (or the cgroup's limit, if
+    lower) divided by the number of workers."""
+    total = 0
+    try:
+        total = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        pass
+    for cg in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        try:
+            value = int(Path(cg).read_text().strip())
+        except (OSError, ValueError):
+            continue
+        if 0 < value < (total or value + 1):
+            total = value
+    if not total:
+        return 0  # unknown: no limit
+    from . import limits
+
+    return max(limits.MIN_MEMORY_MB, total // 2 ** 20 // max(1, workers))
+
+
+def _worker_main(conn, work: Work, memory_mb: int | None = None) -> None:
     """A worker process: take a job, send its outcome, until told to stop."""
     _set_parent_death_signal()
+    limit_memory(memory_mb)
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's business
     # SIGTERM unwinds (finally blocks remove scratch files) instead of dying mid-write.
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     warnings.simplefilter("ignore", RuntimeWarning)  # numeric noise of a bad drawing
     warm_up()
+    try:
+        _serve(conn, work)
+    finally:  # the parent died (SIGTERM): the last worker out removes the run's scratch
+        root = _LAST_SCRATCH_ROOT
+        if root:
+            with contextlib.suppress(OSError):
+                os.rmdir(root)
+
+
+_LAST_SCRATCH_ROOT: str | None = None
+
+
+def _serve(conn, work: Work) -> None:
+    global _LAST_SCRATCH_ROOT
     while True:
         try:
             job = conn.recv()
         except (EOFError, OSError):
             return
         if job is None:
+            _LAST_SCRATCH_ROOT = None  # a normal end: the parent removes it
             return
-        outcome = work(job)
+        if job.scratch:
+            _LAST_SCRATCH_ROOT = str(Path(job.scratch).parent)
+        t0 = time.perf_counter()
+        try:
+            outcome = work(job)
+        except MemoryError:  # the part took more than the limit; the worker goes on
+            outcome = _out_of_memory(job, time.perf_counter() - t0)
         try:
             conn.send(outcome)
         except (BrokenPipeError, EOFError, OSError):
@@ -391,9 +555,9 @@ def _one_blas_thread():
 
 
 class _Worker:
-    def __init__(self, ctx, work: Work) -> None:
+    def __init__(self, ctx, work: Work, memory_mb: int | None = None) -> None:
         self.conn, child = ctx.Pipe(duplex=True)
-        self.proc = ctx.Process(target=_worker_main, args=(child, work), daemon=True,
+        self.proc = ctx.Process(target=_worker_main, args=(child, work, memory_mb), daemon=True,
                                 name="fixturegen-worker")
         self.proc.start()
         child.close()
@@ -426,7 +590,7 @@ def _crash_message(exitcode: int | None) -> str:
 
 
 def _run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
-                 workers: int | None = None) -> None:
+                 workers: int | None = None, memory_mb: int | None = None) -> None:
     """A pool of reused worker processes, one part per worker at a time.
 
     Unlike ``concurrent.futures.ProcessPoolExecutor``, one worker can be killed
@@ -442,13 +606,17 @@ def _run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: D
     ctx = _mp_context()
     n = max(1, min(workers or _cores(), len(pending)))
     with _one_blas_thread():  # the forkserver (and so every worker) inherits it
-        pool = [_Worker(ctx, work) for _ in range(n)]
+        pool = [_Worker(ctx, work, memory_mb) for _ in range(n)]
     dead_at_start = 0
     try:
         while True:
             for i, w in enumerate(pool):
                 if w.job is None and pending:
-                    job = _with_data(pending[0])
+                    loaded = _with_data(pending[0], done)
+                    if loaded is None:
+                        pending.popleft()
+                        continue
+                    job = loaded
                     try:
                         w.conn.send(job)
                     except OSError:  # the worker died before it took any part
@@ -460,7 +628,7 @@ def _run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: D
                                 + _crash_message(w.proc.exitcode).split(" while ")[0]
                                 + "); try 'executor: serial'") from None
                         w.stop(kill=True)
-                        pool[i] = _Worker(ctx, work)
+                        pool[i] = _Worker(ctx, work, memory_mb)
                         continue
                     pending.popleft()
                     w.job, w.started = dataclasses.replace(job, data=None), time.perf_counter()
@@ -492,11 +660,11 @@ def _run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: D
                     w.proc.join(timeout=5)
                     message = _crash_message(w.proc.exitcode)
                     w.stop(kill=True)
-                    pool[i] = _Worker(ctx, work)
+                    pool[i] = _Worker(ctx, work, memory_mb)
                     done(_failed(job, "crash", message, elapsed))
                 elif timeout is not None and elapsed >= timeout:
                     w.stop(kill=True)
-                    pool[i] = _Worker(ctx, work)
+                    pool[i] = _Worker(ctx, work, memory_mb)
                     done(_failed(job, "timeout", f"timed out after {timeout:g} s "
                                                  "(the worker was stopped)", elapsed))
     finally:
@@ -505,7 +673,8 @@ def _run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: D
 
 
 def _run_dask(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
-              workers: int | None = None, address: str | None = None) -> None:
+              workers: int | None = None, address: str | None = None,
+              memory_mb: int | None = None) -> None:
     """The same parts as tasks on a dask.distributed cluster.
 
     At most one task per worker thread is in flight, so a part's timeout counts
@@ -520,12 +689,22 @@ def _run_dask(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done
     if not pending:
         return
     cluster = None
-    if address:
-        client = Client(address, timeout="30s")
-    else:
-        cluster = LocalCluster(n_workers=workers or _cores(), threads_per_worker=1,
-                               processes=True, dashboard_address=None)
-        client = Client(cluster)
+    try:
+        if address:
+            client = Client(address, timeout="10s")
+        else:
+            per_worker = f"{memory_mb}MiB" if memory_mb else "auto"
+            cluster = LocalCluster(n_workers=workers or _cores(), threads_per_worker=1,
+                                   processes=True, dashboard_address=None,
+                                   memory_limit=per_worker)
+            client = Client(cluster)
+    except (OSError, TimeoutError, ValueError) as exc:
+        if cluster is not None:
+            cluster.close()
+        where = f"scheduler {address}" if address else "a local dask cluster"
+        raise SetupError(f"cannot connect to {where}: "
+                         f"{str(exc).splitlines()[0] if str(exc) else type(exc).__name__}"
+                         ) from None
     try:
         client.run(warm_up)
         slots = max(1, sum(client.nthreads().values()))
@@ -533,7 +712,10 @@ def _run_dask(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done
         while pending or running:
             while pending and len(running) < slots:
                 job = pending.popleft()
-                fut = client.submit(work, _with_data(job), pure=False,
+                loaded = _with_data(job, done)
+                if loaded is None:
+                    continue
+                fut = client.submit(work, loaded, pure=False,
                                     key=f"fixturegen-part-{job.index}-{os.getpid()}-"
                                         f"{time.monotonic_ns()}")
                 running[fut] = (job, time.perf_counter())
@@ -598,8 +780,13 @@ def plan(config: RunConfig) -> list[Job]:
     jobs: list[Job] = []
     seen: dict[str, str] = {}
     for i, path in enumerate(config.inputs):
-        source = display_path(path, config.base_dir)
+        source = printable(display_path(path, config.base_dir))
         stem = config.naming.format(stem=path.stem, name=path.name, parent=path.parent.name)
+        try:
+            plain_name(stem)
+        except ValueError as exc:
+            raise ConfigError(f"{config.path or 'config'}: naming: for input {source} it "
+                              f"{exc}") from None
         if stem.lower() in seen:
             raise ConfigError(f"{config.path or 'config'}: inputs {seen[stem.lower()]} and "
                               f"{source} would both write {stem}.* into the output folder "
@@ -622,7 +809,7 @@ def _resumable(job: Job, output: Path, suffixes: dict[str, str]) -> Row | None:
         doc = json.loads((output / result_name).read_text(encoding="utf-8"))
         if doc.get("config_hash") != job.config_hash:
             return None
-        if doc.get("input_sha256") != _sha256(Path(job.path).read_bytes()):
+        if doc.get("input_sha256") != _sha256(read_drawing(job.path)):
             return None
         names = [job.stem + s for s in suffixes.values()]
         if not all((output / n).is_file() and (output / n).stat().st_size > 0 for n in names):
@@ -643,7 +830,8 @@ def _clamp_of(doc: dict) -> dict[str, Any]:
 
 
 def _sweep_temporaries(output: Path) -> None:
-    """Remove temporary files a killed run left behind (atomic.py's naming)."""
+    """Remove temporary files a killed run left behind (atomic.py's naming); only
+    called while holding the output folder's lock, so no live run owns them."""
     if not output.is_dir():
         return
     for tmp in output.glob(".*.tmp"):
@@ -653,12 +841,68 @@ def _sweep_temporaries(output: Path) -> None:
             pass
 
 
+@contextlib.contextmanager
+def output_lock(output: Path):
+    """Hold an exclusive lock on the output folder for the whole run (flock on the
+    folder itself: nothing to leave behind when a run is killed), so a second
+    run on it stops at once with a clear message instead of sweeping the first
+    one's temporary files."""
+    try:
+        import fcntl
+    except ImportError:  # no flock: runs are not protected from each other
+        yield
+        return
+    try:
+        fd = os.open(output, os.O_RDONLY | getattr(os, "O_DIRECTORY", 0))
+    except OSError as exc:
+        raise SetupError(f"{output}: cannot open the output folder ({exc.strerror})") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise SetupError(f"{output}: the output folder is in use by another run; wait "
+                             "for it to end or choose another output") from None
+        yield
+    finally:
+        os.close(fd)
+
+
+def check_output_folder(output: Path) -> None:
+    """Make sure outputs can be written into ``output`` (creating it), before any
+    part runs: a file, a read-only or unreachable folder is a :class:`SetupError`."""
+    if output.exists() and not output.is_dir():
+        raise SetupError(f"{output}: is a file, not a folder (choose another output "
+                         "folder)")
+    try:
+        output.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".fixturegen-probe-", dir=output)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        what = "is not a folder" if isinstance(exc, (NotADirectoryError, FileExistsError)) \
+            else "cannot write into it"
+        raise SetupError(f"{output}: {what} ({exc.strerror or type(exc).__name__})"
+                         ) from None
+
+
+def _remove_stale(output: Path, job: Job, suffixes: dict[str, str]) -> None:
+    """A part that failed keeps no outputs of an earlier run: result.json first
+    (so nothing looks finished), then the others. Other files are left alone."""
+    names = [job.stem + s for k, s in suffixes.items() if k == "json" and s]
+    names += [job.stem + s for k, s in suffixes.items() if k != "json" and s]
+    for name in names:
+        with contextlib.suppress(FileNotFoundError, IsADirectoryError):
+            (output / name).unlink()
+
+
 def _row(job: Job, out: Outcome, suffixes: dict[str, str]) -> Row:
-    names = tuple(job.stem + s for s in suffixes.values()) if out.ok else ()
-    result_name = job.stem + suffixes["json"] if out.ok and "json" in suffixes else None
+    names = tuple(printable(job.stem + s) for s in suffixes.values()) if out.ok else ()
+    result_name = (printable(job.stem + suffixes["json"]) if out.ok and "json" in suffixes
+                   else None)
     return Row(source=job.source, status="ok" if out.ok else "failed", result=result_name,
                quality=None if out.quality is None else round(out.quality, 9),
-               seconds=out.seconds, error=out.error, links=out.links,
+               seconds=out.seconds, error=None if out.error is None else printable(out.error),
+               links=out.links,
                quality_initial=None if out.quality_initial is None
                else round(out.quality_initial, 9),
                outputs=names, error_kind=out.kind, input_sha256=out.input_sha256,
@@ -674,7 +918,7 @@ def _num(v: float | None) -> str:
 
 def summary_json(rows: Sequence[Row], seconds: float, config: RunConfig) -> str:
     doc = {"schema": SUMMARY_SCHEMA, "version": __version__,
-           "config": config.path.name if config.path else None,
+           "config": printable(config.path.name) if config.path else None,
            "counts": {"parts": len(rows), "ok": sum(r.status == "ok" for r in rows),
                       "failed": sum(r.status != "ok" for r in rows)},
            "seconds": round(seconds, 3), "parts": [r.to_json() for r in rows]}
@@ -705,7 +949,7 @@ def _summary_pdf(rows: Sequence[Row], target: Path, config: RunConfig) -> None:
         if r.result_obj is not None:
             d["result"] = r.result_obj
         dict_rows.append(d)
-    title = f"fixturegen run: {config.path.name if config.path else 'batch'}"
+    title = f"fixturegen run: {printable(config.path.name) if config.path else 'batch'}"
     write_summary_pdf(dict_rows, target, title=title, thumbnails=config.thumbnails)
 
 
@@ -762,7 +1006,8 @@ class _Progress:
             self.bar.close()
 
 
-_EXECUTORS = {"serial": _run_serial, "process": _run_process, "dask": _run_dask}
+_EXECUTORS: dict[str, Callable[..., None]] = {
+    "serial": _run_serial, "process": _run_process, "dask": _run_dask}
 
 
 def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | None = None,
@@ -780,9 +1025,24 @@ def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | N
     n_workers = workers or config.executor.workers
     jobs = plan(config)
     output = config.output
-    output.mkdir(parents=True, exist_ok=True)
+    check_output_folder(output)
+    with output_lock(output):
+        return _run_locked(config, jobs, output, resume=resume, kind=kind,
+                           n_workers=n_workers, stream=stream, quiet=quiet, verbose=verbose,
+                           debug=debug, work=work, t0=t0)
+
+
+def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: bool, kind: str,
+                n_workers: int | None, stream: TextIO, quiet: bool, verbose: bool,
+                debug: bool, work: Work, t0: float) -> BatchReport:
     _sweep_temporaries(output)
     suffixes = _suffixes(config.formats)
+    scratch_root = Path(tempfile.mkdtemp(prefix="fixturegen-run-"))
+    jobs = [dataclasses.replace(j, scratch=str(scratch_root / f"part-{j.index}"))
+            for j in jobs]
+    memory_mb = config.executor.memory_mb
+    if memory_mb is None and kind != "serial":
+        memory_mb = default_memory_mb(n_workers or _cores()) or None
     rows: dict[int, tuple[Row, ...]] = {}
     progress = _Progress(len(jobs), stream, quiet, verbose)
     todo = []
@@ -797,14 +1057,25 @@ def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | N
 
     def done(out: Outcome) -> None:
         job = by_index[out.index]
+        if job.scratch:  # a killed worker cannot remove its own
+            shutil.rmtree(job.scratch, ignore_errors=True)
         got = []
         for sub in out.parts or (out,):  # a sheet (parts: each): one row per part
             one = job if sub.part is None else dataclasses.replace(
                 job, stem=f"{job.stem}-{sub.part}")
             row = dataclasses.replace(_row(one, sub, suffixes), part=sub.part)
             if sub.ok:
-                for name, content in sub.files:  # result.json comes last
-                    write_bytes(output / name, content)
+                try:
+                    for name, content in sub.files:  # result.json comes last
+                        write_bytes(output / name, content)
+                except OSError as exc:  # disk full, a name the file system refuses, ...
+                    sub = dataclasses.replace(
+                        _failed(one, "output", f"cannot write {printable(name)}: "
+                                f"{exc.strerror or type(exc).__name__}", sub.seconds),
+                        part=sub.part)
+                    row = dataclasses.replace(_row(one, sub, suffixes), part=sub.part)
+            if not sub.ok:
+                _remove_stale(output, one, suffixes)
             got.append(row)
             progress.part(row)
             if debug and row.trace:
@@ -813,11 +1084,13 @@ def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | N
 
     try:
         if kind == "dask":
-            _run_dask(todo, work, config.timeout, done, n_workers, config.executor.address)
+            _run_dask(todo, work, config.timeout, done, n_workers, config.executor.address,
+                      memory_mb=memory_mb)
         else:
-            _EXECUTORS[kind](todo, work, config.timeout, done, n_workers)
+            _EXECUTORS[kind](todo, work, config.timeout, done, n_workers, memory_mb=memory_mb)
     finally:
         progress.close()
+        shutil.rmtree(scratch_root, ignore_errors=True)
     ordered = tuple(r for j in jobs for r in rows[j.index])
     seconds = time.perf_counter() - t0
     write_text(output / "summary.json", summary_json(ordered, seconds, config))

@@ -8,7 +8,10 @@ line each; ``--debug`` adds the traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
 import sys
+import threading
 import traceback
 import warnings
 from collections.abc import Sequence
@@ -65,6 +68,9 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--each", action="store_true",
                    help="every group of hinge-joined links is a part of its own "
                         "(parts: each): writes PART-1.*, PART-2.*, ...")
+    s.add_argument("--timeout", metavar="SECONDS", type=float,
+                   help="give up after this many seconds (default: the config's timeout, "
+                        "else 300)")
 
     r = sub.add_parser("run", parents=[common], help="run a YAML-configured production batch",
                        description="Solve every input of a production config; write each "
@@ -85,6 +91,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="take the import settings from a run config")
     c.add_argument("--each", action="store_true",
                    help="list every part of a sheet (parts: each)")
+    c.add_argument("--timeout", metavar="SECONDS", type=float,
+                   help="give up after this many seconds (default: the config's timeout, "
+                        "else 300)")
 
     i = sub.add_parser("init", parents=[common], help="write a commented production config",
                        description=f"Write DIR/{TEMPLATE} from a template (default: "
@@ -118,6 +127,45 @@ def _each(settings, args):
         settings.import_settings, parts="each"))
 
 
+def _time_limit(args) -> float | None:
+    """Seconds ``solve``/``check`` may spend: --timeout, else the config's, else
+    :data:`fixturegen.limits.PART_SECONDS` (0 or less: bad usage)."""
+    import math
+
+    from . import limits
+
+    if args.timeout is not None:
+        if not (args.timeout > 0) or math.isnan(args.timeout):
+            raise _Usage(f"--timeout must be > 0 seconds (got {args.timeout:g})")
+        return None if math.isinf(args.timeout) else args.timeout
+    if args.config is not None:
+        from .config import load_config
+
+        return load_config(args.config, require_inputs=False).timeout
+    return limits.PART_SECONDS
+
+
+@contextlib.contextmanager
+def _deadline(seconds: float | None, what: str):
+    """Raise PartTimeout after ``seconds`` (SIGALRM: interrupts Python code)."""
+    from .errors import PartTimeout
+
+    if seconds is None or not hasattr(signal, "setitimer"):
+        yield
+        return
+
+    def on_alarm(signum, frame):
+        raise PartTimeout(f"timed out after {seconds:g} s")
+
+    old = signal.signal(signal.SIGALRM, on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
 def _cmd_solve(args, out) -> int:
     import dataclasses
 
@@ -136,12 +184,24 @@ def _cmd_solve(args, out) -> int:
             settings, solve_options=settings.solve_options.with_changes(seed=args.seed))
     out_dir: Path = args.out if args.out is not None else part.parent
     from .atomic import write_bytes
+    from .batch import check_output_folder
+
+    limit = _time_limit(args)
+    check_output_folder(out_dir)  # before spending minutes on the part
 
     job = Job(index=0, source=str(part), path=str(part.resolve()), stem=part.stem,
               settings=settings, formats=tuple(formats),
               config_hash=settings_hash(settings, formats, __version__))
-    data = part.read_bytes()
-    outcome = run_part(dataclasses.replace(job, data=data))
+    from .batch import read_drawing
+
+    try:
+        data = read_drawing(part)
+    except OSError as exc:
+        raise _Usage(f"{part}: cannot read ({exc.strerror})") from None
+    except ImportFailure as exc:
+        raise ImportFailure(exc.detail, source=str(part)) from None
+    with _deadline(limit, str(part)):
+        outcome = run_part(dataclasses.replace(job, data=data))
     if not outcome.ok:
         if args.debug and outcome.trace:
             print(outcome.trace.rstrip(), file=sys.stderr)
@@ -170,18 +230,31 @@ def _cmd_check(args, out) -> int:
         raise _Usage(f"{part_path}: no such file")
     settings, _ = _settings(args.config, part_path)
     settings = _each(settings, args)
+    limit = _time_limit(args)
+    from . import limits
+
+    size = part_path.stat().st_size
+    if size > limits.MAX_DRAWING_BYTES:
+        raise ImportFailure(f"the drawing is {size / 1e6:.3g} MB, more than "
+                            f"{limits.MAX_DRAWING_BYTES / 1e6:g} MB (limit "
+                            "MAX_DRAWING_BYTES)", source=str(part_path))
     imp = importer_for(part_path)
+    from .errors import PartTimeout
+
     try:
-        if hasattr(imp, "load_parts_with_report"):
-            found = imp.load_parts_with_report(part_path, settings.import_settings)
-        elif hasattr(imp, "load_with_report"):
-            found = [imp.load_with_report(part_path, settings.import_settings)]
-        else:
-            found = [(imp.load(part_path, settings.import_settings), None)]
+        with _deadline(limit, str(part_path)):
+            if hasattr(imp, "load_parts_with_report"):
+                found = imp.load_parts_with_report(part_path, settings.import_settings)
+            elif hasattr(imp, "load_with_report"):
+                found = [imp.load_with_report(part_path, settings.import_settings)]
+            else:
+                found = [(imp.load(part_path, settings.import_settings), None)]
     except ImportFailure as exc:
         # name the file as the user gave it, keeping the error's own class
         exc.source, exc.args = str(part_path), (f"{part_path}: {exc.detail}",)
         raise
+    except PartTimeout as exc:
+        raise PartTimeout(f"{part_path}: {exc}") from None
     from .importers.describe import describe_all
 
     print(describe_all(found, verbose=args.verbose), file=out)
@@ -195,9 +268,19 @@ def _cmd_run(args, out) -> int:
     if args.workers is not None and args.workers < 1:
         raise _Usage(f"--workers must be >= 1 (got {args.workers})")
     config = load_config(args.config)
-    report = run_batch(config, resume=True if args.resume else None, workers=args.workers,
-                       executor=args.executor, quiet=args.quiet, verbose=args.verbose,
-                       debug=args.debug)
+
+    def on_term(signum, frame):  # like Ctrl-C: stop the workers, remove the scratch
+        raise KeyboardInterrupt
+
+    main_thread = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGTERM, on_term) if main_thread else None
+    try:
+        report = run_batch(config, resume=True if args.resume else None,
+                           workers=args.workers, executor=args.executor, quiet=args.quiet,
+                           verbose=args.verbose, debug=args.debug)
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, old)
     return report.exit_status
 
 
@@ -217,10 +300,17 @@ def _cmd_init(args, out) -> int:
             print(f"{t.name:<10} {t.description}", file=out)
         return EXIT_OK
     text = template_text(args.template)
+    if args.dir.exists() and not args.dir.is_dir():
+        raise _Usage(f"{args.dir}: is a file, not a folder")
     target = args.dir / TEMPLATE
+    if target.is_dir():
+        raise _Usage(f"{target}: is a folder, not a file")
     if target.exists() and not args.force:
         raise _Usage(f"{target}: already exists (use --force to overwrite)")
-    write_text(target, text)
+    try:
+        write_text(target, text)
+    except OSError as exc:
+        raise _Usage(f"{target}: cannot write ({exc.strerror or type(exc).__name__})") from None
     if not args.quiet:
         print(f"wrote {target}: edit 'inputs' and 'output', then run: fixturegen run {target}",
               file=out)
@@ -254,6 +344,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("fixturegen: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        print("fixturegen: out of memory", file=sys.stderr)
+        return EXIT_FAILED
     except (ConfigError, _Usage) as exc:
         if args.debug:
             traceback.print_exc()

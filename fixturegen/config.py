@@ -20,7 +20,10 @@ import fnmatch
 import glob
 import hashlib
 import json
+import math
 import os
+import re
+import string
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +31,8 @@ from typing import Annotated, Any, Literal
 
 import yaml
 from pydantic import (
+    AfterValidator,
+    AllowInfNan,
     BaseModel,
     ConfigDict,
     Field,
@@ -40,6 +45,7 @@ from pydantic import (
 from pydantic import ValidationError as _PydanticError
 from pydantic_core import ErrorDetails
 
+from . import limits
 from .errors import ConfigError
 from .importers import ImportSettings
 from .options import STRATEGIES, LoadSpec, SolveOptions
@@ -50,6 +56,9 @@ __all__ = ["RunConfig", "PartSettings", "Executor", "Report", "load_config", "pa
            "DEFAULT_FORMATS"]
 
 DEFAULT_FORMATS = ("json", "dxf", "pdf", "plate", "template")
+# scheme://host:port, host:port, [ipv6]:port, inproc://host/pid/n (dask's own forms)
+_ADDRESS = re.compile(r"^([a-z][a-z0-9+.-]*://)?(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+)(:\d{1,5})?"
+                      r"(/[^\s]*)?$")
 _GLOB_CHARS = set("*?[")
 
 
@@ -80,9 +89,31 @@ def _p(name: str) -> Any:
     return _default(PlateOptions, name)
 
 
-Num = StrictFloat  # accepts ints too (1 == 1.0), refuses strings and booleans
+# accepts ints too (1 == 1.0), refuses strings, booleans, NaN and infinities
+Num = Annotated[StrictFloat, AllowInfNan(False)]
 Point = tuple[Num, Num]
-Polygon = Annotated[list[Point], Field(min_length=3)]
+
+
+def _plain_polygon(points: list) -> list:
+    """A polygon the solver can use: not self-crossing, some area (shapely's rules)."""
+    from shapely import Polygon as _Poly
+    from shapely.validation import explain_validity
+
+    poly = _Poly(points)
+    collinear = poly.area <= 0.0 and poly.length > 0 and all(
+        abs((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])) <= 1e-12 * (
+            poly.length ** 2) for a, b, c in zip(points, points[1:], points[2:], strict=False))
+    if poly.area <= 0.0 and (collinear or poly.length == 0):
+        raise ValueError("encloses no area (its points are on one line)")
+    if not poly.is_valid:
+        reason = explain_validity(poly).replace("[", " at (").replace("]", ")")
+        raise ValueError(f"crosses itself ({reason}); give the corners in order around it")
+    if poly.area <= 0.0:
+        raise ValueError("encloses no area")
+    return points
+
+
+Polygon = Annotated[list[Point], Field(min_length=3), AfterValidator(_plain_polygon)]
 
 
 class _Model(BaseModel):
@@ -147,7 +178,8 @@ class Solver(_Model):
                                description="gap a pin keeps from the other links, mm")
     check_pins: StrictBool = Field(_s("check_pins"),
                                    description="drop contacts whose pin would overlap the part")
-    allowed_links: list[Annotated[StrictInt, Field(ge=1)]] | None = Field(
+    allowed_links: Annotated[list[Annotated[StrictInt, Field(ge=1)]],
+                             Field(min_length=1)] | None = Field(
         _s("allowed_links"), description="1-based links locators may touch (null: all)")
     reachable: list[Polygon] | None = Field(
         _s("reachable"), description="polygons [[x, y], ...] a contact must lie in "
@@ -243,6 +275,16 @@ class Executor(_Model):
     address: StrictStr | None = Field(None, description="dask scheduler address, e.g. "
                                                         "tcp://10.0.0.5:8786 (null: a "
                                                         "LocalCluster)")
+    memory_mb: Annotated[StrictInt, Field(ge=limits.MIN_MEMORY_MB)] | None = Field(
+        None, description="memory limit of each worker, MB; a part over it fails with "
+                          "error_kind memory (null: physical memory / workers)")
+
+    @field_validator("address")
+    @classmethod
+    def _address(cls, value: str | None) -> str | None:
+        if value is not None and not _ADDRESS.match(value):
+            raise ValueError(f"not a scheduler address like tcp://10.0.0.5:8786 (got {value!r})")
+        return value
 
 
 class Override(_Model):
@@ -262,12 +304,29 @@ class Schema(PartFields):
     report: Report = Field(Report(), description="output files")
     executor: Executor = Field(
         Executor(), description="serial | process | dask, or a mapping {kind, workers, address}")
-    timeout: Num | None = Field(300.0, gt=0, description="seconds per part before it is "
-                                                         "stopped and recorded as failed "
-                                                         "(null: no limit)")
+    timeout: StrictFloat | None = Field(300.0, gt=0, description="seconds per part before "
+                                                                 "it is stopped and recorded "
+                                                                 "as failed (null or .inf: "
+                                                                 "no limit)")
     resume: StrictBool = Field(False, description="skip parts whose input and settings "
                                                   "match their existing result")
     overrides: list[Override] = Field([], description="per-input settings: [{match, ...}]")
+
+    @field_validator("timeout")
+    @classmethod
+    def _timeout(cls, value: float | None) -> float | None:
+        if value is None or math.isinf(value):
+            return None  # .inf: no limit, like null
+        if value > limits.MAX_TIMEOUT:
+            raise ValueError(f"must be at most {limits.MAX_TIMEOUT:g} s, or .inf or null for "
+                             f"no limit (got {value:g})")
+        return value
+
+    @field_validator("naming")
+    @classmethod
+    def _naming(cls, value: str) -> str:
+        check_naming(value)
+        return value
 
     @field_validator("executor", mode="before")
     @classmethod
@@ -276,6 +335,46 @@ class Schema(PartFields):
 
 
 _PART_KEYS = frozenset(PartFields.model_fields)
+NAMING_FIELDS = ("stem", "name", "parent")
+
+
+def check_naming(naming: str) -> None:
+    """Refuse a ``naming`` that could write anything but a plain file name into the
+    output folder: separators, ``..``, attribute or index access in its fields."""
+    fields = "{" + "}, {".join(NAMING_FIELDS) + "}"
+    try:
+        parsed = list(string.Formatter().parse(naming))
+    except ValueError as exc:
+        raise ValueError(f"not a name pattern ({exc}); fields: {fields}") from None
+    for literal, fname, spec, _conv in parsed:
+        if fname is not None and fname not in NAMING_FIELDS:
+            raise ValueError(f"unknown field {fname!r} (fields: {fields}; no attribute or "
+                             "index access)")
+        if spec and "{" in spec:
+            raise ValueError("nested fields are not allowed")
+        bad = [c for c in ("/", "\\", "\0") if c in literal]
+        if bad:
+            raise ValueError(f"must make a plain file name, without {bad[0]!r} (outputs "
+                             "are written into the output folder only)")
+    plain_name(naming.format(stem="s", name="s.dxf", parent="p") if parsed else naming)
+
+
+def plain_name(name: str) -> str:
+    """``name`` when it is a plain file name (no folder, not empty, not '.' or '..')."""
+    if not name.strip():
+        raise ValueError("makes an empty file name")
+    if name in (".", "..") or "/" in name or "\\" in name or "\0" in name or (
+            os.sep in name) or (os.altsep and os.altsep in name):
+        raise ValueError(f"makes {name!r}, not a plain file name (outputs are written into "
+                         "the output folder only)")
+    if len(os.fsencode(name)) > _MAX_STEM_BYTES:
+        raise ValueError(f"makes a name of {len(os.fsencode(name))} bytes; at most "
+                         f"{_MAX_STEM_BYTES} leave room for the longest output suffix in the "
+                         "255 bytes file systems allow")
+    return name
+
+
+_MAX_STEM_BYTES = 200
 
 
 @dataclass(frozen=True)
@@ -402,6 +501,10 @@ def _message(err: ErrorDetails, model: type[BaseModel]) -> tuple[tuple, str]:
         return loc, "required key is missing"
     if kind == "too_long":
         return loc, f"expected a point [x, y] (two numbers) (got {_got(value)})"
+    if kind == "value_error":
+        return loc, str(ctx.get("error", err["msg"]))
+    if kind == "finite_number":
+        return loc, f"must be a finite number (got {_got(value)})"
     simple = {
         "int_type": "expected an integer", "float_type": "expected a number",
         "bool_type": "expected true or false", "string_type": "expected a string",
@@ -456,11 +559,80 @@ class _Problems:
 
 # ---------------------------------------------------------------- loading
 
+class _Aliases(yaml.composer.ComposerError):
+    """An alias that refers to itself or expands to too many values."""
+
+
+class _Loader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` (same tags, same objects) that
+
+    - refuses an alias inside the node it names (a recursive structure) and
+      aliases that add more than ``limits.MAX_ALIAS_VALUES`` values in all (an
+      alias bomb: a few hundred bytes that expand to billions of values), while
+      composing, before anything walks the expanded tree;
+    - reads every float form YAML users write (``1e-05``, ``1E5``, ``.5``), not
+      only YAML 1.1's, which needs a dot.
+    """
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._sizes: dict[int, int] = {}  # id(node) -> values in it, aliases expanded
+        self._open: set[str] = set()  # anchors of the nodes being composed
+        self._added = 0
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            anchor = event.anchor
+            if anchor in self._open:
+                raise _Aliases(None, None, f"recursive alias *{anchor} (it is inside the "
+                                           f"value &{anchor} it names)", event.start_mark)
+            node = self.anchors.get(anchor)
+            self._added += self._sizes.get(id(node), 1)
+            if self._added > limits.MAX_ALIAS_VALUES:
+                raise _Aliases(None, None, "aliases expand to more than "
+                                           f"{limits.MAX_ALIAS_VALUES:,} values (an alias "
+                                           "bomb?)", event.start_mark)
+            return super().compose_node(parent, index)
+        event = self.peek_event()
+        anchor = getattr(event, "anchor", None)
+        if anchor is not None:
+            self._open.add(anchor)
+        try:
+            node = super().compose_node(parent, index)
+        finally:
+            if anchor is not None:
+                self._open.discard(anchor)
+        if isinstance(node, yaml.SequenceNode):
+            size = 1 + sum(self._sizes.get(id(c), 1) for c in node.value)
+        elif isinstance(node, yaml.MappingNode):
+            size = 1 + sum(self._sizes.get(id(k), 1) + self._sizes.get(id(v), 1)
+                           for k, v in node.value)
+        else:
+            size = 1
+        self._sizes[id(node)] = min(size, limits.MAX_ALIAS_VALUES + 1)
+        return node
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+
+                   |\.[0-9][0-9_]*(?:[eE][-+]?[0-9]+)?)$""", re.X),
+    list("-+0123456789."))
+
+
 def _read_yaml(text: str, name: str) -> tuple[Any, dict[tuple, int], list]:
     """Safe-load the document and map its keys to lines; YAML errors -> ConfigError."""
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        loader = _Loader(text)
+        try:
+            node = loader.get_single_node()
+            data = loader.construct_document(node) if node is not None else None
+        finally:
+            loader.dispose()
+    except _Aliases as exc:
+        line = exc.problem_mark.line + 1 if exc.problem_mark else 1
+        raise ConfigError(f"{name}:{line}: YAML: {exc.problem}") from None
     except yaml.constructor.ConstructorError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark else 1
@@ -553,6 +725,14 @@ def _reporter_names() -> set[str]:
     return {ep.name for ep in entry_points(group=REPORTERS)}
 
 
+def printable(text: str) -> str:
+    """``text`` as valid Unicode: a file name that is not valid UTF-8 (held by
+    Python with surrogate escapes) shows its bad bytes as ``\\xNN``, so it can be
+    printed and written into UTF-8 summaries."""
+    return os.fsencode(text).decode("utf-8", "backslashreplace") if any(
+        "\udc80" <= c <= "\udcff" for c in text) else text
+
+
 def display_path(path: Path, base: Path) -> str:
     """A path as the user wrote it: relative to the config's folder when inside it."""
     try:
@@ -565,6 +745,36 @@ def _matches(patterns: Sequence[str], path: Path, base: Path) -> bool:
     rel = display_path(path, base).lower()
     return any(fnmatch.fnmatchcase(rel, pat.lower()) or
                fnmatch.fnmatchcase(path.name.lower(), pat.lower()) for pat in patterns)
+
+
+def _drop_own_outputs(found_by, out_dir: Path, formats: Sequence[str],
+                      problems: _Problems) -> list[Path]:
+    """The inputs without the run's own outputs (``out/PART.fixture.dxf`` found by a
+    recursive glob, or by ``output: .``). Nothing else is dropped: a file named
+    explicitly that is an output, or a glob that finds only outputs, is an error."""
+    from .batch import _suffixes
+
+    summaries = ("summary.json", "summary.csv", "summary.pdf")
+
+    try:
+        own = tuple(s for s in _suffixes(formats).values() if s)
+    except Exception:  # noqa: BLE001 - an unknown reporter is reported on its own
+        own = ()
+
+    def is_output(p: Path) -> bool:
+        return p.is_relative_to(out_dir) and (
+            p.name in summaries or any(p.name.lower().endswith(s.lower()) for s in own))
+
+    inputs: list[Path] = []
+    for i, entry, found in found_by:
+        keep = [p for p in found if not is_output(p)]
+        if found and not keep:
+            what = ("finds only outputs" if _GLOB_CHARS & set(entry) or len(found) > 1
+                    else "is an output")
+            problems.add(("inputs", i), f"{entry!r} {what} of this run (in the output "
+                                        f"folder {out_dir})")
+        inputs.extend(keep)
+    return inputs
 
 
 def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None = None,
@@ -596,13 +806,6 @@ def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None 
             if isinstance(fmt, str) and fmt not in known:
                 problems.add(("report", "formats", i),
                              f"unknown reporter {fmt!r} (known: {', '.join(sorted(known))})")
-    naming = data.get("naming")
-    if isinstance(naming, str):
-        try:
-            naming.format(stem="s", name="s.dxf", parent="p")
-        except (KeyError, IndexError, ValueError) as exc:
-            problems.add(("naming",), f"unknown field {exc} (fields: {{stem}}, {{name}}, "
-                                      "{parent})")
     # Each override is merged onto the top level and validated as a whole.
     base_part = {k: v for k, v in data.items() if k in _PART_KEYS}
     for i, ov in enumerate(data.get("overrides") or []):
@@ -627,7 +830,7 @@ def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None 
                         break
                 if from_override:
                     problems.add(("overrides", i) + loc, msg)
-    inputs: list[Path] = []
+    found_by: list[tuple[int, str, list[Path]]] = []
     entries = data.get("inputs") if require_inputs else None
     if isinstance(entries, list):
         suffixes = _importer_suffixes()
@@ -638,14 +841,13 @@ def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None 
             if not found:
                 what = "no file matches" if _GLOB_CHARS & set(entry) else "no such file or folder"
                 problems.add(("inputs", i), f"{what}: {entry!r} (relative to {base})")
-            inputs.extend(f.resolve() for f in found)
+            found_by.append((i, entry, [f.resolve() for f in found]))
     if schema is None:
         problems.raise_if_any()
         raise AssertionError("unreachable")  # pragma: no cover
     out_dir = Path(os.path.expanduser(schema.output))
     out_dir = (out_dir if out_dir.is_absolute() else base / out_dir).resolve()
-    # A recursive glob must not pick up the run's own outputs (PART.fixture.dxf).
-    inputs = [p for p in inputs if not p.is_relative_to(out_dir)]
+    inputs = _drop_own_outputs(found_by, out_dir, schema.report.formats, problems)
     inputs = sorted(set(inputs), key=lambda p: (display_path(p, base).lower(), str(p)))
     overrides = tuple(
         (tuple([ov.match] if isinstance(ov.match, str) else ov.match),

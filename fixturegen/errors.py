@@ -15,6 +15,12 @@ class ConfigError(FixturegenError, ValueError):
     """A configuration file or option is malformed or out of range."""
 
 
+class SetupError(ConfigError):
+    """The run cannot start where it was asked to: the output folder is a file,
+    read-only or in use by another run, the cluster is unreachable (exit 2, before
+    any part runs)."""
+
+
 class ImportFailure(FixturegenError, ValueError):
     """A drawing could not be turned into a part (the root of importer errors)."""
 
@@ -54,6 +60,11 @@ class ChainError(ImportFailure):
 
 class DuplicateHinge(ChainError):
     """Two distinct hinges join the same two links."""
+
+
+class LimitExceeded(ImportFailure):
+    """A drawing needs more than a documented limit (:mod:`fixturegen.limits`):
+    entities after block expansion, samples of one curve."""
 
 
 class ModelError(FixturegenError, ValueError):

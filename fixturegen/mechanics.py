@@ -158,9 +158,13 @@ def fc_certificate(W: np.ndarray, tol: float = 1e-9) -> Certificate | None:
     N, m = W.shape
     scale = np.abs(W).max() or 1.0
     Ws = W / scale
-    rank = int(np.linalg.matrix_rank(Ws, tol=1e-9 * np.sqrt(N)))
+    # Only the right singular vectors are needed: full_matrices=False keeps the
+    # SVD at O(N m) memory (an N x N U would follow the candidate count); with
+    # fewer rows than dimensions, zero rows complete V^T to m x m.
+    rows = Ws if N >= m else np.vstack([Ws, np.zeros((m - N, m))])
+    _, sv, vt = np.linalg.svd(rows, full_matrices=False)
+    rank = int(np.sum(sv > 1e-9 * np.sqrt(N)))  # as matrix_rank(Ws, tol=...)
     if rank < m:
-        _, _, vt = np.linalg.svd(Ws, full_matrices=True)
         v = vt[-1]
         return Certificate(v / np.linalg.norm(v), float(np.max(Ws @ v)) * scale, rank)
     # lam_i = t + mu_i with mu >= 0: maximise t subject to

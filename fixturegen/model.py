@@ -280,9 +280,16 @@ class Loop:
                       len(self.pieces) - 1)
         pts = np.empty(s.shape + (2,))
         tan = np.empty(s.shape + (2,))
-        for k in np.unique(idx):  # loop over pieces, vectorized over samples
-            sel = idx == k
-            pts[sel], tan[sel] = self.pieces[k].evaluate(s[sel] - self.offsets[k])
+        # group the samples by piece once (sorting), not with one full-length mask
+        # per piece: a loop of 100,000 segments would cost pieces x samples
+        flat_idx, flat_s = idx.ravel(), s.ravel()
+        order = np.argsort(flat_idx, kind="stable")
+        ks, starts = np.unique(flat_idx[order], return_index=True)
+        ends = np.append(starts[1:], order.size)
+        flat_pts, flat_tan = pts.reshape(-1, 2), tan.reshape(-1, 2)
+        for k, a, b in zip(ks, starts, ends, strict=True):  # per piece, vectorized
+            sel = order[a:b]
+            flat_pts[sel], flat_tan[sel] = self.pieces[k].evaluate(flat_s[sel] - self.offsets[k])
         return pts, tan
 
     def normals(self, s) -> tuple[np.ndarray, np.ndarray]:

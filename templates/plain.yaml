@@ -101,7 +101,9 @@ executor:
   kind: process     # serial (this process), process (worker processes), dask (a cluster)
   workers: null     # worker processes; null: CPU cores (dask: LocalCluster workers)
   address: null     # dask scheduler, e.g. tcp://10.0.0.5:8786; null: a LocalCluster here
-# Seconds one part may take before it is stopped and recorded as failed; null: no limit.
+  memory_mb: null   # memory limit per worker, MB; null: physical memory / workers
+# Seconds one part may take before it is stopped and recorded as failed;
+# null or .inf: no limit.
 timeout: 300.0
 # Skip parts whose drawing (SHA-256) and settings match their existing result.json.
 resume: false

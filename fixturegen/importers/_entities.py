@@ -18,6 +18,8 @@ from fnmatch import fnmatchcase
 import numpy as np
 from ezdxf.math import BSpline, bulge_center
 
+from .. import limits
+from ..errors import LimitExceeded
 from ..model import Arc, Curve, Loop, Segment
 
 Piece = Segment | Arc | Curve
@@ -206,6 +208,7 @@ def sample_bspline(spline: BSpline, rel: float) -> tuple[np.ndarray, np.ndarray]
         d = np.array(list(spline.derivatives(params, n=1)), dtype=float)
         return d[:, 0, :2], d[:, 1, :2]
 
+    _check_samples(len(t), "SPLINE")
     pts, der = ev(t)
     for _ in range(24):
         mid = 0.5 * (t[:-1] + t[1:])
@@ -220,12 +223,40 @@ def sample_bspline(spline: BSpline, rel: float) -> tuple[np.ndarray, np.ndarray]
         bad = ((err > tol) | (turn > MAX_TURN)) & (np.diff(t) > 1e-12 * max(spline.max_t, 1))
         if not bad.any():
             break
+        _check_samples(len(t) + int(bad.sum()), "SPLINE")
         t = np.concatenate([t, mid[bad]])
         order = np.argsort(t, kind="stable")
         t = t[order]
         pts = np.concatenate([pts, mp[bad]])[order]
         der = np.concatenate([der, md[bad]])[order]
     return pts, der
+
+
+def _check_samples(n: int, what: str) -> None:
+    if n > limits.MAX_CURVE_SAMPLES:
+        raise LimitExceeded(f"{what} needs more than {limits.MAX_CURVE_SAMPLES:,} samples "
+                            "(limit MAX_CURVE_SAMPLES; a larger flatten_rel needs fewer)")
+
+
+def _ellipse_params(start: float, span: float, a: float, b: float, rel: float) -> np.ndarray:
+    """Parameters of an ellipse's samples: the union of an even parameter grid
+    (chord error <= rel * a, since |P''| <= a) and an even grid in the normal's
+    angle psi (tangent turn <= MAX_TURN; t = atan2(b sin psi, a cos psi)). A thin
+    ellipse turns fast only near its tips, so this costs ~1,400 samples at any
+    axis ratio where an even parameter grid fine enough for the tips needs ~1/ratio."""
+    n_t = max(3, int(math.ceil(span / math.sqrt(8.0 * rel))) + 1)
+    n_psi = int(math.ceil(_TAU / MAX_TURN)) + 1
+    _check_samples(n_t + n_psi, "ELLIPSE")
+    t_grid = np.linspace(0.0, span, n_t)
+    psi = np.linspace(0.0, _TAU, n_psi)
+    t_psi = np.mod(np.arctan2(b * np.sin(psi), a * np.cos(psi)) - start, _TAU)
+    t_psi = t_psi[t_psi < span]
+    t = np.unique(np.concatenate([t_grid, t_psi]))
+    keep = np.ones(len(t), bool)
+    keep[1:] = np.diff(t) > 1e-15 * max(span, 1.0)
+    t = t[keep]
+    t[-1] = span
+    return start + t
 
 
 def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[Piece | None, bool]:
@@ -239,9 +270,7 @@ def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[Piece | None, bool]:
     if abs(ce.ratio - 1.0) < 1e-9:
         p0 = _xy(ce.start_point) - centre
         return Arc(centre, a, math.atan2(p0[1], p0[0]), (_TAU if full else span) * sign), full
-    dt = min(math.sqrt(8.0 * rel), MAX_TURN * b / a)
-    n = max(3, int(math.ceil(span / dt)) + 1)
-    params = float(ce.start_param) + np.linspace(0.0, span, n)
+    params = _ellipse_params(float(ce.start_param), span, a, b, rel)
     pts = np.array([(v[0], v[1]) for v in ce.vertices(params)])
     tan = np.array([(v[0], v[1]) for v in ce.tangents(params)])
     if full:
@@ -279,6 +308,7 @@ class Reader:
         self.rel = flatten_rel
         self.min_len = min_len
         self.out = Collected()
+        self.entities = 0  # read so far, blocks expanded (limits.MAX_ENTITIES)
         self.handlers: dict[str, Callable] = {
             "LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
             "ELLIPSE": self._ellipse, "SPLINE": self._spline,
@@ -341,6 +371,7 @@ class Reader:
     def read(self, entities, parent_layer: str | None = None, path: str = "",
              depth: int = 0, parent_ltype: str = "") -> Collected:
         for e in entities:
+            self._count(1)
             kind = e.dxftype()
             layer = e.dxf.get("layer", "0") or "0"
             if parent_layer is not None and layer == "0":
@@ -372,6 +403,12 @@ class Reader:
                     self.ignore("POINT not on a hinge layer", e, layer, path)
                     continue
                 handler(e, layer, path, role)
+            except LimitExceeded as exc:
+                if exc.detail.startswith(("SPLINE", "ELLIPSE")):
+                    handle = e.dxf.get("handle") or "?"
+                    raise LimitExceeded(f"{exc.detail.split(' ', 1)[0]} #{handle} on layer "
+                                        f"{layer} {exc.detail.split(' ', 1)[1]}") from None
+                raise
             except Exception as exc:  # noqa: BLE001 - one bad entity must not stop the rest
                 handle = e.dxf.get("handle") or "?"
                 self.out.problems.append(f"{kind} #{handle} on layer {layer} skipped "
@@ -396,9 +433,25 @@ class Reader:
         def skipped(ent, why: str) -> None:
             self.out.problems.append(f"{ent.dxftype()} in block {block!r} skipped ({why})")
 
+        copies = max(1, int(e.dxf.get("row_count", 1) or 1)) * max(
+            1, int(e.dxf.get("column_count", 1) or 1))
+        blk = e.block()
+        self._count(copies * (len(blk) if blk is not None else 0), check_only=True,
+                    where=f"INSERT #{handle} of block {block!r} ({copies:,} copies)")
         for ref in e.multi_insert():  # MINSERT arrays; a plain INSERT yields itself
             children = list(ref.virtual_entities(skipped_entity_callback=skipped))
             self.read(children, layer, here, depth + 1, linetype)
+
+    def _count(self, n: int, check_only: bool = False, where: str = "") -> None:
+        """Refuse a drawing past limits.MAX_ENTITIES, blocks expanded: checked
+        before an INSERT or MINSERT is expanded, and per entity read."""
+        total = self.entities + n
+        if total > limits.MAX_ENTITIES:
+            at = f" at {where}" if where else ""
+            raise LimitExceeded(f"more than {limits.MAX_ENTITIES:,} entities after "
+                                f"expanding blocks{at} (limit MAX_ENTITIES)")
+        if not check_only:
+            self.entities = total
 
     # -- entity kinds --------------------------------------------------------
     def _line(self, e, layer, path, role):

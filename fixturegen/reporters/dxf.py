@@ -9,6 +9,7 @@ with its link outlines on their own layers first.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import re
 from pathlib import Path
@@ -47,8 +48,23 @@ class DxfReporter:
     def write(self, result: Result, out_path: Path, context: ReportContext) -> None:
         doc = _open(context.source_path) if context.source_path else _new_drawing(result)
         _Pen(doc, 1.0 / result.part.unit_scale).annotate(result, context)
-        with atomic_path(out_path) as tmp:
+        with atomic_path(out_path) as tmp, _fixed_metadata():
             doc.saveas(tmp)
+
+
+@contextlib.contextmanager
+def _fixed_metadata():
+    """The same bytes for the same input and settings: ezdxf's fixed metadata
+    ($TDCREATE/$TDUPDATE 2000-01-01, constant $FINGERPRINTGUID/$VERSIONGUID and
+    a constant ezdxf marker) instead of the time of writing and random GUIDs."""
+    import ezdxf
+
+    old = ezdxf.options.write_fixed_meta_data_for_testing
+    ezdxf.options.write_fixed_meta_data_for_testing = True
+    try:
+        yield
+    finally:
+        ezdxf.options.write_fixed_meta_data_for_testing = old
 
 
 def _open(path: Path):

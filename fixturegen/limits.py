@@ -1,0 +1,27 @@
+"""Documented limits on what one drawing or one config may cost (docs/limits.md).
+
+Every limit turns a hostile or careless input into one clear error instead of
+gigabytes or hours. The values are module attributes, read when used, so an
+embedding program (or a test) can change them.
+"""
+
+from __future__ import annotations
+
+__all__ = ["MAX_DRAWING_BYTES", "MAX_ENTITIES", "MAX_CURVE_SAMPLES", "PART_SECONDS", "MAX_TIMEOUT",
+           "MIN_MEMORY_MB", "MAX_ALIAS_VALUES"]
+
+#: Size of one drawing file (a 50 MB DXF imports in well under 2 GB).
+MAX_DRAWING_BYTES = 100_000_000
+#: Entities of a drawing after every INSERT and MINSERT is expanded.
+MAX_ENTITIES = 200_000
+#: Samples of one ELLIPSE or SPLINE (its flattening error and tangent turn need
+#: far fewer on any real curve).
+MAX_CURVE_SAMPLES = 100_000
+#: Seconds ``solve`` and ``check`` spend on one drawing by default (``--timeout``).
+PART_SECONDS = 300.0
+#: Largest finite ``timeout`` of a run config, seconds (``.inf`` or null: no limit).
+MAX_TIMEOUT = 1_000_000.0
+#: Smallest ``executor.memory_mb`` (a worker's code alone takes about 300 MB).
+MIN_MEMORY_MB = 512
+#: YAML values that aliases of a config may add (an alias bomb adds billions).
+MAX_ALIAS_VALUES = 10_000

@@ -1,0 +1,596 @@
+"""Hostile and careless input: bounded memory and time, nothing written outside
+the output folder, a batch that always ends with its summary.
+
+One test (or one parametrized family) per class of input; each asserts what the
+user sees: the exit status, the one line, the files left behind.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import ezdxf
+import numpy as np
+import pytest
+from ezdxf.math import ConstructionEllipse
+
+from fixturegen import limits
+from fixturegen.batch import Outcome, run_batch, run_part
+from fixturegen.cli import main
+from fixturegen.config import parse_config
+from fixturegen.errors import ConfigError, ImportFailure
+from fixturegen.importers import ImportSettings, load_part
+from fixturegen.importers._entities import MAX_TURN, _ellipse_pieces
+from fixturegen.mechanics import fc_certificate
+
+ROOT = Path(__file__).resolve().parents[1]
+SAMPLES = ROOT / "samples"
+FAST = "solver: {candidates: 300, restarts: 1, starts: 4, kicks: 0, tolerances: false}\n"
+QUICK = "report: {summary_pdf: false}\n"
+
+
+def cli(capsys, *args: str) -> tuple[int, str, str]:
+    status = main([str(a) for a in args])
+    cap = capsys.readouterr()
+    assert "Traceback" not in cap.err
+    return status, cap.out, cap.err
+
+
+def write_config(tmp_path: Path, text: str, name: str = "production.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+# ---------------------------------------------------------------- 1 resources
+
+@pytest.mark.parametrize("ratio", [0.5, 1e-3, 1e-5, 1e-6])
+def test_thin_ellipse_costs_few_samples_and_stays_accurate(ratio):
+    ce = ConstructionEllipse(center=(0, 0, 0), major_axis=(50, 0, 0), ratio=ratio)
+    rel = 1e-5
+    curve, full = _ellipse_pieces(ce, rel, 1.0)
+    assert full and curve is not None
+    pts, tan = curve.points, curve.tangents
+    assert len(pts) < 5000  # was ~1/ratio
+    # tangent turn between neighbours stays within the sampler's promise, except
+    # across a tip narrower than the coordinates resolve (a corner in all but name)
+    cos = np.clip(np.einsum("ij,ij->i", tan[:-1], tan[1:]), -1, 1)
+    resolved = np.hypot(*np.diff(pts, axis=0).T) > 1e-9 * 50
+    assert np.arccos(cos)[resolved].max() <= MAX_TURN * 1.01
+    # every sample lies on the ellipse; mid-parameter chord error within rel * size
+    a, b = 50.0, 50.0 * ratio
+    assert np.allclose((pts[:, 0] / a) ** 2 + (pts[:, 1] / b) ** 2, 1.0, atol=1e-6)
+    t = np.arctan2(pts[:, 1] / b, pts[:, 0] / a)
+    t = np.unwrap(t)
+    tm = 0.5 * (t[:-1] + t[1:])
+    mid = np.column_stack([a * np.cos(tm), b * np.sin(tm)])
+    chord = pts[1:] - pts[:-1]
+    off = mid - pts[:-1]
+    cl = np.hypot(*chord.T)
+    dev = np.abs(chord[:, 0] * off[:, 1] - chord[:, 1] * off[:, 0]) / np.where(cl > 0, cl, 1)
+    assert dev.max() <= rel * 2 * a * 1.01
+
+
+def test_certificate_memory_follows_m_not_n():
+    """A rank-deficient wrench set of 20,000 rows: the certificate needs no N x N matrix."""
+    rng = np.random.default_rng(1)
+    W = rng.normal(size=(20000, 5))
+    W[:, 4] = 0.0  # never reached: rank 4 < 5
+    tracemalloc.start()
+    try:
+        cert = fc_certificate(W)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert cert is not None and cert.rank == 4
+    assert abs(abs(cert.direction[4]) - 1.0) < 1e-9  # the unreached coordinate
+    assert peak < 50e6, f"{peak / 1e6:.0f} MB"  # a 20000^2 U would be 3.2 GB
+
+
+def test_certificate_with_fewer_wrenches_than_dimensions():
+    W = np.eye(5)[:3]
+    cert = fc_certificate(W)
+    assert cert is not None and cert.rank == 3
+    assert np.allclose(W @ cert.direction, 0.0, atol=1e-12)
+
+
+def _minsert_drawing(path: Path, rows: int, cols: int) -> Path:
+    doc = ezdxf.new("R2010")
+    blk = doc.blocks.new("CELL")
+    blk.add_lwpolyline([(0, 0), (1, 0), (1, 1), (0, 1)], close=True)
+    msp = doc.modelspace()
+    doc.layers.add("LINK-1")
+    ref = msp.add_blockref("CELL", (0, 0), dxfattribs={"layer": "LINK-1"})
+    ref.grid(size=(rows, cols), spacing=(2, 2))
+    doc.saveas(path)
+    return path
+
+
+def test_minsert_beyond_the_entity_limit_is_refused_at_once(tmp_path, capsys):
+    dxf = _minsert_drawing(tmp_path / "grid.dxf", 3000, 3000)
+    t0 = time.perf_counter()
+    status, _, err = cli(capsys, "check", dxf)
+    assert time.perf_counter() - t0 < 10
+    assert status == 1
+    assert len(err.strip().splitlines()) == 1
+    assert "grid.dxf" in err and "entities" in err and f"{limits.MAX_ENTITIES:,}" in err
+
+
+def test_entity_limit_counts_expanded_blocks(tmp_path, monkeypatch):
+    dxf = _minsert_drawing(tmp_path / "grid.dxf", 10, 10)
+    monkeypatch.setattr(limits, "MAX_ENTITIES", 50)
+    with pytest.raises(ImportFailure, match="more than 50 entities"):
+        load_part(dxf, ImportSettings())
+
+
+def test_spline_sample_limit(tmp_path, monkeypatch):
+    doc = ezdxf.new("R2010")
+    doc.layers.add("LINK-1")
+    doc.modelspace().add_spline_control_frame(
+        [(0, 0), (10, 5), (20, -5), (30, 5), (40, 0), (20, -30), (0, 0)],
+        dxfattribs={"layer": "LINK-1"})
+    doc.saveas(tmp_path / "s.dxf")
+    monkeypatch.setattr(limits, "MAX_CURVE_SAMPLES", 20)
+    with pytest.raises(ImportFailure, match="more than 20 samples"):
+        load_part(tmp_path / "s.dxf", ImportSettings())
+
+
+def test_solve_and_check_give_up_after_the_time_limit(tmp_path, capsys):
+    t0 = time.perf_counter()
+    status, _, err = cli(capsys, "solve", SAMPLES / "chain5.dxf", "--out", tmp_path,
+                         "--timeout", "0.2")
+    assert status == 1 and time.perf_counter() - t0 < 20
+    assert err.strip() == f"{SAMPLES / 'chain5.dxf'}: timed out after 0.2 s"
+    assert not list(tmp_path.iterdir())
+    status, _, err = cli(capsys, "solve", SAMPLES / "pliers.dxf", "--timeout", "0")
+    assert status == 2 and "--timeout" in err
+
+
+# ---------------------------------------------------------------- 2 memory
+
+def _hog(job):
+    if "pliers" in job.source:
+        np.ones(2 ** 31 // 8)  # 2 GB
+    return Outcome(index=job.index, ok=True, seconds=0.0, links=2, quality=0.1,
+                   quality_initial=0.1)
+
+
+def test_a_part_over_the_memory_limit_fails_and_the_run_goes_on(tmp_path):
+    cfg = parse_config(
+        f"inputs: [{SAMPLES}/pliers.dxf, {SAMPLES}/scissors.dxf]\noutput: out\n"
+        "report: {formats: [json], summary_pdf: false}\n"
+        "executor: {kind: process, workers: 1, memory_mb: 600}\n",
+        name="p.yaml", base_dir=tmp_path)
+    report = run_batch(cfg, quiet=True, work=_hog)
+    rows = {Path(r.source).name: r for r in report.rows}
+    assert rows["scissors.dxf"].status == "ok"
+    assert rows["pliers.dxf"].status == "failed"
+    assert rows["pliers.dxf"].error_kind == "memory"
+    assert "600 MB" in rows["pliers.dxf"].error
+
+
+def test_memory_limit_validation(tmp_path):
+    with pytest.raises(ConfigError, match="executor.memory_mb"):
+        parse_config(f"inputs: [{SAMPLES}/pliers.dxf]\nexecutor: {{memory_mb: 10}}\n",
+                     base_dir=tmp_path)
+
+
+# ---------------------------------------------------------------- 3 YAML aliases
+
+BOMB = """a: &a ["x","x","x","x","x","x","x","x","x"]
+b: &b [*a,*a,*a,*a,*a,*a,*a,*a,*a]
+c: &c [*b,*b,*b,*b,*b,*b,*b,*b,*b]
+d: &d [*c,*c,*c,*c,*c,*c,*c,*c,*c]
+e: &e [*d,*d,*d,*d,*d,*d,*d,*d,*d]
+f: &f [*e,*e,*e,*e,*e,*e,*e,*e,*e]
+g: &g [*f,*f,*f,*f,*f,*f,*f,*f,*f]
+inputs: [*g]
+"""
+
+
+@pytest.mark.parametrize("text,what", [
+    (BOMB, "aliases expand"),
+    ("a: &a [*a]\ninputs: *a\n", "recursive alias"),
+    ("a: &a {b: *a}\n", "recursive alias"),
+])
+def test_alias_bombs_are_refused_in_milliseconds(tmp_path, capsys, text, what):
+    path = write_config(tmp_path, text)
+    t0 = time.perf_counter()
+    status, _, err = cli(capsys, "run", path)
+    assert time.perf_counter() - t0 < 1.0
+    assert status == 2 and what in err and len(err.strip().splitlines()) == 1
+    assert err.startswith(f"{path}:")
+
+
+def test_small_aliases_still_work(tmp_path):
+    cfg = parse_config(f"inputs: [{SAMPLES}/pliers.dxf]\n"
+                       "solver: {reachable: [&pts [[0, 0], [500, 0], [500, 500]]]}\n"
+                       "overrides: [{match: '*', solver: {keepouts: [*pts]}}]\n",
+                       base_dir=tmp_path)
+    assert cfg.settings_for(SAMPLES / "pliers.dxf").solve_options.keepouts
+
+
+# ---------------------------------------------------------------- 15 YAML floats
+
+@pytest.mark.parametrize("text,value", [
+    ("1e-05", 1e-05), ("1E-5", 1e-5), ("2e-3", 2e-3), ("+1.5e-2", 1.5e-2), (".5e-2", 0.5e-2),
+    ("0.001", 0.001), ("5.e-3", 5e-3), ("3E-2", 0.03), (".05", 0.05),
+])
+def test_every_float_form_is_a_number(tmp_path, text, value):
+    cfg = parse_config(f"inputs: [{SAMPLES}/pliers.dxf]\nflatten_rel: {text}\n"
+                       f"solver: {{spacing: {text}}}\n", base_dir=tmp_path)
+    s = cfg.settings_for(SAMPLES / "pliers.dxf")
+    assert s.import_settings.flatten_rel == value and s.solve_options.spacing == value
+
+
+def test_strings_and_ints_keep_their_types(tmp_path):
+    with pytest.raises(ConfigError, match="expected a string"):
+        parse_config(f"inputs: [{SAMPLES}/pliers.dxf]\nlayers: {{links: 1e5}}\n",
+                     base_dir=tmp_path)
+    cfg = parse_config(f"inputs: [{SAMPLES}/pliers.dxf]\nsolver: {{seed: 12}}\n"
+                       "naming: 1e5x\n", base_dir=tmp_path)
+    assert cfg.settings_for(SAMPLES / "pliers.dxf").solve_options.seed == 12
+    assert cfg.naming == "1e5x"
+
+
+# ---------------------------------------------------------------- 4, 5 inputs
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root reads unreadable files")
+def test_unreadable_input_is_one_failed_part(tmp_path):
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "a.dxf")
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "b.dxf")
+    (tmp_path / "a.dxf").chmod(0)
+    try:
+        cfg = parse_config("inputs: ['*.dxf']\n" + FAST + QUICK, base_dir=tmp_path)
+        report = run_batch(cfg, quiet=True, executor="serial")
+    finally:
+        (tmp_path / "a.dxf").chmod(0o644)
+    rows = {r.source: r for r in report.rows}
+    assert rows["b.dxf"].status == "ok"
+    assert rows["a.dxf"].status == "failed" and rows["a.dxf"].error_kind == "input"
+    assert "cannot read" in rows["a.dxf"].error
+    assert (tmp_path / "out" / "summary.json").is_file()
+
+
+def _vanish_then_fail(job):
+    return run_part(job)
+
+
+def test_vanished_input_is_one_failed_part(tmp_path):
+    for n in ("a", "b"):
+        shutil.copy(SAMPLES / "pliers.dxf", tmp_path / f"{n}.dxf")
+    cfg = parse_config("inputs: ['*.dxf']\n" + FAST + QUICK, base_dir=tmp_path)
+    (tmp_path / "a.dxf").unlink()  # gone between planning and running
+    report = run_batch(cfg, quiet=True, executor="process", workers=1)
+    rows = {r.source: r for r in report.rows}
+    assert rows["a.dxf"].status == "failed" and rows["a.dxf"].error_kind == "input"
+    assert rows["b.dxf"].status == "ok"
+    doc = json.loads((tmp_path / "out" / "summary.json").read_text(encoding="utf-8"))
+    assert doc["counts"] == {"parts": 2, "ok": 1, "failed": 1}
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="needs a byte-named file system")
+def test_non_utf8_file_names_work_everywhere(tmp_path):
+    bad = os.fsdecode(b"caf\xe9")  # latin-1 'café': not UTF-8
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / f"{bad}.dxf")
+    shutil.copy(SAMPLES / "bad" / "no_links.dxf", tmp_path / f"{bad}-broken.dxf")
+    cfg = parse_config("inputs: ['*.dxf']\n" + FAST + "report: {thumbnails: false}\n",
+                       base_dir=tmp_path)
+    report = run_batch(cfg, quiet=True, executor="serial")
+    assert [r.status for r in report.rows] == ["failed", "ok"]
+    out = tmp_path / "out"
+    doc = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert [p["source"] for p in doc["parts"]] == ["caf\\xe9-broken.dxf", "caf\\xe9.dxf"]
+    assert "caf\\xe9" in (out / "summary.csv").read_text(encoding="utf-8")
+    assert (out / "summary.pdf").read_bytes().startswith(b"%PDF")
+    # the part's own outputs keep the real (byte) name
+    assert (out / f"{bad}.result.json").is_file()
+    result = json.loads((out / f"{bad}.result.json").read_bytes())
+    assert "caf" in json.dumps(result)
+
+
+# ---------------------------------------------------------------- 6 timeout
+
+@pytest.mark.parametrize("text,expect", [(".inf", None), ("null", None), ("30", 30.0)])
+def test_timeout_infinite_means_no_limit(tmp_path, text, expect):
+    cfg = parse_config(f"inputs: [{SAMPLES}/pliers.dxf]\ntimeout: {text}\n", base_dir=tmp_path)
+    assert cfg.timeout == expect
+
+
+@pytest.mark.parametrize("text", ["1e30", ".nan", "-.inf", "0"])
+def test_timeout_out_of_range(tmp_path, text):
+    with pytest.raises(ConfigError, match="timeout"):
+        parse_config(f"inputs: [{SAMPLES}/pliers.dxf]\ntimeout: {text}\n", base_dir=tmp_path)
+
+
+@pytest.mark.parametrize("executor", ["serial", "process"])
+def test_infinite_timeout_runs(tmp_path, executor):
+    cfg = parse_config(f"inputs: [{SAMPLES}/pliers.dxf]\ntimeout: .inf\n" + FAST + QUICK,
+                       base_dir=tmp_path)
+    report = run_batch(cfg, quiet=True, executor=executor, workers=1)
+    assert [r.status for r in report.rows] == ["ok"]
+
+
+# ---------------------------------------------------------------- 7 stale outputs
+
+def test_a_part_that_now_fails_keeps_no_old_outputs(tmp_path):
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "p.dxf")
+    cfg = parse_config("inputs: [p.dxf]\n" + FAST + QUICK, base_dir=tmp_path)
+    assert run_batch(cfg, quiet=True, executor="serial").rows[0].status == "ok"
+    out = tmp_path / "out"
+    assert (out / "p.result.json").is_file() and (out / "p.fixture.dxf").is_file()
+    shutil.copy(SAMPLES / "bad" / "no_links.dxf", tmp_path / "p.dxf")
+    (out / "p.notes.txt").write_text("mine", encoding="utf-8")  # not ours: kept
+    report = run_batch(cfg, quiet=True, executor="serial")
+    assert report.rows[0].status == "failed"
+    assert sorted(p.name for p in out.iterdir()) == [
+        "p.notes.txt", "summary.csv", "summary.json"]
+
+
+# ---------------------------------------------------------------- 8 scratch
+
+def _scratch_and_hang(job):
+    from fixturegen.batch import part_scratch
+
+    with part_scratch(job) as scratch:
+        (scratch / "copy.dxf").write_bytes(job.data or b"")
+        (Path(job.path).parent / "scratch.txt").write_text(str(scratch), encoding="utf-8")
+        time.sleep(60)
+    raise AssertionError("not reached")
+
+
+def test_scratch_of_a_killed_part_is_removed(tmp_path):
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "p.dxf")
+    cfg = parse_config("inputs: [p.dxf]\ntimeout: 1\n" + QUICK, base_dir=tmp_path)
+    report = run_batch(cfg, quiet=True, executor="process", workers=1, work=_scratch_and_hang)
+    assert report.rows[0].error_kind == "timeout"
+    scratch = Path((tmp_path / "scratch.txt").read_text(encoding="utf-8"))
+    assert scratch.name and not scratch.exists()
+    assert not scratch.parent.exists()  # the run's scratch root too
+
+
+def test_run_part_uses_the_run_scratch(tmp_path, monkeypatch):
+    """The real pipeline writes its copies under the scratch the parent owns."""
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "tmp"))
+    (tmp_path / "tmp").mkdir()
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "p.dxf")
+    cfg = parse_config("inputs: [p.dxf]\n" + FAST + QUICK, base_dir=tmp_path)
+    seen = []
+
+    def spy(job):
+        seen.append(job.scratch)
+        return run_part(job)
+
+    assert run_batch(cfg, quiet=True, executor="serial", work=spy).rows[0].status == "ok"
+    assert seen[0] and Path(seen[0]).is_relative_to(tmp_path / "tmp")
+    assert list((tmp_path / "tmp").iterdir()) == []
+
+
+# ---------------------------------------------------------------- 9 lock
+
+def test_second_run_on_one_output_is_refused(tmp_path, capsys):
+    from fixturegen.batch import output_lock
+
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "p.dxf")
+    path = write_config(tmp_path, "inputs: [p.dxf]\n" + FAST + QUICK)
+    (tmp_path / "out").mkdir()
+    keep = tmp_path / "out" / ".p.result.json.abc.tmp"  # the first run's temporary file
+    keep.write_text("{", encoding="utf-8")
+    with output_lock(tmp_path / "out"):
+        status, _, err = cli(capsys, "run", path)
+    assert status == 2 and "in use by another run" in err and "out" in err
+    assert keep.exists()  # the sweep did not touch the other run's files
+    status, _, err = cli(capsys, "run", path, "--executor", "serial")
+    assert status == 0 and not keep.exists()
+
+
+# ---------------------------------------------------------------- 10 naming
+
+@pytest.mark.parametrize("naming", [
+    "../../x-{stem}", "/tmp/elsewhere-{stem}", "a/{stem}", "a\\\\{stem}", "..", ".", "",
+    "{stem.__class__}", "{stem[0]}", "{parent}",
+])
+def test_naming_must_make_a_plain_file_name(tmp_path, capsys, naming):
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "p.dxf")
+    # a drawing at the root of a folder named like the config: {parent} is a plain name,
+    # so "{parent}" is refused only when the parent is empty (not the case here)
+    path = write_config(tmp_path, f"inputs: [p.dxf]\nnaming: {json.dumps(naming)}\n"
+                        + FAST + QUICK)
+    status, _, err = cli(capsys, "run", path)
+    if naming == "{parent}":
+        assert status == 0
+        return
+    assert status == 2 and "naming" in err, err
+    assert not (tmp_path / "out").exists() or not any(
+        p.suffix == ".json" and p.name != "summary.json" for p in (tmp_path / "out").iterdir())
+    assert not list(tmp_path.parent.glob("x-*")) and not list(Path("/tmp").glob("elsewhere-*"))
+
+
+# ---------------------------------------------------------------- 11 output above inputs
+
+@pytest.mark.parametrize("output", [".", ".."])
+def test_output_above_the_inputs_drops_nothing(tmp_path, output):
+    sub = tmp_path / "run"
+    sub.mkdir()
+    shutil.copy(SAMPLES / "pliers.dxf", sub / "pliers.dxf")
+    (sub / "old.fixture.dxf").write_bytes(b"0\nEOF\n")  # an output of an earlier run
+    cfg = parse_config(f"inputs: ['*.dxf']\noutput: '{output}'\n" + FAST + QUICK,
+                       base_dir=sub)
+    assert [p.name for p in cfg.inputs] == ["pliers.dxf"]
+    report = run_batch(cfg, quiet=True, executor="serial")
+    assert [r.status for r in report.rows] == ["ok"]
+
+
+def test_an_input_that_is_an_output_is_an_error(tmp_path):
+    (tmp_path / "out").mkdir()
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "out" / "p.fixture.dxf")
+    with pytest.raises(ConfigError, match="output of this run"):
+        parse_config("inputs: [out/p.fixture.dxf]\n", base_dir=tmp_path)
+
+
+# ---------------------------------------------------------------- 12 environment
+
+def test_output_is_a_file(tmp_path, capsys):
+    (tmp_path / "out").write_text("x", encoding="utf-8")
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "p.dxf")
+    path = write_config(tmp_path, "inputs: [p.dxf]\n" + FAST + QUICK)
+    status, _, err = cli(capsys, "run", path)
+    assert status == 2 and "not a folder" in err and len(err.strip().splitlines()) == 1
+    status, _, err = cli(capsys, "solve", tmp_path / "p.dxf", "--out", tmp_path / "out")
+    assert status == 2 and "not a folder" in err
+    status, _, err = cli(capsys, "init", tmp_path / "out")
+    assert status == 2 and "not a folder" in err
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_read_only_output(tmp_path, capsys):
+    (tmp_path / "out").mkdir()
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "p.dxf")
+    path = write_config(tmp_path, "inputs: [p.dxf]\n" + FAST + QUICK)
+    (tmp_path / "out").chmod(0o555)
+    try:
+        t0 = time.perf_counter()
+        status, _, err = cli(capsys, "run", path)
+        assert time.perf_counter() - t0 < 5  # before any part runs
+        assert status == 2 and "cannot write" in err
+        status, _, err = cli(capsys, "solve", tmp_path / "p.dxf", "--out", tmp_path / "out")
+        assert status == 2 and "cannot write" in err
+    finally:
+        (tmp_path / "out").chmod(0o755)
+
+
+@pytest.mark.parametrize("address", ["not an address", "tcp://", "tcp://host:port"])
+def test_bad_dask_address_is_a_config_error(tmp_path, address):
+    with pytest.raises(ConfigError, match="executor.address"):
+        parse_config(f"inputs: [{SAMPLES}/pliers.dxf]\n"
+                     f"executor: {{kind: dask, address: '{address}'}}\n", base_dir=tmp_path)
+
+
+# ---------------------------------------------------------------- 13 numbers and shapes
+
+@pytest.mark.parametrize("snippet,key", [
+    ("solver: {reference_point: [.nan, 0]}", "solver.reference_point[0]"),
+    ("solver: {reference_point: [0, .inf]}", "solver.reference_point[1]"),
+    ("solver: {spacing: .inf}", "solver.spacing"),
+    ("solver: {load: {force: [.nan, 1]}}", "solver.load.force[0]"),
+    ("solver: {load: {moment: -.inf}}", "solver.load.moment"),
+    ("solver: {keepouts: [[[0, 0], [1, 0], [.nan, 1]]]}", "solver.keepouts[0][2][0]"),
+    ("solver: {reachable: [[[0, 0], [1, 1], [1, 0], [0, 1]]]}", "solver.reachable[0]"),
+    ("solver: {reachable: [[[0, 0], [1, 1], [2, 2]]]}", "solver.reachable[0]"),
+    ("solver: {keepouts: [[[0, 0], [1, 1], [1, 0], [0, 1]]]}", "solver.keepouts[0]"),
+    ("solver: {allowed_links: []}", "solver.allowed_links"),
+    ("join_tol: .inf", "join_tol"),
+])
+def test_non_finite_and_degenerate_values(tmp_path, capsys, snippet, key):
+    path = write_config(tmp_path, f"inputs: [{SAMPLES}/pliers.dxf]\n{snippet}\n")
+    status, _, err = cli(capsys, "run", path)
+    assert status == 2 and f": {key}: " in err, err
+
+
+def test_allowed_links_beyond_the_part_is_a_clear_part_failure(tmp_path, capsys):
+    path = write_config(tmp_path, f"inputs: [{SAMPLES}/pliers.dxf, {SAMPLES}/chain3.dxf]\n"
+                        + FAST + QUICK +
+                        "overrides: [{match: '*', solver: {allowed_links: [1, 3]}}]\n")
+    status, _, err = cli(capsys, "run", path, "--executor", "serial")
+    assert status == 1
+    doc = json.loads((tmp_path / "out" / "summary.json").read_text(encoding="utf-8"))
+    rows = {Path(p["source"]).name: p for p in doc["parts"]}
+    assert rows["pliers.dxf"]["status"] == "failed"
+    assert rows["pliers.dxf"]["error_kind"] == "config"
+    assert rows["pliers.dxf"]["error"] == ("solver.allowed_links: no link 3 (the part has "
+                                           "2 links)")
+    assert rows["chain3.dxf"]["status"] == "ok"
+
+
+# ---------------------------------------------------------------- 16 DXF determinism
+
+def test_annotated_dxf_is_byte_identical(tmp_path, capsys):
+    for d in ("a", "b"):
+        status, _, _ = cli(capsys, "solve", SAMPLES / "pliers.dxf", "--out", tmp_path / d,
+                           "--config", _fast(tmp_path))
+        assert status == 0
+        time.sleep(1.1 if d == "a" else 0)
+    a = (tmp_path / "a" / "pliers.fixture.dxf").read_bytes()
+    b = (tmp_path / "b" / "pliers.fixture.dxf").read_bytes()
+    assert a == b
+    doc = ezdxf.readfile(tmp_path / "a" / "pliers.fixture.dxf")
+    assert doc.header["$FINGERPRINTGUID"] == doc.header["$FINGERPRINTGUID"].upper()
+
+
+def _fast(tmp_path: Path) -> Path:
+    return write_config(tmp_path, "inputs: []\n" + FAST, name="fast.yaml")
+
+
+# ---------------------------------------------------------------- 17 docs
+
+def test_limits_page_lists_every_limit():
+    text = (ROOT / "docs" / "limits.md").read_text(encoding="utf-8")
+    for name in limits.__all__:
+        value = getattr(limits, name)
+        assert f"`{name}`" in text, name
+        shown = f"{value:,}" if isinstance(value, int) else f"{value:g}"
+        assert shown in text, (name, shown)
+    for what in ("error_kind: memory", "timed out", "exit 2", "exit 1", "memory_mb"):
+        assert what in text, what
+
+
+def test_limits_are_finite_numbers():
+    for name in limits.__all__:
+        value = getattr(limits, name)
+        assert isinstance(value, int | float) and math.isfinite(value) and value > 0
+
+
+@pytest.mark.skipif(not Path("/sys/kernel").is_dir(), reason="needs Linux sysfs")
+def test_unwritable_output_even_for_root(tmp_path, capsys):
+    """sysfs refuses new files to everyone: the run stops before any part."""
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "p.dxf")
+    path = write_config(tmp_path, "inputs: [p.dxf]\noutput: /sys/kernel\n" + FAST + QUICK)
+    status, _, err = cli(capsys, "run", path)
+    assert status == 2 and err.startswith("/sys/kernel: cannot write into it")
+    status, _, err = cli(capsys, "solve", tmp_path / "p.dxf", "--out", "/sys/kernel")
+    assert status == 2 and "cannot write" in err
+
+
+def _unwritable_output(job):
+    name = "x" * 300 + ".result.json" if "pliers" in job.source else job.stem + ".result.json"
+    return Outcome(index=job.index, ok=True, seconds=0.0, links=2, quality=0.1,
+                   quality_initial=0.1, files=((name, b"{}"),))
+
+
+def test_an_output_that_cannot_be_written_fails_its_part_only(tmp_path):
+    cfg = parse_config(f"inputs: [{SAMPLES}/pliers.dxf, {SAMPLES}/scissors.dxf]\n"
+                       "report: {formats: [json], summary_pdf: false}\n", base_dir=tmp_path)
+    report = run_batch(cfg, quiet=True, executor="serial", work=_unwritable_output)
+    rows = {Path(r.source).name: r for r in report.rows}
+    assert rows["pliers.dxf"].error_kind == "output"
+    assert rows["pliers.dxf"].error.startswith("cannot write xxx")
+    assert rows["scissors.dxf"].status == "ok"
+    assert (tmp_path / "out" / "summary.json").is_file()
+
+
+def test_naming_too_long_for_the_file_system(tmp_path, capsys):
+    path = write_config(tmp_path, f"inputs: [{SAMPLES}/pliers.dxf]\nnaming: '{{stem:>240}}'\n")
+    status, _, err = cli(capsys, "run", path)
+    assert status == 2 and "naming" in err and "bytes" in err
+
+
+def test_a_drawing_past_the_size_limit_is_refused_unread(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(limits, "MAX_DRAWING_BYTES", 10_000)
+    shutil.copy(SAMPLES / "pliers.dxf", tmp_path / "p.dxf")
+    assert (tmp_path / "p.dxf").stat().st_size > 10_000
+    for cmd in ("check", "solve"):
+        status, _, err = cli(capsys, cmd, tmp_path / "p.dxf")
+        assert status == 1 and "more than 0.01 MB (limit MAX_DRAWING_BYTES)" in err, err
+    cfg = parse_config("inputs: [p.dxf]\n" + QUICK, base_dir=tmp_path)
+    report = run_batch(cfg, quiet=True, executor="serial")
+    assert report.rows[0].error_kind == "import"
+    assert "MAX_DRAWING_BYTES" in report.rows[0].error
