@@ -8,7 +8,7 @@ embedding program (or a test) can change them.
 from __future__ import annotations
 
 __all__ = ["MAX_DRAWING_BYTES", "MAX_ENTITIES", "MAX_CURVE_SAMPLES", "PART_SECONDS", "MAX_TIMEOUT",
-           "MIN_MEMORY_MB", "MAX_ALIAS_VALUES"]
+           "MIN_MEMORY_MB", "MAX_ALIAS_VALUES", "MAX_TEMPLATE_PAGES"]
 
 #: Size of one drawing file (a 50 MB DXF imports in well under 2 GB).
 MAX_DRAWING_BYTES = 100_000_000
@@ -25,3 +25,6 @@ MAX_TIMEOUT = 1_000_000.0
 MIN_MEMORY_MB = 512
 #: YAML values that aliases of a config may add (an alias bomb adds billions).
 MAX_ALIAS_VALUES = 10_000
+#: A4 pages of one 1:1 plate template (60 pages tile a plate of about 1.5 x 1.4 m;
+#: a larger plate gets a one-page note instead of a stack of paper).
+MAX_TEMPLATE_PAGES = 60

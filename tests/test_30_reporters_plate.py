@@ -183,6 +183,17 @@ def test_large_plate_is_tiled_with_overlap(result, tmp_path):
         assert "lay the A-crosses" in text and "must measure 100 mm" in text
 
 
+def test_a_plate_past_the_page_limit_gets_a_note_not_a_stack(result, tmp_path, monkeypatch):
+    from fixturegen import limits
+
+    big = with_plate(result, PlateOptions(margin=120.0))
+    monkeypatch.setattr(limits, "MAX_TEMPLATE_PAGES", 1)
+    reader = _template(big, tmp_path)
+    assert len(reader.pages) == 1
+    text = reader.pages[0].extract_text()
+    assert "No 1:1 template" in text and "MAX_TEMPLATE_PAGES" in text
+
+
 # -- the PDF report's plate page, the summary --------------------------------
 
 def test_report_has_the_plate_page_and_bill_of_materials(result, tmp_path):

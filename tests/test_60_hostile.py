@@ -519,9 +519,10 @@ def test_annotated_dxf_is_byte_identical(tmp_path, capsys):
                            "--config", _fast(tmp_path))
         assert status == 0
         time.sleep(1.1 if d == "a" else 0)
-    a = (tmp_path / "a" / "pliers.fixture.dxf").read_bytes()
-    b = (tmp_path / "b" / "pliers.fixture.dxf").read_bytes()
-    assert a == b
+    for suffix in (".fixture.dxf", ".plate.dxf"):
+        a = (tmp_path / "a" / f"pliers{suffix}").read_bytes()
+        b = (tmp_path / "b" / f"pliers{suffix}").read_bytes()
+        assert a == b, suffix
     doc = ezdxf.readfile(tmp_path / "a" / "pliers.fixture.dxf")
     assert doc.header["$FINGERPRINTGUID"] == doc.header["$FINGERPRINTGUID"].upper()
 

@@ -9,7 +9,6 @@ with its link outlines on their own layers first.
 
 from __future__ import annotations
 
-import contextlib
 import math
 import re
 from pathlib import Path
@@ -17,11 +16,11 @@ from pathlib import Path
 import numpy as np
 from shapely.geometry import Point as ShapelyPoint
 
-from ..atomic import atomic_path
 from ..errors import FixturegenError
 from ..result import Result
 from . import ReportContext
 from ._draw import Scene, arrow, facts, leader, place_labels, scene, ticks
+from ._dxfsave import new_drawing, save_deterministic
 
 __all__ = ["DxfReporter", "LAYERS"]
 
@@ -48,23 +47,7 @@ class DxfReporter:
     def write(self, result: Result, out_path: Path, context: ReportContext) -> None:
         doc = _open(context.source_path) if context.source_path else _new_drawing(result)
         _Pen(doc, 1.0 / result.part.unit_scale).annotate(result, context)
-        with atomic_path(out_path) as tmp, _fixed_metadata():
-            doc.saveas(tmp)
-
-
-@contextlib.contextmanager
-def _fixed_metadata():
-    """The same bytes for the same input and settings: ezdxf's fixed metadata
-    ($TDCREATE/$TDUPDATE 2000-01-01, constant $FINGERPRINTGUID/$VERSIONGUID and
-    a constant ezdxf marker) instead of the time of writing and random GUIDs."""
-    import ezdxf
-
-    old = ezdxf.options.write_fixed_meta_data_for_testing
-    ezdxf.options.write_fixed_meta_data_for_testing = True
-    try:
-        yield
-    finally:
-        ezdxf.options.write_fixed_meta_data_for_testing = old
+        save_deterministic(doc, out_path)
 
 
 def _open(path: Path):
@@ -87,9 +70,8 @@ def _open(path: Path):
 
 def _new_drawing(result: Result):
     """A drawing of a part built in code: one layer per link, hinges, keep-outs."""
-    import ezdxf
 
-    doc = ezdxf.new("R2010")
+    doc = new_drawing("R2010")
     part = result.part
     doc.header["$INSUNITS"] = _UNITS.get(part.source_units.lower(),
                                          4 if part.unit_scale == 1 else 0)

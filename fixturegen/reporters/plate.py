@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..atomic import atomic_path
 from ..plate import Plate
 from ..result import Result
 from . import ReportContext
 from ._draw import report_date
+from ._dxfsave import new_drawing, save_deterministic
 
 __all__ = ["PlateReporter", "LAYERS", "hole_rows", "bom_rows"]
 
@@ -66,15 +66,13 @@ class PlateReporter:
 
     def write(self, result: Result, out_path: Path, context: ReportContext) -> None:
         doc = plate_drawing(result, context) if result.plate is not None else _no_plate(result)
-        with atomic_path(out_path) as tmp:
-            doc.saveas(tmp)
+        save_deterministic(doc, out_path)
 
 
 def _no_plate(result: Result):
     """A drawing that says why there is no plate (the part's other outputs stay)."""
-    import ezdxf
 
-    doc = ezdxf.new("R2010")
+    doc = new_drawing("R2010")
     doc.header["$INSUNITS"] = 4
     for name, colour in LAYERS.items():
         doc.layers.add(name, color=colour)
@@ -86,12 +84,11 @@ def _no_plate(result: Result):
 
 def plate_drawing(result: Result, context: ReportContext):
     """The ezdxf document of the plate."""
-    import ezdxf
     from ezdxf.enums import TextEntityAlignment
 
     plate = result.plate
     assert plate is not None
-    doc = ezdxf.new("R2010", setup=True)
+    doc = new_drawing("R2010", setup=True)
     doc.header["$INSUNITS"] = 4
     doc.header["$MEASUREMENT"] = 1
     th = max(2.5, round(max(plate.size) / 80.0, 1))  # text height, mm

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import limits
 from ..atomic import atomic_path
 from ..plate import Plate
 from ..result import Result
@@ -88,6 +89,17 @@ class TemplateReporter:
                 c.save()
             return
         is_land, origins, ww, wh = tiles(plate.size)
+        if len(origins) > limits.MAX_TEMPLATE_PAGES:  # read when used: callers may change it
+            with atomic_path(out_path) as tmp:
+                c = Canvas(str(tmp), pagesize=A4)
+                c.drawString(20 * MM, 270 * MM, f"No 1:1 template: the plate of {name} is "
+                                                f"{plate.size[0]:g} x {plate.size[1]:g} mm,")
+                c.drawString(20 * MM, 264 * MM, f"{len(origins)} A4 pages at full scale, more "
+                                                f"than {limits.MAX_TEMPLATE_PAGES} (limit "
+                                                "MAX_TEMPLATE_PAGES). Use PART.plate.dxf.")
+                c.showPage()
+                c.save()
+            return
         page = landscape(A4) if is_land else A4
         with atomic_path(out_path) as tmp:
             c = Canvas(str(tmp), pagesize=page, pageCompression=0)

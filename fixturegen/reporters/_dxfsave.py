@@ -1,0 +1,46 @@
+"""Write a DXF document atomically and byte for byte the same for the same
+input and settings.
+
+ezdxf stamps every save with the time ($TDCREATE/$TDUPDATE), random GUIDs
+($FINGERPRINTGUID/$VERSIONGUID) and its own marker, and a new document with
+the time it was made; its fixed-metadata option writes constants instead.
+The option is process-global, so it is set under a lock and restored, and
+two reporters saving at once in threads cannot undo each other's setting.
+"""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+from ..atomic import atomic_path
+
+__all__ = ["new_drawing", "save_deterministic"]
+
+_LOCK = threading.Lock()
+
+
+def new_drawing(dxfversion: str = "R2010", setup: bool = False):
+    """``ezdxf.new`` with the constant creation marker instead of the time."""
+    import ezdxf
+
+    with _LOCK:
+        old = ezdxf.options.write_fixed_meta_data_for_testing
+        ezdxf.options.write_fixed_meta_data_for_testing = True
+        try:
+            return ezdxf.new(dxfversion, setup=setup)
+        finally:
+            ezdxf.options.write_fixed_meta_data_for_testing = old
+
+
+def save_deterministic(doc, out_path: Path) -> None:
+    """Save ``doc`` to ``out_path`` (temporary file + rename) with fixed metadata."""
+    import ezdxf
+
+    with atomic_path(out_path) as tmp, _LOCK:
+        old = ezdxf.options.write_fixed_meta_data_for_testing
+        ezdxf.options.write_fixed_meta_data_for_testing = True
+        try:
+            doc.saveas(tmp)
+        finally:
+            ezdxf.options.write_fixed_meta_data_for_testing = old
