@@ -23,7 +23,7 @@ def test_summary_lists_parts_and_errors(tmp_path):
         rows.append({"source": f"drawings/{part.name}.dxf", "status": "ok", "links": part.n,
                      "quality_initial": round(r.quality_initial, 9),
                      "quality": round(r.quality_final, 9), "seconds": 0.1, "error": None,
-                     "result": r})
+                     "clamp": "L3", "preload": 12.345 * part.n, "result": r})
     error = ("open outline on layer LINK-2: gap of 0.50 mm at (12.0, 40.5); the pieces "
              "of this outline do not meet within the join tolerance of 0.01 mm")
     rows.append({"source": "drawings/broken.dxf", "status": "failed", "links": None,
@@ -37,6 +37,8 @@ def test_summary_lists_parts_and_errors(tmp_path):
         assert row["source"] in text
     assert _flat(error) in text
     assert f"{rows[1]['quality']}" in text
+    assert "preload N" in text and "L3" in text
+    assert f"{12.345:.1f}" in text and f"{12.345 * 3:.1f}" in text  # each part's own preload
     assert "1 failed" in text and "Run 42" in text
     assert not list(tmp_path.glob(".*.tmp"))
 

@@ -31,7 +31,8 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
 
     rows: one mapping per part with ``source``, ``status`` (ok / failed /
         skipped), ``links``, ``quality_initial``, ``quality``, ``seconds``,
-        ``error`` and optionally ``result`` (a Result, for the thumbnail).
+        ``error`` and optionally ``clamp`` and ``preload`` (the plate's clamp
+        locator and its force, N) and ``result`` (a Result, for the thumbnail).
     thumbnails: draw each solved part with its pins in the first column.
     """
     from reportlab.lib.pagesizes import A4
@@ -44,8 +45,9 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
     err = ParagraphStyle("e", parent=cell, textColor="#900000", fontSize=7.5, leading=9)
     counts = {s: sum(1 for r in rows if r.get("status") == s) for s in _STATUS_COLOURS}
     thumb_w, thumb_h = 34 * MM, 22 * MM
-    header = ["part", "status", "links", "Q1 initial", "Q1 final", "seconds", "error"]
-    widths = [m * MM for m in (32, 16, 10, 19, 19, 14, 44 if thumbnails else 80)]
+    header = ["part", "status", "links", "Q1 initial", "Q1 final", "clamp", "preload N",
+              "seconds", "error"]
+    widths = [m * MM for m in (30, 14, 9, 17, 17, 10, 14, 12, 31 if thumbnails else 65)]
     if thumbnails:
         header.insert(0, "")
         widths.insert(0, thumb_w + 2 * MM)
@@ -62,6 +64,8 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
             Paragraph(f'<font color="{_STATUS_COLOURS.get(status, "#000000")}"><b>'
                       f"{escape(status)}</b></font>", cell),
             _num(r.get("links")), _num(r.get("quality_initial")), _num(r.get("quality")),
+            str(r.get("clamp") or ""),
+            "" if r.get("preload") is None else f"{r['preload']:.1f}",
             "" if r.get("seconds") is None else f"{r['seconds']:.2f}",
             Paragraph(escape(str(r.get("error") or "")), err),
         ]
