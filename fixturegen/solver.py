@@ -121,6 +121,13 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
             chosen, q, more = _refine(chosen, found.quality, history, filt, wrench_of,
                                       lambda cs: canon.order(cs.points, cs.link), pin_dist,
                                       options.pin_diameter, options.max_iterations)
+            from .refine import epigraph_refine
+
+            chosen, q2, _ = epigraph_refine(chosen, filt, wrench_of, pin_dist,
+                                            options.pin_diameter)
+            if q2 > q:
+                q = q2
+                history.append(q)
             found = replace(found, quality=q, history=tuple(history),
                             iterations=found.iterations + more)
     return _assemble(part, options, c, rho, overrides, chosen, wrench_of, found, len(cand),

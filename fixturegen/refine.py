@@ -1,0 +1,167 @@
+"""Joint continuous refinement of a grasp on the epigraph of Q1.
+
+Q1 of a simplex is a max-min: ``min_j d_j`` over its facet distances. At a
+discrete optimum several facets are usually (nearly) as close as the nearest,
+so moving one contact at a time stalls: whatever raises one facet lowers
+another. Each contact's wrench is a smooth function of its arclength along its
+own outline, so all k arclengths are moved at once by SLSQP on
+
+    maximise t  subject to  d_j(s) >= t  (every facet j),  lo_i <= s_i <= hi_i
+
+where ``[lo_i, hi_i]`` is the stretch around contact i on which every rule of
+the candidate filter holds (pins fit, keep-outs, corner clearance, reach), so
+the normal stays continuous. The gradient of every facet distance follows
+from the inverse augmented matrix by a rank-one identity; only the derivative
+of a wrench along the outline is a (tiny-step) finite difference of the
+geometry. The result is checked with the same filter and pin spacing and kept
+only when it is feasible and better; otherwise a shorter step toward it is
+tried, and at worst the grasp comes back unchanged.
+
+Variables are in units of the candidate spacing and the objective in units of
+the starting Q1, so a scaled, moved or mirrored copy of a part follows the same
+iterates.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .candidates import CandidateFilter, Candidates
+from .mechanics import FC_EPS, simplex_quality
+
+__all__ = ["epigraph_refine"]
+
+_REACH = 4.0  # how far (in candidate spacings) a contact may move per round
+_SAMPLES = 161  # feasibility samples across that reach
+
+
+def _feasible_interval(filt: CandidateFilter, cur: Candidates, i: int) -> tuple[float, float]:
+    """Offsets (in spacings) of the contiguous feasible stretch around contact i."""
+    u = np.linspace(-_REACH, _REACH, _SAMPLES)
+    lp = filt.part.links[int(cur.link[i])].loops[int(cur.loop[i])]
+    s = np.mod(cur.s[i] + filt.spacing * u, lp.length)
+    pts, nrm = lp.normals(s)
+    cand = Candidates(pts, nrm, np.full(len(s), cur.link[i]), np.full(len(s), cur.loop[i]), s)
+    ok = filt.mask(cand)
+    mid = _SAMPLES // 2
+    ok[mid] = True  # the contact itself was admitted by the same filter
+    lo = mid
+    while lo > 0 and ok[lo - 1]:
+        lo -= 1
+    hi = mid
+    while hi < _SAMPLES - 1 and ok[hi + 1]:
+        hi += 1
+    return float(u[lo]), float(u[hi])
+
+
+def _contacts(filt: CandidateFilter, base: Candidates, u: np.ndarray,
+              h: float = 0.0) -> Candidates:
+    """The contacts of ``base`` moved by ``u`` spacings (plus ``h``) along their loops."""
+    pts, nrm, ss = [], [], []
+    for i in range(len(base)):
+        lp = filt.part.links[int(base.link[i])].loops[int(base.loop[i])]
+        s = np.mod(base.s[i] + filt.spacing * (u[i] + h), lp.length)
+        p, n = lp.normals(np.array([s]))
+        pts.append(p[0])
+        nrm.append(n[0])
+        ss.append(s)
+    return Candidates(np.array(pts), np.array(nrm), base.link.copy(), base.loop.copy(),
+                      np.array(ss))
+
+
+def _facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Facet distances ``d (k,)`` and inverse augmented matrix of a simplex."""
+    k = len(W)
+    try:
+        B = np.linalg.inv(np.vstack([W.T, np.ones(k)]))
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(B)):
+        return None
+    return B[:, -1] / np.linalg.norm(B[:, :-1], axis=1), B
+
+
+def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
+                    wrench_of: Callable[[Candidates], np.ndarray], pin_dist: float,
+                    diameter: float, rounds: int = 3,
+                    maxiter: int = 60) -> tuple[Candidates, float, int]:
+    """Move all contacts at once to raise Q1 (see the module docstring).
+
+    Returns the refined contacts, their Q1 (closed form) and the number of
+    accepted rounds. Never returns a lower Q1 than the input's.
+    """
+    from scipy.optimize import minimize  # only solves that refine pay for the import
+
+    k = len(chosen)
+    current = chosen
+    q = simplex_quality(wrench_of(current))
+    accepted = 0
+    if q <= FC_EPS:
+        return current, q, 0
+    h = 1e-6  # finite-difference step of the geometry, in spacings
+    lim = max(pin_dist, 1e-9) ** 2
+    for _ in range(rounds):
+        base = current
+        q0 = q
+        bounds = [_feasible_interval(filt, base, i) for i in range(k)]
+
+        def state(x, base=base):
+            u = x[:k]
+            W = wrench_of(_contacts(filt, base, u))
+            return W, _facets(W)
+
+        cache: dict[bytes, tuple] = {}
+
+        def evaluate(x, base=base, q0=q0):
+            key = x.tobytes()
+            if key not in cache:
+                W, fb = state(x)
+                if fb is None:
+                    cache[key] = (np.full(k, -1.0), np.zeros((k, k + 1)))
+                else:
+                    d, B = fb
+                    dW = (wrench_of(_contacts(filt, base, x[:k], h)) - W) / h
+                    # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
+                    Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
+                    G = B[:, :-1]
+                    gn = np.linalg.norm(G, axis=1)
+                    dlam = -Y * B[None, :, -1]  # (j, i)
+                    dg = -Y[:, :, None] * G[None, :, :]  # (j, i, m)
+                    dd = dlam / gn[:, None] - (B[:, -1] / gn ** 3)[:, None] * np.einsum(
+                        "jm,jim->ji", G, dg)
+                    J = np.zeros((k, k + 1))
+                    J[:, :k] = dd / q0
+                    J[:, k] = -1.0
+                    cache[key] = (d / q0 - x[k], J)
+            return cache[key]
+
+        x0 = np.zeros(k + 1)
+        x0[k] = 1.0
+        res = minimize(lambda x: -x[k], x0, jac=lambda x: np.eye(k + 1)[k] * -1.0,
+                       method="SLSQP",
+                       bounds=bounds + [(0.0, 10.0)],
+                       constraints=[{"type": "ineq", "fun": lambda x: evaluate(x)[0],
+                                     "jac": lambda x: evaluate(x)[1]}],
+                       options={"maxiter": maxiter, "ftol": 1e-10})
+        target = np.clip(res.x[:k], [b[0] for b in bounds], [b[1] for b in bounds])
+        improved = False
+        for alpha in (1.0, 0.5, 0.25, 0.125):
+            trial = _contacts(filt, base, alpha * target)
+            if not filt.mask(trial).all():
+                continue
+            c = trial.pin_centers(diameter)
+            d2 = np.einsum("ijd,ijd->ij", c[:, None] - c[None], c[:, None] - c[None])
+            if np.any(d2[np.triu_indices(k, 1)] < lim):
+                continue
+            q_new = simplex_quality(wrench_of(trial))
+            if q_new > q * (1.0 + 1e-9):
+                current, q, improved = trial, q_new, True
+                break
+        if not improved:
+            break
+        accepted += 1
+        if q < q0 * (1.0 + 1e-6):
+            break
+    return current, q, accepted
