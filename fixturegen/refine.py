@@ -56,19 +56,25 @@ def _feasible_interval(filt: CandidateFilter, cur: Candidates, i: int) -> tuple[
     return float(u[lo]), float(u[hi])
 
 
-def _contacts(filt: CandidateFilter, base: Candidates, u: np.ndarray,
-              h: float = 0.0) -> Candidates:
-    """The contacts of ``base`` moved by ``u`` spacings (plus ``h``) along their loops."""
-    pts, nrm, ss = [], [], []
-    for i in range(len(base)):
-        lp = filt.part.links[int(base.link[i])].loops[int(base.loop[i])]
-        s = np.mod(base.s[i] + filt.spacing * (u[i] + h), lp.length)
-        p, n = lp.normals(np.array([s]))
-        pts.append(p[0])
-        nrm.append(n[0])
-        ss.append(s)
-    return Candidates(np.array(pts), np.array(nrm), base.link.copy(), base.loop.copy(),
-                      np.array(ss))
+def _contacts(filt: CandidateFilter, base: Candidates, u: np.ndarray) -> Candidates:
+    """The contacts of ``base`` moved by ``u`` spacings along their loops;
+    ``u (r, k)`` gives r moved copies, concatenated copy by copy."""
+    u = np.atleast_2d(u)
+    r, k = u.shape
+    s = base.s[None, :] + filt.spacing * u
+    pts = np.empty((r, k, 2))
+    nrm = np.empty((r, k, 2))
+    keys = base.link.astype(np.int64) * 100003 + base.loop
+    for key in np.unique(keys):  # one call per loop touched, vectorized over contacts
+        sel = np.nonzero(keys == key)[0]
+        lp = filt.part.links[int(base.link[sel[0]])].loops[int(base.loop[sel[0]])]
+        ss = np.mod(s[:, sel], lp.length)
+        p, n = lp.normals(ss.ravel())
+        pts[:, sel] = p.reshape(r, len(sel), 2)
+        nrm[:, sel] = n.reshape(r, len(sel), 2)
+        s[:, sel] = ss
+    return Candidates(pts.reshape(-1, 2), nrm.reshape(-1, 2), np.tile(base.link, r),
+                      np.tile(base.loop, r), s.ravel())
 
 
 def _facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
@@ -85,8 +91,8 @@ def _facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
 
 def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
                     wrench_of: Callable[[Candidates], np.ndarray], pin_dist: float,
-                    diameter: float, rounds: int = 3,
-                    maxiter: int = 60) -> tuple[Candidates, float, int]:
+                    diameter: float, rounds: int = 2,
+                    maxiter: int = 30) -> tuple[Candidates, float, int]:
     """Move all contacts at once to raise Q1 (see the module docstring).
 
     Returns the refined contacts, their Q1 (closed form) and the number of
@@ -107,22 +113,19 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
         q0 = q
         bounds = [_feasible_interval(filt, base, i) for i in range(k)]
 
-        def state(x, base=base):
-            u = x[:k]
-            W = wrench_of(_contacts(filt, base, u))
-            return W, _facets(W)
-
         cache: dict[bytes, tuple] = {}
 
         def evaluate(x, base=base, q0=q0):
             key = x.tobytes()
             if key not in cache:
-                W, fb = state(x)
+                both = wrench_of(_contacts(filt, base, np.stack([x[:k], x[:k] + h])))
+                W = both[:k]
+                fb = _facets(W)
                 if fb is None:
                     cache[key] = (np.full(k, -1.0), np.zeros((k, k + 1)))
                 else:
                     d, B = fb
-                    dW = (wrench_of(_contacts(filt, base, x[:k], h)) - W) / h
+                    dW = (both[k:] - W) / h
                     # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
                     Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
                     G = B[:, :-1]
@@ -144,7 +147,7 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
                        bounds=bounds + [(0.0, 10.0)],
                        constraints=[{"type": "ineq", "fun": lambda x: evaluate(x)[0],
                                      "jac": lambda x: evaluate(x)[1]}],
-                       options={"maxiter": maxiter, "ftol": 1e-10})
+                       options={"maxiter": maxiter, "ftol": 1e-9})
         target = np.clip(res.x[:k], [b[0] for b in bounds], [b[1] for b in bounds])
         improved = False
         for alpha in (1.0, 0.5, 0.25, 0.125):

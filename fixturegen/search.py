@@ -150,7 +150,12 @@ class Pool:
 
 @dataclass(frozen=True)
 class SearchResult:
-    """Indices of the chosen candidates (into the pool) and how the search went."""
+    """Indices of the chosen candidates (into the pool) and how the search went.
+
+    history: Q1 (0 while not force closure) of the returned grasp's lineage:
+    the start of the climb that produced it, then one entry per accepted
+    step (climb, polish); iterations = len(history) - 1.
+    """
 
     indices: np.ndarray
     quality_initial: float
@@ -158,6 +163,8 @@ class SearchResult:
     history: tuple[float, ...]
     iterations: int
     init_iterations: int
+    # distinct polished local optima, best first: (indices, Q1, history)
+    optima: tuple[tuple[np.ndarray, float, tuple[float, ...]], ...] = ()
 
 
 def _random_grasp(pool: Pool, k: int, rng: np.random.Generator) -> np.ndarray | None:
@@ -353,7 +360,8 @@ def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
 
 
 def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
-                    keep: int | None = None, prune_every: int = 3) -> tuple[
+                    keep: int | None = None, prune_every: int = 3,
+                    log: list[tuple[np.ndarray, np.ndarray]] | None = None) -> tuple[
         np.ndarray, np.ndarray]:
     """Many grasps ``idx (R, k)`` climbed at once on the signed quality (so
     grasps that are not yet force closure climb too); only the grasps still
@@ -362,6 +370,8 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
     With ``keep``, every ``prune_every`` steps the worse half of the climbing
     grasps stops (successive halving) until ``keep`` climb on: many starts
     are tried for the price of few. Returns the grasps and their qualities.
+    With ``log``, appends per step the rows that moved and their new signed
+    quality (so :func:`_climb_history` can tell one grasp's path).
     """
     R = len(idx)
     idx = idx.copy()
@@ -386,6 +396,10 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
                 np.where(np.isfinite(q[act]), q[act], -1e300))
         rows = act[moves]
         idx[rows, swap[moves, 1].astype(int)] = swap[moves, 0].astype(int)
+        if log is not None:
+            if it == 0:
+                log.append((act, q_now.copy()))
+            log.append((rows, swap[moves, 2].copy()))
         active[act] = moves
         if keep is not None and (it + 1) % prune_every == 0:
             climbing = np.nonzero(active)[0]
@@ -393,6 +407,17 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
                 order = np.argsort(-_snap(q[climbing]), kind="stable")
                 active[climbing[order[max(keep, len(climbing) // 2):]]] = False
     return idx, q
+
+
+def _climb_history(log: list[tuple[np.ndarray, np.ndarray]], r: int) -> list[float]:
+    """Q1 (0 while not force closure) of grasp r at its start and after each
+    step it took in a logged :func:`_batched_ascent`."""
+    out = []
+    for rows, vals in log:
+        hit = np.nonzero(rows == r)[0]
+        if len(hit):
+            out.append(max(float(vals[hit[0]]), 0.0))
+    return out
 
 
 def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray]:
@@ -465,7 +490,7 @@ def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, n
 
 def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                    kicks: int = 0, n_starts: int = 0,
-                   width: int = 64, polish: int = 3, rounds: int = 2) -> SearchResult:
+                   width: int = 64, polish: int = 8, rounds: int = 2) -> SearchResult:
     """Many starts climbed together, the best few polished exactly (the solver
     then refines the winner off the candidate grid).
 
@@ -484,13 +509,15 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     # successive halving: every 3 steps the worse half stops, until `restarts`
     # grasps climb on (measured: half the gap to 20x restarts of plain starts,
     # for twice the time)
+    logs: list[list[tuple[np.ndarray, np.ndarray]]] = [[]]
     ends, qs = _batched_ascent(pool, np.array(starts), max_iter, width,
-                               keep=restarts if len(starts) > restarts else None)
+                               keep=restarts if len(starts) > restarts else None, log=logs[0])
+    owner = np.column_stack([np.zeros(len(ends), int), np.arange(len(ends))])
     # batched iterated local search: kick one to three contacts of the elite
     # grasps to random candidates and climb all the children at once
     rng = np.random.default_rng([seed, restarts, 1])
     lim = max(pool.min_dist, 1e-9) ** 2
-    for _ in range(rounds):
+    for rnd in range(rounds):
         if kicks <= 0:
             break
         elite = np.argsort(-_snap(qs), kind="stable")[:max(1, polish * 2)]
@@ -501,21 +528,32 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                 dd = pool.centres[np.delete(child, j)] - pool.centres[c]
                 if np.all(np.einsum("ij,ij->i", dd, dd) >= lim):
                     child[j] = c
-        c_ends, c_qs = _batched_ascent(pool, children, max_iter, width)
+        logs.append([])
+        c_ends, c_qs = _batched_ascent(pool, children, max_iter, width, log=logs[-1])
         ends, qs = np.concatenate([ends, c_ends]), np.concatenate([qs, c_qs])
+        owner = np.concatenate([owner, np.column_stack(
+            [np.full(len(c_ends), rnd + 1), np.arange(len(c_ends))])])
     order = np.argsort(-_snap(qs), kind="stable")
-    best: tuple[float, np.ndarray, list[float], int] | None = None
-    it = 0
-    for r in order[:polish]:
-        if qs[r] <= FC_EPS:
+    optima: list[tuple[float, np.ndarray, tuple[float, ...]]] = []
+    seen: set[tuple[int, ...]] = set()
+    for r in order:
+        if len(optima) >= polish or qs[r] <= FC_EPS:
+            break
+        key = tuple(sorted(ends[r].tolist()))
+        if key in seen:  # the same grasp reached from another start
             continue
-        hist = [q_init] if r == 0 else [q_init, float(qs[r])]
-        idx, q, n_it = best_improvement(pool, ends[r], max_iter, hist)
-        it += n_it
-        if best is None or _gain(q, best[0]):
-            best = (q, idx, hist, n_it)
-    if best is None:  # no start reached force closure: fall back to the paper's grasp
-        idx, q, n_it = best_improvement(pool, idx0, max_iter)
-        best = (q, idx, [q_init, q], n_it)
-    q, idx, hist, _ = best
-    return SearchResult(idx, q_init, q, tuple(hist), it, init_steps)
+        seen.add(key)
+        hist = _climb_history(logs[owner[r, 0]], int(owner[r, 1]))
+        idx, q, _ = best_improvement(pool, ends[r], max_iter, hist)
+        optima.append((q, idx, tuple(hist)))
+    if not optima:  # no start reached force closure: fall back to the paper's grasp
+        hist = [q_init]
+        idx, q, _ = best_improvement(pool, idx0, max_iter, hist)
+        optima.append((q, idx, tuple(hist)))
+    # best first; a tie keeps the order of the climb's ranking
+    ranked = sorted(range(len(optima)), key=lambda i: (-float(_snap(np.array(optima[i][0]))), i))
+    optima = [optima[i] for i in ranked]
+    q, idx, hist = optima[0]
+    return SearchResult(idx, q_init, q, hist, len(hist) - 1, init_steps,
+                        tuple((o[1], o[0], o[2]) for o in optima))
+

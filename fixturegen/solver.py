@@ -74,6 +74,37 @@ def _refine(chosen: Candidates, q: float, history: list[float], filt: CandidateF
     return current, q, iterations
 
 
+def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, order,
+                   pin_dist: float, options: SolveOptions, top: int = 8):
+    """Refine the best few distinct discrete optima off the candidate grid by
+    the joint SLSQP on the epigraph, then the winner further by a coordinate
+    pattern search and SLSQP again. Refining several optima pays: optima
+    whose discrete Q1 is close often swap places once refined (measured).
+    Returns the contacts and the search result updated with their history."""
+    from .refine import epigraph_refine
+
+    best = None
+    for idx, q, hist in found.optima[:top] or ((found.indices, found.quality, found.history),):
+        history = list(hist)
+        chosen, q2, _ = epigraph_refine(cand.take(idx), filt, wrench_of, pin_dist,
+                                        options.pin_diameter)
+        if q2 > q:
+            q = q2
+            history.append(q)
+        if best is None or q > best[0] * (1.0 + 1e-9):
+            best = (q, chosen, history)
+    assert best is not None
+    q, chosen, history = best
+    chosen, q, _ = _refine(chosen, q, history, filt, wrench_of, order, pin_dist,
+                           options.pin_diameter, options.max_iterations)
+    chosen, q2, _ = epigraph_refine(chosen, filt, wrench_of, pin_dist, options.pin_diameter)
+    if q2 > q:
+        q = q2
+        history.append(q)
+    return chosen, replace(found, quality=q, history=tuple(history),
+                           iterations=len(history) - 1)
+
+
 def _augment(W: np.ndarray) -> np.ndarray:
     return np.column_stack([W, np.ones(len(W))])
 
@@ -117,19 +148,9 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
                                options.kicks, options.starts)
         chosen = cand.take(found.indices)
         if options.refine:
-            history = list(found.history)
-            chosen, q, more = _refine(chosen, found.quality, history, filt, wrench_of,
-                                      lambda cs: canon.order(cs.points, cs.link), pin_dist,
-                                      options.pin_diameter, options.max_iterations)
-            from .refine import epigraph_refine
-
-            chosen, q2, _ = epigraph_refine(chosen, filt, wrench_of, pin_dist,
-                                            options.pin_diameter)
-            if q2 > q:
-                q = q2
-                history.append(q)
-            found = replace(found, quality=q, history=tuple(history),
-                            iterations=found.iterations + more)
+            chosen, found = _refine_optima(cand, found, filt, wrench_of,
+                                           lambda cs: canon.order(cs.points, cs.link),
+                                           pin_dist, options)
     return _assemble(part, options, c, rho, overrides, chosen, wrench_of, found, len(cand),
                      time.perf_counter() - t0, filt)
 
