@@ -56,6 +56,12 @@ class SolveOptions:
     tolerances: compute locator tolerance intervals.
     tolerance_alpha: intervals keep Q1 >= alpha * Q1_opt.
     load: external load for the load check (None: worst case only).
+    budget_s: anytime search (default strategy): independent rounds of a
+        smaller search, each refined, until the next would pass this many
+        seconds of solve time; the best grasp is kept (None: the fixed,
+        machine-independent default effort). The result then depends on the
+        machine's speed; for the same seed a larger budget runs a longer
+        prefix of the same rounds, so it never gives a lower Q1.
     """
 
     strategy: str = "default"
@@ -82,6 +88,7 @@ class SolveOptions:
     tolerances: bool = True
     tolerance_alpha: float = 0.5
     load: LoadSpec | None = field(default=None)
+    budget_s: float | None = None
 
     def __post_init__(self) -> None:
         problems = []
@@ -103,6 +110,8 @@ class SolveOptions:
             problems.append("tolerance_alpha must be in (0, 1)")
         if self.max_iterations < 1:
             problems.append("max_iterations must be >= 1")
+        if self.budget_s is not None and not self.budget_s > 0:
+            problems.append("budget_s must be > 0")
         if problems:
             raise ConfigError("; ".join(problems))
 

@@ -520,7 +520,7 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     for rnd in range(rounds):
         if kicks <= 0:
             break
-        elite = np.argsort(-_snap(qs), kind="stable")[:max(1, polish * 2)]
+        elite = np.argsort(-_snap(qs), kind="stable")[:6]
         children = ends[rng.choice(elite, size=kicks)].copy()
         for child in children:
             for j in rng.choice(k, size=int(rng.integers(1, 4)), replace=False):

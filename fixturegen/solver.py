@@ -74,11 +74,53 @@ def _refine(chosen: Candidates, q: float, history: list[float], filt: CandidateF
     return current, q, iterations
 
 
+# one round of the anytime search: a quarter of the default effort
+_ROUND = {"starts": 64, "restarts": 8, "kicks": 8, "polish": 4}
+
+
+def _search_refined(pool, k, cand, filt, wrench_of, order, pin_dist, options, seed, starts,
+                    restarts, kicks, polish):
+    """The default search and, with ``refine``, the continuous refinement."""
+    found = default_search(pool, k, seed, restarts, options.max_iterations, kicks, starts,
+                           polish=polish)
+    chosen = cand.take(found.indices)
+    if options.refine:
+        chosen, found = _refine_optima(cand, found, filt, wrench_of, order, pin_dist, options,
+                                       top=polish)
+    return chosen, found
+
+
+def _anytime(pool, k, cand, filt, wrench_of, order, pin_dist, options, t0):
+    """Rounds r = 0, 1, ... of a small refined search (round 0 with the
+    options' seed, round r with its own seed stream) until the next round
+    would end after ``budget_s``; the best grasp wins, ties to the earlier
+    round. Round 0 always runs. Every round is complete, so a larger budget
+    runs a longer prefix of the same rounds and never loses quality."""
+    best = None
+    spent: list[float] = []
+    r = 0
+    while True:
+        t = time.perf_counter()
+        seed = options.seed if r == 0 else options.seed + 1_000_003 * r
+        chosen, found = _search_refined(pool, k, cand, filt, wrench_of, order, pin_dist,
+                                        options, seed, **_ROUND)
+        spent.append(time.perf_counter() - t)
+        if r == 0:
+            q_init = found.quality_initial  # the paper's initial grasp, as without a budget
+        if best is None or found.quality > best[1].quality * (1.0 + 1e-9):
+            best = (chosen, found)
+        r += 1
+        if time.perf_counter() - t0 + max(spent) > options.budget_s:
+            break
+    chosen, found = best
+    return chosen, replace(found, quality_initial=q_init)
+
+
 def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, order,
                    pin_dist: float, options: SolveOptions, top: int = 8):
     """Refine the best few distinct discrete optima off the candidate grid by
-    the joint SLSQP on the epigraph, then the winner further by a coordinate
-    pattern search and SLSQP again. Refining several optima pays: optima
+    a coordinate pattern search, then the joint SLSQP on the epigraph, and
+    keep the best. Refining several optima pays: optima
     whose discrete Q1 is close often swap places once refined (measured).
     Returns the contacts and the search result updated with their history."""
     from .refine import epigraph_refine
@@ -86,8 +128,9 @@ def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, or
     best = None
     for idx, q, hist in found.optima[:top] or ((found.indices, found.quality, found.history),):
         history = list(hist)
-        chosen, q2, _ = epigraph_refine(cand.take(idx), filt, wrench_of, pin_dist,
-                                        options.pin_diameter)
+        chosen, q, _ = _refine(cand.take(idx), q, history, filt, wrench_of, order, pin_dist,
+                               options.pin_diameter, options.max_iterations)
+        chosen, q2, _ = epigraph_refine(chosen, filt, wrench_of, pin_dist, options.pin_diameter)
         if q2 > q:
             q = q2
             history.append(q)
@@ -95,12 +138,6 @@ def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, or
             best = (q, chosen, history)
     assert best is not None
     q, chosen, history = best
-    chosen, q, _ = _refine(chosen, q, history, filt, wrench_of, order, pin_dist,
-                           options.pin_diameter, options.max_iterations)
-    chosen, q2, _ = epigraph_refine(chosen, filt, wrench_of, pin_dist, options.pin_diameter)
-    if q2 > q:
-        q = q2
-        history.append(q)
     return chosen, replace(found, quality=q, history=tuple(history),
                            iterations=len(history) - 1)
 
@@ -144,13 +181,14 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
                         init_iterations=init_steps)
         chosen = cand.take(found.indices)
     else:
-        found = default_search(pool, k, options.seed, options.restarts, options.max_iterations,
-                               options.kicks, options.starts)
-        chosen = cand.take(found.indices)
-        if options.refine:
-            chosen, found = _refine_optima(cand, found, filt, wrench_of,
-                                           lambda cs: canon.order(cs.points, cs.link),
-                                           pin_dist, options)
+        order = lambda cs: canon.order(cs.points, cs.link)  # noqa: E731
+        if options.budget_s is None:
+            chosen, found = _search_refined(pool, k, cand, filt, wrench_of, order, pin_dist,
+                                            options, options.seed, options.starts,
+                                            options.restarts, options.kicks, 8)
+        else:
+            chosen, found = _anytime(pool, k, cand, filt, wrench_of, order, pin_dist,
+                                     options, t0)
     return _assemble(part, options, c, rho, overrides, chosen, wrench_of, found, len(cand),
                      time.perf_counter() - t0, filt)
 
