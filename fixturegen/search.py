@@ -255,8 +255,62 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
         best = int(np.argmax(_snap(qs)))
         if qs[best] > FC_EPS:
             return ends[best], steps + 1
+    lp = lp_grasp(pool, k, rng)
+    if lp is not None:
+        return lp, steps + 1
     raise SolverError("no force-closure grasp found from the candidates (try more candidates "
                       "or a smaller pin spacing)")
+
+
+def _lp_support(pool: Pool, k: int, cost: np.ndarray) -> np.ndarray | None:
+    """Up to k candidates whose hull holds the origin: the support of a vertex
+    of the LP ``{lam >= 0, sum lam = 1, W^T lam = 0}``, completed to k by the
+    candidates furthest from the affine span so far (a non-singular simplex
+    with the origin in it, on its boundary when the vertex is degenerate)."""
+    from scipy.optimize import linprog
+
+    m = k - 1
+    b_eq = np.zeros(k)
+    b_eq[m] = 1.0
+    res = linprog(cost, A_eq=pool.aug.T, b_eq=b_eq, bounds=(0, None), method="highs-ds")
+    if res.status != 0:
+        return None
+    chosen = [int(c) for c in np.argsort(-res.x, kind="stable")[:k] if res.x[c] > 0]
+    lim = max(pool.min_dist, 1e-9) ** 2
+    while len(chosen) < k:
+        Q, _ = np.linalg.qr(pool.aug[chosen].T)  # orthonormal basis of the span so far
+        resid = pool.aug - (pool.aug @ Q) @ Q.T
+        score = np.einsum("ij,ij->i", resid, resid)
+        dd = pool.centres[:, None, :] - pool.centres[chosen][None, :, :]
+        score[np.einsum("ncd,ncd->nc", dd, dd).min(axis=1) < lim] = -1.0
+        c = int(np.argmax(score))
+        if score[c] <= 1e-18:
+            return None
+        chosen.append(c)
+    return np.array(chosen)
+
+
+def lp_grasp(pool: Pool, k: int, rng: np.random.Generator,
+             tries: int = 16) -> np.ndarray | None:
+    """A force-closure grasp grown from LP vertices, for parts (long chains)
+    where random starts practically never reach force closure.
+
+    A vertex of ``{lam >= 0, sum lam = 1, W^T lam = 0}`` names at most k
+    wrenches with the origin in their hull (:func:`_lp_support`); a random cost
+    picks a different vertex per try. Those simplices start on or next to
+    force closure, and climb together on the signed quality.
+    """
+    starts = []
+    for t in range(tries):
+        cost = np.zeros(len(pool)) if t == 0 else rng.random(len(pool))
+        g = _lp_support(pool, k, cost)
+        if g is not None:
+            starts.append(g)
+    if not starts:
+        return None
+    ends, qs = _batched_ascent(pool, np.array(starts), 50 * k, 64)
+    best = int(np.argmax(_snap(qs)))
+    return ends[best] if qs[best] > FC_EPS else None
 
 
 def _spread_grasp(pool: Pool, k: int, rng: np.random.Generator) -> np.ndarray | None:
