@@ -31,6 +31,7 @@ __all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search",
            "best_improvement", "default_search", "Pool"]
 
 _CHUNK = 4096
+_LONG = 13  # k above which the initial grasp starts from LP vertices (n > 10 links)
 
 
 def _gain(new, old):
@@ -189,9 +190,14 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
     vertex shared by the failing facets with a random candidate lying beyond
     the parallel hyperplane through the origin. Redraw after ``max_steps``.
     Falls back to a guided repair (best signed-quality swap) before giving up.
+    Chains of more than 10 links start from LP vertices (:func:`lp_grasp`).
     """
     m = k - 1
     steps = 0
+    if k > _LONG:  # random draws of long chains almost never reach force closure
+        lp = lp_grasp(pool, k, rng)
+        if lp is not None:
+            return lp, 1
     for _ in range(max_draws):
         idx = _random_grasp(pool, k, rng)
         if idx is None:

@@ -185,7 +185,8 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
         if options.budget_s is None:
             chosen, found = _search_refined(pool, k, cand, filt, wrench_of, order, pin_dist,
                                             options, options.seed, options.starts,
-                                            options.restarts, options.kicks, 8)
+                                            options.restarts, options.kicks,
+                                            8 if k <= 13 else 2)
         else:
             chosen, found = _anytime(pool, k, cand, filt, wrench_of, order, pin_dist,
                                      options, t0)
