@@ -71,6 +71,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--timeout", metavar="SECONDS", type=float,
                    help="give up after this many seconds (default: the config's timeout, "
                         "else 300)")
+    s.add_argument("--budget", metavar="SECONDS", type=float,
+                   help="anytime search: best grasp found in this many seconds")
 
     r = sub.add_parser("run", parents=[common], help="run a YAML-configured production batch",
                        description="Solve every input of a production config; write each "
@@ -182,6 +184,11 @@ def _cmd_solve(args, out) -> int:
             raise _Usage(f"--seed must be >= 0 (got {args.seed})")
         settings = dataclasses.replace(
             settings, solve_options=settings.solve_options.with_changes(seed=args.seed))
+    if args.budget is not None:
+        if not args.budget > 0:
+            raise _Usage(f"--budget must be > 0 seconds (got {args.budget})")
+        settings = dataclasses.replace(
+            settings, solve_options=settings.solve_options.with_changes(budget_s=args.budget))
     out_dir: Path = args.out if args.out is not None else part.parent
     from .atomic import write_bytes
     from .batch import check_output_folder

@@ -145,6 +145,9 @@ class Solver(_Model):
     strategy: Literal[STRATEGIES] = Field(  # type: ignore[valid-type]
         _s("strategy"), description="default (restarts + refinement) or paper (Algorithm 1)")
     seed: StrictInt = Field(_s("seed"), ge=0, description="seed of every random choice")
+    budget_s: Num | None = Field(_s("budget_s"), gt=0,
+                                 description="anytime search: seconds per part, best grasp "
+                                             "kept (null: fixed, machine-independent effort)")
     restarts: StrictInt = Field(_s("restarts"), ge=1,
                                 description="grasps that climb to the end (best one kept)")
     starts: StrictInt = Field(_s("starts"), ge=1,

@@ -46,6 +46,7 @@ base_link: null
 solver:
   strategy: default      # default (restarts + refinement) or paper (Algorithm 1)
   seed: 0                # same seed, same result
+  budget_s: null         # anytime search for this many seconds per part; null: fixed effort
   restarts: 32           # grasps that climb to the end (best one kept), >= 1
   starts: 256            # random starts, halved every 3 steps down to restarts, >= 1
   kicks: 32              # perturbed copies of the best grasps climbed again, per round, >= 0
