@@ -91,12 +91,15 @@ def _facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
 
 def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
                     wrench_of: Callable[[Candidates], np.ndarray], pin_dist: float,
-                    diameter: float, rounds: int = 2,
+                    diameter: float, sense: float = 1.0, rounds: int = 2,
                     maxiter: int = 30) -> tuple[Candidates, float, int]:
     """Move all contacts at once to raise Q1 (see the module docstring).
 
     Returns the refined contacts, their Q1 (closed form) and the number of
-    accepted rounds. Never returns a lower Q1 than the input's.
+    accepted rounds. Never returns a lower Q1 than the input's. ``sense``
+    (+1 or -1, the sign of the canonical frame's determinant) orients every
+    variable so that a mirrored copy of the part, whose outlines run the
+    other way, follows the same iterates.
     """
     from scipy.optimize import minimize  # only solves that refine pay for the import
 
@@ -111,14 +114,15 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
     for _ in range(rounds):
         base = current
         q0 = q
-        bounds = [_feasible_interval(filt, base, i) for i in range(k)]
+        bounds = [tuple(sorted((sense * lo, sense * hi)))
+                  for lo, hi in (_feasible_interval(filt, base, i) for i in range(k))]
 
         cache: dict[bytes, tuple] = {}
 
         def evaluate(x, base=base, q0=q0):
             key = x.tobytes()
             if key not in cache:
-                both = wrench_of(_contacts(filt, base, np.stack([x[:k], x[:k] + h])))
+                both = wrench_of(_contacts(filt, base, sense * np.stack([x[:k], x[:k] + h])))
                 W = both[:k]
                 fb = _facets(W)
                 if fb is None:
@@ -151,7 +155,7 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
         target = np.clip(res.x[:k], [b[0] for b in bounds], [b[1] for b in bounds])
         improved = False
         for alpha in (1.0, 0.5, 0.25, 0.125):
-            trial = _contacts(filt, base, alpha * target)
+            trial = _contacts(filt, base, sense * alpha * target)
             if not filt.mask(trial).all():
                 continue
             c = trial.pin_centers(diameter)

@@ -78,19 +78,19 @@ def _refine(chosen: Candidates, q: float, history: list[float], filt: CandidateF
 _ROUND = {"starts": 64, "restarts": 8, "kicks": 8, "polish": 4}
 
 
-def _search_refined(pool, k, cand, filt, wrench_of, order, pin_dist, options, seed, starts,
+def _search_refined(pool, k, cand, filt, wrench_of, order, sense, pin_dist, options, seed, starts,
                     restarts, kicks, polish):
     """The default search and, with ``refine``, the continuous refinement."""
     found = default_search(pool, k, seed, restarts, options.max_iterations, kicks, starts,
                            polish=polish)
     chosen = cand.take(found.indices)
     if options.refine:
-        chosen, found = _refine_optima(cand, found, filt, wrench_of, order, pin_dist, options,
-                                       top=polish)
+        chosen, found = _refine_optima(cand, found, filt, wrench_of, order, sense, pin_dist,
+                                       options, top=polish)
     return chosen, found
 
 
-def _anytime(pool, k, cand, filt, wrench_of, order, pin_dist, options, t0):
+def _anytime(pool, k, cand, filt, wrench_of, order, sense, pin_dist, options, t0):
     """Rounds r = 0, 1, ... of a small refined search (round 0 with the
     options' seed, round r with its own seed stream) until the next round
     would end after ``budget_s``; the best grasp wins, ties to the earlier
@@ -102,8 +102,8 @@ def _anytime(pool, k, cand, filt, wrench_of, order, pin_dist, options, t0):
     while True:
         t = time.perf_counter()
         seed = options.seed if r == 0 else options.seed + 1_000_003 * r
-        chosen, found = _search_refined(pool, k, cand, filt, wrench_of, order, pin_dist,
-                                        options, seed, **_ROUND)
+        chosen, found = _search_refined(pool, k, cand, filt, wrench_of, order, sense,
+                                        pin_dist, options, seed, **_ROUND)
         spent.append(time.perf_counter() - t)
         if r == 0:
             q_init = found.quality_initial  # the paper's initial grasp, as without a budget
@@ -117,7 +117,7 @@ def _anytime(pool, k, cand, filt, wrench_of, order, pin_dist, options, t0):
 
 
 def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, order,
-                   pin_dist: float, options: SolveOptions, top: int = 8):
+                   sense: float, pin_dist: float, options: SolveOptions, top: int = 8):
     """Refine the best few distinct discrete optima off the candidate grid by
     a coordinate pattern search, then the joint SLSQP on the epigraph, and
     keep the best. Refining several optima pays: optima
@@ -130,7 +130,8 @@ def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, or
         history = list(hist)
         chosen, q, _ = _refine(cand.take(idx), q, history, filt, wrench_of, order, pin_dist,
                                options.pin_diameter, options.max_iterations)
-        chosen, q2, _ = epigraph_refine(chosen, filt, wrench_of, pin_dist, options.pin_diameter)
+        chosen, q2, _ = epigraph_refine(chosen, filt, wrench_of, pin_dist, options.pin_diameter,
+                                     sense)
         if q2 > q:
             q = q2
             history.append(q)
@@ -182,13 +183,14 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
         chosen = cand.take(found.indices)
     else:
         order = lambda cs: canon.order(cs.points, cs.link)  # noqa: E731
+        sense = float(np.sign(np.linalg.det(canon.R)))
         if options.budget_s is None:
-            chosen, found = _search_refined(pool, k, cand, filt, wrench_of, order, pin_dist,
-                                            options, options.seed, options.starts,
+            chosen, found = _search_refined(pool, k, cand, filt, wrench_of, order, sense,
+                                            pin_dist, options, options.seed, options.starts,
                                             options.restarts, options.kicks,
                                             8 if k <= 13 else 2)
         else:
-            chosen, found = _anytime(pool, k, cand, filt, wrench_of, order, pin_dist,
+            chosen, found = _anytime(pool, k, cand, filt, wrench_of, order, sense, pin_dist,
                                      options, t0)
     return _assemble(part, options, c, rho, overrides, chosen, wrench_of, found, len(cand),
                      time.perf_counter() - t0, filt)
