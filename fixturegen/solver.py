@@ -131,7 +131,7 @@ def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, or
         chosen, q, _ = _refine(cand.take(idx), q, history, filt, wrench_of, order, pin_dist,
                                options.pin_diameter, options.max_iterations)
         chosen, q2, _ = epigraph_refine(chosen, filt, wrench_of, pin_dist, options.pin_diameter,
-                                     sense)
+                                     sense, wrench_of.raw)
         if q2 > q:
             q = q2
             history.append(q)
@@ -169,6 +169,10 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
     def wrench_of(cs: Candidates) -> np.ndarray:
         return canon.wrenches(cs.points, cs.normals, cs.link, hinges)
 
+    def raw_wrench_of(cs: Candidates) -> np.ndarray:
+        return canon.raw_wrenches(cs.points, cs.normals, cs.link, hinges)
+
+    wrench_of.raw = raw_wrench_of  # type: ignore[attr-defined]
     W = wrench_of(cand)
     cert = fc_certificate(W)
     if cert is not None:
@@ -188,7 +192,7 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
             chosen, found = _search_refined(pool, k, cand, filt, wrench_of, order, sense,
                                             pin_dist, options, options.seed, options.starts,
                                             options.restarts, options.kicks,
-                                            8 if k <= 13 else 2)
+                                            6 if k <= 13 else 2)
         else:
             chosen, found = _anytime(pool, k, cand, filt, wrench_of, order, sense, pin_dist,
                                      options, t0)
