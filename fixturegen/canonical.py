@@ -67,15 +67,6 @@ class CanonicalFrame:
         return wrenches(self.points(points), self.directions(normals), link,
                         self.points(hinges) if len(hinges) else hinges, np.zeros(2), 1.0)
 
-    def raw_wrenches(self, points, normals, link, hinges) -> np.ndarray:
-        """The same wrenches without the rounding: for finite differences,
-        whose tiny steps the 1e-10 rounding would drown."""
-        hinges = np.asarray(hinges, float).reshape(-1, 2)
-        pts = (np.asarray(points, float) - self.c) @ self.R.T / self.rho
-        nrm = np.asarray(normals, float) @ self.R.T
-        hc = (hinges - self.c) @ self.R.T / self.rho if len(hinges) else hinges
-        return wrenches(pts, nrm, link, hc, np.zeros(2), 1.0)
-
     def order(self, points: np.ndarray, link: np.ndarray) -> np.ndarray:
         """A candidate order fixed by the geometry: by link, then canonical x, y."""
         p = self.points(points)

@@ -92,9 +92,8 @@ def _facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
 def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
                     wrench_of: Callable[[Candidates], np.ndarray], pin_dist: float,
                     diameter: float, sense: float = 1.0,
-                    raw_wrench_of: Callable[[Candidates], np.ndarray] | None = None,
                     rounds: int = 2,
-                    maxiter: int = 40) -> tuple[Candidates, float, int]:
+                    maxiter: int = 30) -> tuple[Candidates, float, int]:
     """Move all contacts at once to raise Q1 (see the module docstring).
 
     Returns the refined contacts, their Q1 (closed form) and the number of
@@ -111,8 +110,8 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
     accepted = 0
     if q <= FC_EPS:
         return current, q, 0
-    raw = raw_wrench_of or wrench_of
-    h = 1e-6  # finite-difference step of the geometry, in spacings
+    h = 1e-2  # finite-difference step of the geometry, in spacings: coarse, so the
+    # derivative taken from rounded canonical wrenches is the same for a moved copy
     lim = max(pin_dist, 1e-9) ** 2
     for _ in range(rounds):
         base = current
@@ -127,13 +126,12 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
             if key not in cache:
                 both = _contacts(filt, base, sense * np.stack([x[:k], x[:k] + h]))
                 W = wrench_of(both.take(np.arange(k)))
-                Wr = raw(both)
                 fb = _facets(W)
                 if fb is None:
                     cache[key] = (np.full(k, -1.0), np.zeros((k, k + 1)))
                 else:
                     d, B = fb
-                    dW = (Wr[k:] - Wr[:k]) / h
+                    dW = (wrench_of(both.take(np.arange(k, 2 * k))) - W) / h
                     # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
                     Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
                     G = B[:, :-1]
@@ -155,7 +153,7 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
                        bounds=bounds + [(0.0, 10.0)],
                        constraints=[{"type": "ineq", "fun": lambda x: evaluate(x)[0],
                                      "jac": lambda x: evaluate(x)[1]}],
-                       options={"maxiter": maxiter, "ftol": 1e-10})
+                       options={"maxiter": maxiter, "ftol": 1e-9})
         target = np.clip(res.x[:k], [b[0] for b in bounds], [b[1] for b in bounds])
         improved = False
         for alpha in (1.0, 0.5, 0.25, 0.125):

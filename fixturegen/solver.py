@@ -131,7 +131,7 @@ def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, or
         chosen, q, _ = _refine(cand.take(idx), q, history, filt, wrench_of, order, pin_dist,
                                options.pin_diameter, options.max_iterations)
         chosen, q2, _ = epigraph_refine(chosen, filt, wrench_of, pin_dist, options.pin_diameter,
-                                     sense, wrench_of.raw)
+                                     sense)
         if q2 > q:
             q = q2
             history.append(q)
@@ -169,10 +169,6 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
     def wrench_of(cs: Candidates) -> np.ndarray:
         return canon.wrenches(cs.points, cs.normals, cs.link, hinges)
 
-    def raw_wrench_of(cs: Candidates) -> np.ndarray:
-        return canon.raw_wrenches(cs.points, cs.normals, cs.link, hinges)
-
-    wrench_of.raw = raw_wrench_of  # type: ignore[attr-defined]
     W = wrench_of(cand)
     cert = fc_certificate(W)
     if cert is not None:

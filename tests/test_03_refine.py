@@ -1,0 +1,124 @@
+"""Joint continuous refinement, the anytime budget, LP starts and the search's
+bookkeeping."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial import ConvexHull
+
+from fixturegen import SolveOptions, solve
+from fixturegen.candidates import sample_candidates
+from fixturegen.canonical import CanonicalFrame
+from fixturegen.mechanics import simplex_quality
+from fixturegen.refine import epigraph_refine
+from fixturegen.search import Pool, default_search, lp_grasp
+from fixturegen.testing import bar_chain, random_chain
+
+FAST = SolveOptions(candidates=600, restarts=8, kicks=8, tolerances=False)
+
+
+def _setup(part, opts):
+    cand, filt = sample_candidates(part, opts)
+    c = part.reference_point
+    rho = part.torque_scale(c)
+    canon = CanonicalFrame.of(cand.points, cand.link, c, rho)
+    cand = cand.take(canon.order(cand.points, cand.link))
+    hinges = part.hinge_points
+
+    def wrench_of(cs):
+        return canon.wrenches(cs.points, cs.normals, cs.link, hinges)
+
+    W = wrench_of(cand)
+    pin_dist = opts.pin_diameter + opts.min_pin_gap
+    pool = Pool(np.column_stack([W, np.ones(len(W))]), cand.pin_centers(opts.pin_diameter),
+                pin_dist, cand.link)
+    return cand, filt, wrench_of, pool, pin_dist, canon
+
+
+@pytest.mark.parametrize("part", [bar_chain(3), random_chain(4, np.random.default_rng(3),
+                                                            scale=200.0)],
+                         ids=["chain3", "random4"])
+def test_epigraph_refinement_raises_q1_and_stays_feasible(part):
+    cand, filt, wrench_of, pool, pin_dist, canon = _setup(part, FAST)
+    k = part.dof + 1
+    found = default_search(pool, k, 0, 8, 200, 8, 64)
+    sense = float(np.sign(np.linalg.det(canon.R)))
+    raised = 0
+    for idx, q, _ in found.optima[:3]:
+        start = cand.take(idx)
+        out, q_new, _ = epigraph_refine(start, filt, wrench_of, pin_dist, FAST.pin_diameter,
+                                        sense)
+        assert q_new >= q * (1 - 1e-12)  # never lower
+        raised += q_new > q * (1 + 1e-6)
+        # the refined contacts obey every candidate rule and the pin spacing
+        assert filt.mask(out).all()
+        c = out.pin_centers(FAST.pin_diameter)
+        d = np.linalg.norm(c[:, None] - c[None], axis=2)[np.triu_indices(k, 1)]
+        assert d.min() >= pin_dist - 1e-9
+        # they lie on their outlines, and Qhull agrees with the reported Q1
+        for i in range(k):
+            lp = part.links[int(out.link[i])].loops[int(out.loop[i])]
+            p, n = lp.normals(np.array([out.s[i]]))
+            assert np.allclose(p[0], out.points[i]) and np.allclose(n[0], out.normals[i])
+        W = wrench_of(out)
+        hull = ConvexHull(W)
+        assert (-hull.equations[:, -1]).min() == pytest.approx(q_new, rel=1e-7)
+        assert simplex_quality(W) == pytest.approx(q_new, rel=1e-12)
+    assert raised >= 1  # a discrete optimum is never the continuous one
+
+
+def test_lp_grasp_is_force_closure_on_a_long_chain():
+    part = bar_chain(16)
+    _, _, _, pool, _, _ = _setup(part, SolveOptions(tolerances=False))
+    k = part.dof + 1
+    idx = lp_grasp(pool, k, np.random.default_rng(0))
+    assert idx is not None and len(set(idx.tolist())) == k
+    W = pool.aug[idx, :-1]
+    q = simplex_quality(W)
+    assert q > 1e-9
+    assert (-ConvexHull(W).equations[:, -1]).min() == pytest.approx(q, rel=1e-7)
+
+
+def test_history_and_iterations_agree():
+    for part in (bar_chain(2), random_chain(3, np.random.default_rng(5), scale=160.0)):
+        for opts in (FAST, FAST.with_changes(strategy="paper")):
+            doc = solve(part, opts).to_json()
+            hist = doc["search"]["history"]
+            assert doc["search"]["iterations"] == len(hist) - 1
+            assert all(b >= a - 1e-12 for a, b in zip(hist, hist[1:]))  # only improvements
+            assert hist[-1] == pytest.approx(doc["quality"]["final"], rel=1e-9)
+
+
+def test_budget_is_loosely_kept_and_more_never_worse():
+    part = bar_chain(3)
+    opts = SolveOptions(tolerances=False, candidates=800)
+    small = solve(part, opts.with_changes(budget_s=0.05))  # one round, whatever the budget
+    large = solve(part, opts.with_changes(budget_s=3.0))
+    assert large.quality_final >= small.quality_final * (1 - 1e-12)
+    assert large.quality_initial == small.quality_initial  # round 0 is the same
+    assert large.seconds < 3.0 * 4  # loosely: the budget ends the search
+    assert small.force_closure and large.force_closure
+
+
+def test_budget_must_be_positive():
+    from fixturegen.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="budget_s"):
+        SolveOptions(budget_s=0.0)
+
+
+@pytest.mark.parametrize("factor", [1e-3, 1e3])
+def test_scaled_copies_get_the_same_locators(factor):
+    """Scores are rounded in the canonical frame (lengths over rho), i.e.
+    relative to the part's own scale, so a part drawn 1000x smaller or larger
+    gets the same locators, scaled."""
+    part = random_chain(3, np.random.default_rng(7))
+    opts = FAST.with_changes(pin_diameter=2.0)
+    base = solve(part, opts)
+    moved = solve(part.transformed(np.eye(2) * factor, np.zeros(2)),
+                  opts.with_changes(pin_diameter=2.0 * factor))
+    a = np.array([lc.point for lc in base.locators])
+    b = np.array([lc.point for lc in moved.locators]) / factor
+    assert np.allclose(a, b, atol=1e-6 * part.size)
+    assert moved.quality_final == pytest.approx(base.quality_final, rel=1e-6)
