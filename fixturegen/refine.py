@@ -121,7 +121,7 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
 
         cache: dict[bytes, tuple] = {}
 
-        def evaluate(x, base=base, q0=q0):
+        def evaluate(x, base=base, q0=q0, cache=cache):
             key = x.tobytes()
             if key not in cache:
                 both = _contacts(filt, base, sense * np.stack([x[:k], x[:k] + h]))
@@ -151,8 +151,8 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
         res = minimize(lambda x: -x[k], x0, jac=lambda x: np.eye(k + 1)[k] * -1.0,
                        method="SLSQP",
                        bounds=bounds + [(0.0, 10.0)],
-                       constraints=[{"type": "ineq", "fun": lambda x: evaluate(x)[0],
-                                     "jac": lambda x: evaluate(x)[1]}],
+                       constraints=[{"type": "ineq", "fun": lambda x, ev=evaluate: ev(x)[0],
+                                     "jac": lambda x, ev=evaluate: ev(x)[1]}],
                        options={"maxiter": maxiter, "ftol": 1e-9})
         target = np.clip(res.x[:k], [b[0] for b in bounds], [b[1] for b in bounds])
         improved = False

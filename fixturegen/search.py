@@ -613,7 +613,7 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     # best first; a tie keeps the order of the climb's ranking
     ranked = sorted(range(len(optima)), key=lambda i: (-float(_snap(np.array(optima[i][0]))), i))
     optima = [optima[i] for i in ranked]
-    q, idx, hist = optima[0]
-    return SearchResult(idx, q_init, q, hist, len(hist) - 1, init_steps,
+    q, idx, lineage = optima[0]
+    return SearchResult(idx, q_init, q, lineage, len(lineage) - 1, init_steps,
                         tuple((o[1], o[0], o[2]) for o in optima))
 

@@ -86,7 +86,8 @@ def test_history_and_iterations_agree():
             doc = solve(part, opts).to_json()
             hist = doc["search"]["history"]
             assert doc["search"]["iterations"] == len(hist) - 1
-            assert all(b >= a - 1e-12 for a, b in zip(hist, hist[1:]))  # only improvements
+            # only improvements
+            assert all(b >= a - 1e-12 for a, b in zip(hist, hist[1:], strict=False))
             assert hist[-1] == pytest.approx(doc["quality"]["final"], rel=1e-9)
 
 
