@@ -595,14 +595,16 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
             [np.full(len(c_ends), rnd + 1), np.arange(len(c_ends))])])
     order = np.argsort(-_snap(qs), kind="stable")
     optima: list[tuple[float, np.ndarray, tuple[float, ...]]] = []
-    seen: set[tuple[int, ...]] = set()
+    seen: list[frozenset[int]] = []
     for r in order:
         if len(optima) >= polish or qs[r] <= FC_EPS:
             break
-        key = tuple(sorted(ends[r].tolist()))
-        if key in seen:  # the same grasp reached from another start
+        key = frozenset(ends[r].tolist())
+        # distinct: at least two contacts differ from every optimum kept (a
+        # one-contact neighbour is usually the same basin after refinement)
+        if any(len(key - other) < 3 for other in seen):
             continue
-        seen.add(key)
+        seen.append(key)
         hist = _climb_history(logs[owner[r, 0]], int(owner[r, 1]))
         idx, q, _ = best_improvement(pool, ends[r], max_iter, hist)
         optima.append((q, idx, tuple(hist)))

@@ -188,7 +188,7 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
             chosen, found = _search_refined(pool, k, cand, filt, wrench_of, order, sense,
                                             pin_dist, options, options.seed, options.starts,
                                             options.restarts, options.kicks,
-                                            6 if k <= 13 else 2)
+                                            8 if k <= 13 else 2)
         else:
             chosen, found = _anytime(pool, k, cand, filt, wrench_of, order, sense, pin_dist,
                                      options, t0)
