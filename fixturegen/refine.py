@@ -89,6 +89,50 @@ def _facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     return B[:, -1] / np.linalg.norm(B[:, :-1], axis=1), B
 
 
+def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
+    """Sequential linear programming with a trust region on the epigraph:
+    maximise t subject to ``d + J du >= t``, ``|du| <= r`` and the bounds; a
+    step is kept when the true min distance rises by at least a quarter of
+    the predicted rise, else r shrinks. (An LP step is exact for a max-min of
+    linearised distances; HiGHS is deterministic, unlike a quasi-Newton SQP
+    whose BLAS reductions change with the thread count.)"""
+    from scipy.optimize import linprog
+
+    k = len(bounds)
+    u = np.zeros(k)
+    r = 1.0
+    cur = evaluate(u)
+    if cur is None:
+        return u
+    c = np.zeros(k + 1)
+    c[k] = -1.0
+    for _ in range(maxiter):
+        d, J = cur
+        t0 = float(d.min())
+        A = np.hstack([-J, np.ones((k, 1))])  # t - J du <= d
+        lo = np.maximum(bounds[:, 0] - u, -r)
+        hi = np.minimum(bounds[:, 1] - u, r)
+        res = linprog(c, A_ub=A, b_ub=d, bounds=list(zip(lo, hi, strict=True)) + [(None, None)],
+                      method="highs")
+        if res.status != 0:
+            break
+        du = np.round(res.x[:k], 12)
+        predicted = float(res.x[k]) - t0
+        if predicted <= 1e-9:
+            break
+        nxt = evaluate(u + du)
+        actual = -np.inf if nxt is None else float(nxt[0].min()) - t0
+        if actual >= 0.25 * predicted:
+            u, cur = u + du, nxt
+            if actual >= 0.75 * predicted:
+                r = min(2.0 * r, 8.0)
+        else:
+            r /= 4.0
+            if r < 1e-6:
+                break
+    return u
+
+
 def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
                     wrench_of: Callable[[Candidates], np.ndarray], pin_dist: float,
                     diameter: float, sense: float = 1.0,
@@ -102,7 +146,6 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
     variable so that a mirrored copy of the part, whose outlines run the
     other way, follows the same iterates.
     """
-    from scipy.optimize import minimize  # only solves that refine pay for the import
 
     k = len(chosen)
     current = chosen
@@ -115,46 +158,32 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
     lim = max(pin_dist, 1e-9) ** 2
     for _ in range(rounds):
         base = current
-        q0 = q
+        q0 = float(f"{q:.10g}")  # a scale only; rounded against last-bit noise
         bounds = [tuple(sorted((sense * lo, sense * hi)))
                   for lo, hi in (_feasible_interval(filt, base, i) for i in range(k))]
 
-        cache: dict[bytes, tuple] = {}
+        def evaluate(u, base=base, q0=q0):
+            """Facet distances (over q0) and their gradients in u."""
+            both = _contacts(filt, base, sense * np.stack([u, u + h]))
+            W = wrench_of(both.take(np.arange(k)))
+            fb = _facets(W)
+            if fb is None:
+                return None
+            d, B = fb
+            dW = (wrench_of(both.take(np.arange(k, 2 * k))) - W) / h
+            # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
+            Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
+            G = B[:, :-1]
+            gn = np.linalg.norm(G, axis=1)
+            dlam = -Y * B[None, :, -1]  # (j, i)
+            dg = -Y[:, :, None] * G[None, :, :]  # (j, i, m)
+            dd = dlam / gn[:, None] - (B[:, -1] / gn ** 3)[:, None] * np.einsum(
+                "jm,jim->ji", G, dg)
+            # rounded, so that last-bit noise (BLAS threads, a moved copy) cannot
+            # steer the iterates elsewhere
+            return np.round(d / q0, 10), np.round(dd / q0, 8)
 
-        def evaluate(x, base=base, q0=q0, cache=cache):
-            key = x.tobytes()
-            if key not in cache:
-                both = _contacts(filt, base, sense * np.stack([x[:k], x[:k] + h]))
-                W = wrench_of(both.take(np.arange(k)))
-                fb = _facets(W)
-                if fb is None:
-                    cache[key] = (np.full(k, -1.0), np.zeros((k, k + 1)))
-                else:
-                    d, B = fb
-                    dW = (wrench_of(both.take(np.arange(k, 2 * k))) - W) / h
-                    # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
-                    Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
-                    G = B[:, :-1]
-                    gn = np.linalg.norm(G, axis=1)
-                    dlam = -Y * B[None, :, -1]  # (j, i)
-                    dg = -Y[:, :, None] * G[None, :, :]  # (j, i, m)
-                    dd = dlam / gn[:, None] - (B[:, -1] / gn ** 3)[:, None] * np.einsum(
-                        "jm,jim->ji", G, dg)
-                    J = np.zeros((k, k + 1))
-                    J[:, :k] = dd / q0
-                    J[:, k] = -1.0
-                    cache[key] = (d / q0 - x[k], J)
-            return cache[key]
-
-        x0 = np.zeros(k + 1)
-        x0[k] = 1.0
-        res = minimize(lambda x: -x[k], x0, jac=lambda x: np.eye(k + 1)[k] * -1.0,
-                       method="SLSQP",
-                       bounds=bounds + [(0.0, 10.0)],
-                       constraints=[{"type": "ineq", "fun": lambda x, ev=evaluate: ev(x)[0],
-                                     "jac": lambda x, ev=evaluate: ev(x)[1]}],
-                       options={"maxiter": maxiter, "ftol": 1e-9})
-        target = np.clip(res.x[:k], [b[0] for b in bounds], [b[1] for b in bounds])
+        target = _slp(evaluate, np.array(bounds), maxiter)
         improved = False
         for alpha in (1.0, 0.5, 0.25, 0.125):
             trial = _contacts(filt, base, sense * alpha * target)
