@@ -4,13 +4,16 @@ Q1 of a simplex is a max-min: ``min_j d_j`` over its facet distances. At a
 discrete optimum several facets are usually (nearly) as close as the nearest,
 so moving one contact at a time stalls: whatever raises one facet lowers
 another. Each contact's wrench is a smooth function of its arclength along its
-own outline, so all k arclengths are moved at once by SLSQP on
+own outline, so all k arclengths are moved at once on
 
     maximise t  subject to  d_j(s) >= t  (every facet j),  lo_i <= s_i <= hi_i
 
 where ``[lo_i, hi_i]`` is the stretch around contact i on which every rule of
 the candidate filter holds (pins fit, keep-outs, corner clearance, reach), so
-the normal stays continuous. The gradient of every facet distance follows
+the normal stays continuous. Each step solves the linearised problem as an
+LP (HiGHS) inside a trust region (sequential linear programming): exact for
+a max-min of linear pieces, and deterministic whatever the BLAS thread
+count, which a quasi-Newton SQP (SLSQP) is not. The gradient of every facet distance follows
 from the inverse augmented matrix by a rank-one identity; only the derivative
 of a wrench along the outline is a (tiny-step) finite difference of the
 geometry. The result is checked with the same filter and pin spacing and kept
