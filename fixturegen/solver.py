@@ -119,7 +119,7 @@ def _anytime(pool, k, cand, filt, wrench_of, order, sense, pin_dist, options, t0
 def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, order,
                    sense: float, pin_dist: float, options: SolveOptions, top: int = 8):
     """Refine the best few distinct discrete optima off the candidate grid by
-    a coordinate pattern search, then the joint SLSQP on the epigraph, and
+    a coordinate pattern search, then the joint LP refinement on the epigraph, and
     keep the best. Refining several optima pays: optima
     whose discrete Q1 is close often swap places once refined (measured).
     Returns the contacts and the search result updated with their history."""
