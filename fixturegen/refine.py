@@ -15,7 +15,7 @@ LP (HiGHS) inside a trust region (sequential linear programming): exact for
 a max-min of linear pieces, and deterministic whatever the BLAS thread
 count, which a quasi-Newton SQP (SLSQP) is not. The gradient of every facet distance follows
 from the inverse augmented matrix by a rank-one identity; only the derivative
-of a wrench along the outline is a (tiny-step) finite difference of the
+of a wrench along the outline is a finite difference (1/100 spacing) of the
 geometry. The result is checked with the same filter and pin spacing and kept
 only when it is feasible and better; otherwise a shorter step toward it is
 tried, and at worst the grasp comes back unchanged.

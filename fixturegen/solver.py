@@ -127,6 +127,8 @@ def _refine_optima(cand: Candidates, found, filt: CandidateFilter, wrench_of, or
 
     best = None
     for idx, q, hist in found.optima[:top] or ((found.indices, found.quality, found.history),):
+        if best is not None and q < 0.85 * found.quality:
+            continue  # far below the best discrete optimum: refinement rarely closes it
         history = list(hist)
         chosen, q, _ = _refine(cand.take(idx), q, history, filt, wrench_of, order, pin_dist,
                                options.pin_diameter, options.max_iterations)
