@@ -187,8 +187,9 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
 
     Draw a random grasp; while it is not force closure, take a failing facet
     (one whose hyperplane separates the origin from the hull), and replace a
-    vertex shared by the failing facets with a random candidate lying beyond
-    the parallel hyperplane through the origin. Redraw after ``max_steps``.
+    vertex shared by the failing facets with the candidate beyond the parallel
+    hyperplane through the origin that moves the hull furthest toward the
+    origin (best signed quality). Redraw after ``max_steps``.
     Falls back to a guided repair (best signed-quality swap) before giving up.
     Chains of more than 10 links start from LP vertices (:func:`lp_grasp`).
     """
