@@ -31,6 +31,7 @@ __all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search",
            "best_improvement", "default_search", "Pool"]
 
 _CHUNK = 4096
+_LONG = 13  # k above which the initial grasp starts from LP vertices (n > 10 links)
 
 
 def _gain(new, old):
@@ -150,7 +151,12 @@ class Pool:
 
 @dataclass(frozen=True)
 class SearchResult:
-    """Indices of the chosen candidates (into the pool) and how the search went."""
+    """Indices of the chosen candidates (into the pool) and how the search went.
+
+    history: Q1 (0 while not force closure) of the returned grasp's lineage:
+    the start of the climb that produced it, then one entry per accepted
+    step (climb, polish); iterations = len(history) - 1.
+    """
 
     indices: np.ndarray
     quality_initial: float
@@ -158,6 +164,8 @@ class SearchResult:
     history: tuple[float, ...]
     iterations: int
     init_iterations: int
+    # distinct polished local optima, best first: (indices, Q1, history)
+    optima: tuple[tuple[np.ndarray, float, tuple[float, ...]], ...] = ()
 
 
 def _random_grasp(pool: Pool, k: int, rng: np.random.Generator) -> np.ndarray | None:
@@ -179,12 +187,18 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
 
     Draw a random grasp; while it is not force closure, take a failing facet
     (one whose hyperplane separates the origin from the hull), and replace a
-    vertex shared by the failing facets with a random candidate lying beyond
-    the parallel hyperplane through the origin. Redraw after ``max_steps``.
+    vertex shared by the failing facets with the candidate beyond the parallel
+    hyperplane through the origin that moves the hull furthest toward the
+    origin (best signed quality). Redraw after ``max_steps``.
     Falls back to a guided repair (best signed-quality swap) before giving up.
+    Chains of more than 10 links start from LP vertices (:func:`lp_grasp`).
     """
     m = k - 1
     steps = 0
+    if k > _LONG:  # random draws of long chains almost never reach force closure
+        lp = lp_grasp(pool, k, rng)
+        if lp is not None:
+            return lp, 1
     for _ in range(max_draws):
         idx = _random_grasp(pool, k, rng)
         if idx is None:
@@ -248,8 +262,62 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
         best = int(np.argmax(_snap(qs)))
         if qs[best] > FC_EPS:
             return ends[best], steps + 1
+    lp = lp_grasp(pool, k, rng)
+    if lp is not None:
+        return lp, steps + 1
     raise SolverError("no force-closure grasp found from the candidates (try more candidates "
                       "or a smaller pin spacing)")
+
+
+def _lp_support(pool: Pool, k: int, cost: np.ndarray) -> np.ndarray | None:
+    """Up to k candidates whose hull holds the origin: the support of a vertex
+    of the LP ``{lam >= 0, sum lam = 1, W^T lam = 0}``, completed to k by the
+    candidates furthest from the affine span so far (a non-singular simplex
+    with the origin in it, on its boundary when the vertex is degenerate)."""
+    from scipy.optimize import linprog
+
+    m = k - 1
+    b_eq = np.zeros(k)
+    b_eq[m] = 1.0
+    res = linprog(cost, A_eq=pool.aug.T, b_eq=b_eq, bounds=(0, None), method="highs-ds")
+    if res.status != 0:
+        return None
+    chosen = [int(c) for c in np.argsort(-res.x, kind="stable")[:k] if res.x[c] > 0]
+    lim = max(pool.min_dist, 1e-9) ** 2
+    while len(chosen) < k:
+        Q, _ = np.linalg.qr(pool.aug[chosen].T)  # orthonormal basis of the span so far
+        resid = pool.aug - (pool.aug @ Q) @ Q.T
+        score = np.einsum("ij,ij->i", resid, resid)
+        dd = pool.centres[:, None, :] - pool.centres[chosen][None, :, :]
+        score[np.einsum("ncd,ncd->nc", dd, dd).min(axis=1) < lim] = -1.0
+        c = int(np.argmax(score))
+        if score[c] <= 1e-18:
+            return None
+        chosen.append(c)
+    return np.array(chosen)
+
+
+def lp_grasp(pool: Pool, k: int, rng: np.random.Generator,
+             tries: int = 16) -> np.ndarray | None:
+    """A force-closure grasp grown from LP vertices, for parts (long chains)
+    where random starts practically never reach force closure.
+
+    A vertex of ``{lam >= 0, sum lam = 1, W^T lam = 0}`` names at most k
+    wrenches with the origin in their hull (:func:`_lp_support`); a random cost
+    picks a different vertex per try. Those simplices start on or next to
+    force closure, and climb together on the signed quality.
+    """
+    starts = []
+    for t in range(tries):
+        cost = np.zeros(len(pool)) if t == 0 else rng.random(len(pool))
+        g = _lp_support(pool, k, cost)
+        if g is not None:
+            starts.append(g)
+    if not starts:
+        return None
+    ends, qs = _batched_ascent(pool, np.array(starts), 50 * k, 64)
+    best = int(np.argmax(_snap(qs)))
+    return ends[best] if qs[best] > FC_EPS else None
 
 
 def _spread_grasp(pool: Pool, k: int, rng: np.random.Generator) -> np.ndarray | None:
@@ -353,7 +421,8 @@ def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
 
 
 def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
-                    keep: int | None = None, prune_every: int = 3) -> tuple[
+                    keep: int | None = None, prune_every: int = 3,
+                    log: list[tuple[np.ndarray, np.ndarray]] | None = None) -> tuple[
         np.ndarray, np.ndarray]:
     """Many grasps ``idx (R, k)`` climbed at once on the signed quality (so
     grasps that are not yet force closure climb too); only the grasps still
@@ -362,6 +431,8 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
     With ``keep``, every ``prune_every`` steps the worse half of the climbing
     grasps stops (successive halving) until ``keep`` climb on: many starts
     are tried for the price of few. Returns the grasps and their qualities.
+    With ``log``, appends per step the rows that moved and their new signed
+    quality (so :func:`_climb_history` can tell one grasp's path).
     """
     R = len(idx)
     idx = idx.copy()
@@ -386,6 +457,10 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
                 np.where(np.isfinite(q[act]), q[act], -1e300))
         rows = act[moves]
         idx[rows, swap[moves, 1].astype(int)] = swap[moves, 0].astype(int)
+        if log is not None:
+            if it == 0:
+                log.append((act, q_now.copy()))
+            log.append((rows, swap[moves, 2].copy()))
         active[act] = moves
         if keep is not None and (it + 1) % prune_every == 0:
             climbing = np.nonzero(active)[0]
@@ -393,6 +468,17 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
                 order = np.argsort(-_snap(q[climbing]), kind="stable")
                 active[climbing[order[max(keep, len(climbing) // 2):]]] = False
     return idx, q
+
+
+def _climb_history(log: list[tuple[np.ndarray, np.ndarray]], r: int) -> list[float]:
+    """Q1 (0 while not force closure) of grasp r at its start and after each
+    step it took in a logged :func:`_batched_ascent`."""
+    out = []
+    for rows, vals in log:
+        hit = np.nonzero(rows == r)[0]
+        if len(hit):
+            out.append(max(float(vals[hit[0]]), 0.0))
+    return out
 
 
 def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, np.ndarray]:
@@ -465,7 +551,7 @@ def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, n
 
 def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                    kicks: int = 0, n_starts: int = 0,
-                   width: int = 64, polish: int = 3, rounds: int = 2) -> SearchResult:
+                   width: int = 64, polish: int = 8, rounds: int = 2) -> SearchResult:
     """Many starts climbed together, the best few polished exactly (the solver
     then refines the winner off the candidate grid).
 
@@ -484,16 +570,18 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     # successive halving: every 3 steps the worse half stops, until `restarts`
     # grasps climb on (measured: half the gap to 20x restarts of plain starts,
     # for twice the time)
+    logs: list[list[tuple[np.ndarray, np.ndarray]]] = [[]]
     ends, qs = _batched_ascent(pool, np.array(starts), max_iter, width,
-                               keep=restarts if len(starts) > restarts else None)
+                               keep=restarts if len(starts) > restarts else None, log=logs[0])
+    owner = np.column_stack([np.zeros(len(ends), int), np.arange(len(ends))])
     # batched iterated local search: kick one to three contacts of the elite
     # grasps to random candidates and climb all the children at once
     rng = np.random.default_rng([seed, restarts, 1])
     lim = max(pool.min_dist, 1e-9) ** 2
-    for _ in range(rounds):
+    for rnd in range(rounds):
         if kicks <= 0:
             break
-        elite = np.argsort(-_snap(qs), kind="stable")[:max(1, polish * 2)]
+        elite = np.argsort(-_snap(qs), kind="stable")[:6]
         children = ends[rng.choice(elite, size=kicks)].copy()
         for child in children:
             for j in rng.choice(k, size=int(rng.integers(1, 4)), replace=False):
@@ -501,21 +589,34 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                 dd = pool.centres[np.delete(child, j)] - pool.centres[c]
                 if np.all(np.einsum("ij,ij->i", dd, dd) >= lim):
                     child[j] = c
-        c_ends, c_qs = _batched_ascent(pool, children, max_iter, width)
+        logs.append([])
+        c_ends, c_qs = _batched_ascent(pool, children, max_iter, width, log=logs[-1])
         ends, qs = np.concatenate([ends, c_ends]), np.concatenate([qs, c_qs])
+        owner = np.concatenate([owner, np.column_stack(
+            [np.full(len(c_ends), rnd + 1), np.arange(len(c_ends))])])
     order = np.argsort(-_snap(qs), kind="stable")
-    best: tuple[float, np.ndarray, list[float], int] | None = None
-    it = 0
-    for r in order[:polish]:
-        if qs[r] <= FC_EPS:
+    optima: list[tuple[float, np.ndarray, tuple[float, ...]]] = []
+    seen: list[frozenset[int]] = []
+    for r in order:
+        if len(optima) >= polish or qs[r] <= FC_EPS:
+            break
+        key = frozenset(ends[r].tolist())
+        # distinct: at least two contacts differ from every optimum kept (a
+        # one-contact neighbour is usually the same basin after refinement)
+        if any(len(key - other) < 3 for other in seen):
             continue
-        hist = [q_init] if r == 0 else [q_init, float(qs[r])]
-        idx, q, n_it = best_improvement(pool, ends[r], max_iter, hist)
-        it += n_it
-        if best is None or _gain(q, best[0]):
-            best = (q, idx, hist, n_it)
-    if best is None:  # no start reached force closure: fall back to the paper's grasp
-        idx, q, n_it = best_improvement(pool, idx0, max_iter)
-        best = (q, idx, [q_init, q], n_it)
-    q, idx, hist, _ = best
-    return SearchResult(idx, q_init, q, tuple(hist), it, init_steps)
+        seen.append(key)
+        hist = _climb_history(logs[owner[r, 0]], int(owner[r, 1]))
+        idx, q, _ = best_improvement(pool, ends[r], max_iter, hist)
+        optima.append((q, idx, tuple(hist)))
+    if not optima:  # no start reached force closure: fall back to the paper's grasp
+        hist = [q_init]
+        idx, q, _ = best_improvement(pool, idx0, max_iter, hist)
+        optima.append((q, idx, tuple(hist)))
+    # best first; a tie keeps the order of the climb's ranking
+    ranked = sorted(range(len(optima)), key=lambda i: (-float(_snap(np.array(optima[i][0]))), i))
+    optima = [optima[i] for i in ranked]
+    q, idx, lineage = optima[0]
+    return SearchResult(idx, q_init, q, lineage, len(lineage) - 1, init_steps,
+                        tuple((o[1], o[0], o[2]) for o in optima))
+

@@ -1,0 +1,208 @@
+"""Joint continuous refinement of a grasp on the epigraph of Q1.
+
+Q1 of a simplex is a max-min: ``min_j d_j`` over its facet distances. At a
+discrete optimum several facets are usually (nearly) as close as the nearest,
+so moving one contact at a time stalls: whatever raises one facet lowers
+another. Each contact's wrench is a smooth function of its arclength along its
+own outline, so all k arclengths are moved at once on
+
+    maximise t  subject to  d_j(s) >= t  (every facet j),  lo_i <= s_i <= hi_i
+
+where ``[lo_i, hi_i]`` is the stretch around contact i on which every rule of
+the candidate filter holds (pins fit, keep-outs, corner clearance, reach), so
+the normal stays continuous. Each step solves the linearised problem as an
+LP (HiGHS) inside a trust region (sequential linear programming): exact for
+a max-min of linear pieces, and deterministic whatever the BLAS thread
+count, which a quasi-Newton SQP (SLSQP) is not. The gradient of every facet distance follows
+from the inverse augmented matrix by a rank-one identity; only the derivative
+of a wrench along the outline is a finite difference (1/100 spacing) of the
+geometry. The result is checked with the same filter and pin spacing and kept
+only when it is feasible and better; otherwise a shorter step toward it is
+tried, and at worst the grasp comes back unchanged.
+
+Variables are in units of the candidate spacing and the objective in units of
+the starting Q1, so a scaled, moved or mirrored copy of a part follows the same
+iterates.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .candidates import CandidateFilter, Candidates
+from .mechanics import FC_EPS, simplex_quality
+
+__all__ = ["epigraph_refine"]
+
+_REACH = 4.0  # how far (in candidate spacings) a contact may move per round
+_SAMPLES = 161  # feasibility samples across that reach
+
+
+def _feasible_interval(filt: CandidateFilter, cur: Candidates, i: int) -> tuple[float, float]:
+    """Offsets (in spacings) of the contiguous feasible stretch around contact i."""
+    u = np.linspace(-_REACH, _REACH, _SAMPLES)
+    lp = filt.part.links[int(cur.link[i])].loops[int(cur.loop[i])]
+    s = np.mod(cur.s[i] + filt.spacing * u, lp.length)
+    pts, nrm = lp.normals(s)
+    cand = Candidates(pts, nrm, np.full(len(s), cur.link[i]), np.full(len(s), cur.loop[i]), s)
+    ok = filt.mask(cand)
+    mid = _SAMPLES // 2
+    ok[mid] = True  # the contact itself was admitted by the same filter
+    lo = mid
+    while lo > 0 and ok[lo - 1]:
+        lo -= 1
+    hi = mid
+    while hi < _SAMPLES - 1 and ok[hi + 1]:
+        hi += 1
+    return float(u[lo]), float(u[hi])
+
+
+def _contacts(filt: CandidateFilter, base: Candidates, u: np.ndarray) -> Candidates:
+    """The contacts of ``base`` moved by ``u`` spacings along their loops;
+    ``u (r, k)`` gives r moved copies, concatenated copy by copy."""
+    u = np.atleast_2d(u)
+    r, k = u.shape
+    s = base.s[None, :] + filt.spacing * u
+    pts = np.empty((r, k, 2))
+    nrm = np.empty((r, k, 2))
+    keys = base.link.astype(np.int64) * 100003 + base.loop
+    for key in np.unique(keys):  # one call per loop touched, vectorized over contacts
+        sel = np.nonzero(keys == key)[0]
+        lp = filt.part.links[int(base.link[sel[0]])].loops[int(base.loop[sel[0]])]
+        ss = np.mod(s[:, sel], lp.length)
+        p, n = lp.normals(ss.ravel())
+        pts[:, sel] = p.reshape(r, len(sel), 2)
+        nrm[:, sel] = n.reshape(r, len(sel), 2)
+        s[:, sel] = ss
+    return Candidates(pts.reshape(-1, 2), nrm.reshape(-1, 2), np.tile(base.link, r),
+                      np.tile(base.loop, r), s.ravel())
+
+
+def _facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Facet distances ``d (k,)`` and inverse augmented matrix of a simplex."""
+    k = len(W)
+    try:
+        B = np.linalg.inv(np.vstack([W.T, np.ones(k)]))
+    except np.linalg.LinAlgError:
+        return None
+    if not np.all(np.isfinite(B)):
+        return None
+    return B[:, -1] / np.linalg.norm(B[:, :-1], axis=1), B
+
+
+def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
+    """Sequential linear programming with a trust region on the epigraph:
+    maximise t subject to ``d + J du >= t``, ``|du| <= r`` and the bounds; a
+    step is kept when the true min distance rises by at least a quarter of
+    the predicted rise, else r shrinks. (An LP step is exact for a max-min of
+    linearised distances; HiGHS is deterministic, unlike a quasi-Newton SQP
+    whose BLAS reductions change with the thread count.)"""
+    from scipy.optimize import linprog
+
+    k = len(bounds)
+    u = np.zeros(k)
+    r = 1.0
+    cur = evaluate(u)
+    if cur is None:
+        return u
+    c = np.zeros(k + 1)
+    c[k] = -1.0
+    for _ in range(maxiter):
+        d, J = cur
+        t0 = float(d.min())
+        A = np.hstack([-J, np.ones((k, 1))])  # t - J du <= d
+        lo = np.maximum(bounds[:, 0] - u, -r)
+        hi = np.minimum(bounds[:, 1] - u, r)
+        res = linprog(c, A_ub=A, b_ub=d, bounds=list(zip(lo, hi, strict=True)) + [(None, None)],
+                      method="highs")
+        if res.status != 0:
+            break
+        du = np.round(res.x[:k], 12)
+        predicted = float(res.x[k]) - t0
+        if predicted <= 1e-9:
+            break
+        nxt = evaluate(u + du)
+        actual = -np.inf if nxt is None else float(nxt[0].min()) - t0
+        if actual >= 0.25 * predicted:
+            u, cur = u + du, nxt
+            if actual >= 0.75 * predicted:
+                r = min(2.0 * r, 8.0)
+        else:
+            r /= 4.0
+            if r < 1e-6:
+                break
+    return u
+
+
+def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
+                    wrench_of: Callable[[Candidates], np.ndarray], pin_dist: float,
+                    diameter: float, sense: float = 1.0,
+                    rounds: int = 2,
+                    maxiter: int = 30) -> tuple[Candidates, float, int]:
+    """Move all contacts at once to raise Q1 (see the module docstring).
+
+    Returns the refined contacts, their Q1 (closed form) and the number of
+    accepted rounds. Never returns a lower Q1 than the input's. ``sense``
+    (+1 or -1, the sign of the canonical frame's determinant) orients every
+    variable so that a mirrored copy of the part, whose outlines run the
+    other way, follows the same iterates.
+    """
+
+    k = len(chosen)
+    current = chosen
+    q = simplex_quality(wrench_of(current))
+    accepted = 0
+    if q <= FC_EPS:
+        return current, q, 0
+    h = 1e-2  # finite-difference step of the geometry, in spacings: coarse, so the
+    # derivative taken from rounded canonical wrenches is the same for a moved copy
+    lim = max(pin_dist, 1e-9) ** 2
+    for _ in range(rounds):
+        base = current
+        q0 = float(f"{q:.10g}")  # a scale only; rounded against last-bit noise
+        bounds = [tuple(sorted((sense * lo, sense * hi)))
+                  for lo, hi in (_feasible_interval(filt, base, i) for i in range(k))]
+
+        def evaluate(u, base=base, q0=q0):
+            """Facet distances (over q0) and their gradients in u."""
+            both = _contacts(filt, base, sense * np.stack([u, u + h]))
+            W = wrench_of(both.take(np.arange(k)))
+            fb = _facets(W)
+            if fb is None:
+                return None
+            d, B = fb
+            dW = (wrench_of(both.take(np.arange(k, 2 * k))) - W) / h
+            # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
+            Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
+            G = B[:, :-1]
+            gn = np.linalg.norm(G, axis=1)
+            dlam = -Y * B[None, :, -1]  # (j, i)
+            dg = -Y[:, :, None] * G[None, :, :]  # (j, i, m)
+            dd = dlam / gn[:, None] - (B[:, -1] / gn ** 3)[:, None] * np.einsum(
+                "jm,jim->ji", G, dg)
+            # rounded, so that last-bit noise (BLAS threads, a moved copy) cannot
+            # steer the iterates elsewhere
+            return np.round(d / q0, 10), np.round(dd / q0, 8)
+
+        target = _slp(evaluate, np.array(bounds), maxiter)
+        improved = False
+        for alpha in (1.0, 0.5, 0.25, 0.125):
+            trial = _contacts(filt, base, sense * alpha * target)
+            if not filt.mask(trial).all():
+                continue
+            c = trial.pin_centers(diameter)
+            d2 = np.einsum("ijd,ijd->ij", c[:, None] - c[None], c[:, None] - c[None])
+            if np.any(d2[np.triu_indices(k, 1)] < lim):
+                continue
+            q_new = simplex_quality(wrench_of(trial))
+            if q_new > q * (1.0 + 1e-9):
+                current, q, improved = trial, q_new, True
+                break
+        if not improved:
+            break
+        accepted += 1
+        if q < q0 * (1.0 + 1e-6):
+            break
+    return current, q, accepted
