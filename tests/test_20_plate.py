@@ -142,10 +142,14 @@ def test_preload_and_reactions_equal_an_independent_lp(plated):
     W = result.wrenches()
     ids = [lc.id for lc in result.locators]
     c = ids.index(clamp["locator"])
-    load = np.array(clamp["load"])
+    # the exact (unrounded) load and preload agree with the LP to solver precision;
+    # result.json's 6-decimal copies agree to their rounding
+    exact = result.plate.clamp
+    load = np.array(exact.load)
     P, f = lp_preload(W, c, load)
-    assert clamp["preload"] == pytest.approx(P, rel=1e-6, abs=1e-6)
-    assert clamp["preload"] == pytest.approx(null_space_preload(W, c, load), rel=1e-6, abs=1e-6)
+    assert exact.preload == pytest.approx(P, rel=1e-6, abs=1e-6)
+    assert exact.preload == pytest.approx(null_space_preload(W, c, load), rel=1e-6, abs=1e-6)
+    assert clamp["preload"] == pytest.approx(P, rel=1e-5, abs=1e-5)
     fixed = [i for i in ids if i != clamp["locator"]]
     assert list(clamp["reactions"]) == fixed
     # the reactions balance the load with that preload, all >= 0, one of them 0

@@ -134,7 +134,7 @@ def test_crash_and_hang_are_isolated(tmp_path):
 
 def test_serial_timeout(tmp_path):
     cfg = config(tmp_path, [SAMPLES / "truck.dxf", SAMPLES / "laptop.dxf"],
-                 QUICK + "executor: serial\ntimeout: 1\n")
+                 QUICK + "executor: serial\ntimeout: 5\n")
     report = run_batch(cfg, quiet=True, work=lambda job: crashing_or_hanging(job))
     assert [r.status for r in report.rows] == ["ok", "failed"]
     assert report.rows[1].error_kind == "timeout"

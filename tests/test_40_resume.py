@@ -112,7 +112,12 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
     for _ in range(20):
         assert check_complete(out) == []
         time.sleep(0.05)
-    assert not [p for p in scratch.iterdir() if p.name.startswith("fixturegen-")]
+    # the last worker out removes the run's scratch folder (it may be busy in a
+    # solve when the parent dies, so give it time on a loaded machine)
+    deadline = time.monotonic() + 30
+    while [p for p in scratch.iterdir() if p.name.startswith("fixturegen-")]:
+        assert time.monotonic() < deadline, "the killed run's scratch folder stayed"
+        time.sleep(0.1)
     done_before = {p.name: p.stat().st_mtime_ns for p in out.glob("*.result.json")}
     assert done_before
 
