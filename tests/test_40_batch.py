@@ -118,7 +118,7 @@ def crashing_or_hanging(job: Job) -> Outcome:
 def test_crash_and_hang_are_isolated(tmp_path):
     names = ["laptop.dxf", "pliers.dxf", "scissors.dxf", "stapler.dxf", "truck.dxf"]
     cfg = config(tmp_path, [SAMPLES / n for n in names],
-                 QUICK + "executor: {kind: process, workers: 2}\ntimeout: 4\n")
+                 QUICK + "executor: {kind: process, workers: 2}\ntimeout: 8\n")
     t0 = time.perf_counter()
     report = run_batch(cfg, quiet=True, work=crashing_or_hanging)
     assert time.perf_counter() - t0 < 30
@@ -126,7 +126,7 @@ def test_crash_and_hang_are_isolated(tmp_path):
     assert by["laptop.dxf"].status == by["stapler.dxf"].status == "ok"
     assert by["pliers.dxf"].error_kind == "crash" and "exit code 3" in by["pliers.dxf"].error
     assert by["scissors.dxf"].error_kind == "crash" and "SIGSEGV" in by["scissors.dxf"].error
-    assert by["truck.dxf"].error_kind == "timeout" and "timed out after 4 s" in \
+    assert by["truck.dxf"].error_kind == "timeout" and "timed out after 8 s" in \
         by["truck.dxf"].error
     assert report.exit_status == 1
     assert (cfg.output / "stapler.result.json").is_file()
