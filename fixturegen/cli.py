@@ -288,6 +288,8 @@ def _cmd_run(args, out) -> int:
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, old)
+    if not args.quiet:
+        print(report.final_line(), file=sys.stderr, flush=True)
     return report.exit_status
 
 

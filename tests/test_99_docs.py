@@ -66,9 +66,10 @@ def test_the_pages_the_contracts_need_are_there():
 
 
 def test_every_error_kind_written_is_documented():
-    source = (ROOT / "fixturegen" / "batch.py").read_text(encoding="utf-8")
+    source = "\n".join(p.read_text(encoding="utf-8")
+                       for p in sorted((ROOT / "fixturegen" / "batch").rglob("*.py")))
     kinds = set(re.findall(r'kind="(\w+)"', source)) | set(
-        re.findall(r'_failed\(job, "(\w+)"', source)) | set(
+        re.findall(r'failed\(job, "(\w+)"', source)) | set(
         re.findall(r'"(\w+)" if isinstance\(exc', source))
     kinds |= set(re.findall(r'else "(\w+)"\)', source))
     assert {"import", "solve", "timeout", "crash", "internal", "error"} <= kinds

@@ -1,0 +1,35 @@
+"""Production runs: many drawings, each isolated, outputs written atomically.
+
+The pipeline of one part (import -> solve -> reporters) runs in a *worker*
+(this process, a worker process or a dask task) that never touches the output
+folder: it gets the drawing's bytes, writes the reports into a private scratch
+folder and sends their bytes back. Only the driver writes outputs, each one
+through :mod:`fixturegen.atomic`, the part's ``result.json`` last. So
+
+- a crashed, hung or killed worker can never leave a half-written output;
+- an abandoned task (a dask part past its timeout) can never write late;
+- a dask cluster needs no filesystem shared with this machine.
+
+``result.json`` of a finished part carries ``input_sha256`` and ``config_hash``;
+``resume`` skips a part whose drawing and effective settings still match them.
+
+The modules: :mod:`.jobs` (what a run is made of), :mod:`.worker` (one part),
+:mod:`.executors` (where parts run), :mod:`.output` (the output folder's
+guards), :mod:`.resume`, :mod:`.summary`, :mod:`.progress`, :mod:`.run` (the
+driver).
+"""
+
+from __future__ import annotations
+
+from .executors import EXECUTORS, Executor, Resources, default_memory_mb
+from .jobs import Done, Job, Outcome, Work, plan, read_drawing
+from .jobs import suffixes as _suffixes
+from .output import check_output_folder, output_lock
+from .run import BatchReport, run_batch
+from .summary import SUMMARY_SCHEMA, TIMING_FIELDS, Row, strip_timing
+from .worker import limit_memory, part_scratch, run_part, warm_up
+
+__all__ = ["Job", "Outcome", "Row", "BatchReport", "plan", "run_batch", "run_part",
+           "TIMING_FIELDS", "SUMMARY_SCHEMA", "strip_timing", "part_scratch", "output_lock",
+           "check_output_folder", "read_drawing", "EXECUTORS", "Executor", "Resources",
+           "Work", "Done", "default_memory_mb", "limit_memory", "warm_up", "_suffixes"]

@@ -1,0 +1,235 @@
+"""The ``process`` executor: a pool of reused worker processes.
+
+Unlike ``concurrent.futures.ProcessPoolExecutor``, one worker can be killed
+(its part timed out) or can die (segfault, ``os._exit``) without breaking
+the parts running in the others: that part is recorded as failed and a fresh
+worker takes its place. Each worker has a memory limit.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import os
+import signal
+import sys
+import time
+import warnings
+from collections import deque
+from collections.abc import Sequence
+from pathlib import Path
+
+from ...errors import FixturegenError
+from ..jobs import Done, Job, Work, failed, with_data
+from ..worker import limit_memory, out_of_memory, warm_up
+from .base import Resources, cores
+
+
+def _set_parent_death_signal() -> None:
+    """Linux: get SIGTERM when the parent dies, so a killed run stops its workers."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except Exception:  # noqa: BLE001 - best effort; EOF on the pipe also stops a worker
+        pass
+
+
+def _worker_main(conn, work: Work, memory_mb: int | None = None) -> None:
+    """A worker process: take a job, send its outcome, until told to stop."""
+    _set_parent_death_signal()
+    limit_memory(memory_mb)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's business
+    # SIGTERM unwinds (finally blocks remove scratch files) instead of dying mid-write.
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    warnings.simplefilter("ignore", RuntimeWarning)  # numeric noise of a bad drawing
+    warm_up()
+    try:
+        _serve(conn, work)
+    finally:  # the parent died (SIGTERM): the last worker out removes the run's scratch
+        root = _LAST_SCRATCH_ROOT
+        if root:
+            with contextlib.suppress(OSError):
+                os.rmdir(root)
+
+
+_LAST_SCRATCH_ROOT: str | None = None
+
+
+def _serve(conn, work: Work) -> None:
+    global _LAST_SCRATCH_ROOT
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            _LAST_SCRATCH_ROOT = None  # a normal end: the parent removes it
+            return
+        if job.scratch:
+            _LAST_SCRATCH_ROOT = str(Path(job.scratch).parent)
+        t0 = time.perf_counter()
+        try:
+            outcome = work(job)
+        except MemoryError:  # the part took more than the limit; the worker goes on
+            outcome = out_of_memory(job, time.perf_counter() - t0)
+        try:
+            conn.send(outcome)
+        except (BrokenPipeError, EOFError, OSError):
+            return
+        except Exception as exc:  # noqa: BLE001 - e.g. a result that does not pickle
+            conn.send(dataclasses.replace(outcome, result=None, trace=repr(exc)))
+
+
+def _mp_context():
+    import multiprocessing as mp
+
+    methods = mp.get_all_start_methods()
+    if "forkserver" in methods:
+        ctx = mp.get_context("forkserver")
+        # Workers fork from a server that has the heavy modules imported already,
+        # so starting (or replacing) one costs milliseconds, not a second.
+        ctx.set_forkserver_preload(["fixturegen.batch.worker", "fixturegen.solver",
+                                    "fixturegen.importers.dxf", "fixturegen.reporters.json",
+                                    "fixturegen.reporters.dxf", "fixturegen.reporters.pdf",
+                                    "fixturegen.plate", "fixturegen.reporters.plate",
+                                    "fixturegen.reporters.template"])
+        return ctx
+    return mp.get_context("spawn")
+
+
+_BLAS_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+@contextlib.contextmanager
+def _one_blas_thread():
+    """Workers are the parallelism: a BLAS thread pool in each would only
+    oversubscribe the cores."""
+    saved = {k: os.environ.get(k) for k in _BLAS_ENV}
+    for k in _BLAS_ENV:
+        os.environ.setdefault(k, "1")
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+class _Worker:
+    def __init__(self, ctx, work: Work, memory_mb: int | None = None) -> None:
+        self.conn, child = ctx.Pipe(duplex=True)
+        self.proc = ctx.Process(target=_worker_main, args=(child, work, memory_mb), daemon=True,
+                                name="fixturegen-worker")
+        self.proc.start()
+        child.close()
+        self.job: Job | None = None
+        self.started = 0.0
+
+    def stop(self, kill: bool = False) -> None:
+        if kill:
+            self.proc.kill()
+        else:
+            try:
+                self.conn.send(None)
+            except OSError:
+                pass
+        self.proc.join(timeout=None if kill else 5)
+        if self.proc.is_alive():
+            self.proc.kill()
+            self.proc.join()
+        self.conn.close()
+
+
+def _crash_message(exitcode: int | None) -> str:
+    if exitcode is not None and exitcode < 0:
+        try:
+            name = signal.Signals(-exitcode).name
+        except ValueError:
+            name = f"signal {-exitcode}"
+        return f"worker process crashed ({name}) while processing this part"
+    return f"worker process exited unexpectedly (exit code {exitcode}) while processing this part"
+
+
+def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
+                resources: Resources) -> None:
+    """A pool of reused worker processes, one part per worker at a time."""
+    from multiprocessing.connection import wait
+
+    pending = deque(jobs)
+    if not pending:
+        return
+    ctx = _mp_context()
+    memory_mb = resources.memory_per_worker()
+    n = max(1, min(resources.workers or cores(), len(pending)))
+    with _one_blas_thread():  # the forkserver (and so every worker) inherits it
+        pool = [_Worker(ctx, work, memory_mb) for _ in range(n)]
+    dead_at_start = 0
+    try:
+        while True:
+            for i, w in enumerate(pool):
+                if w.job is None and pending:
+                    loaded = with_data(pending[0], done)
+                    if loaded is None:
+                        pending.popleft()
+                        continue
+                    job = loaded
+                    try:
+                        w.conn.send(job)
+                    except OSError:  # the worker died before it took any part
+                        w.proc.join(timeout=5)
+                        dead_at_start += 1
+                        if dead_at_start > 2 * n:
+                            raise FixturegenError(
+                                "worker processes die at start-up ("
+                                + _crash_message(w.proc.exitcode).split(" while ")[0]
+                                + "); try 'executor: serial'") from None
+                        w.stop(kill=True)
+                        pool[i] = _Worker(ctx, work, memory_mb)
+                        continue
+                    pending.popleft()
+                    w.job, w.started = dataclasses.replace(job, data=None), time.perf_counter()
+            busy = [w for w in pool if w.job is not None]
+            if not busy:
+                if pending:  # every worker was replaced this round: hand out again
+                    continue
+                break
+            wait_for = None
+            if timeout is not None:
+                wait_for = max(0.0, min(w.started + timeout for w in busy) - time.perf_counter())
+            ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy],
+                             timeout=wait_for))
+            for i, w in enumerate(pool):
+                if w.job is None:
+                    continue
+                job, elapsed = w.job, time.perf_counter() - w.started
+                outcome = None
+                if w.conn in ready:
+                    try:
+                        outcome = w.conn.recv()
+                    except (EOFError, OSError):
+                        outcome = None
+                if outcome is not None:
+                    w.job = None
+                    done(outcome)
+                    continue
+                if w.conn in ready or w.proc.sentinel in ready:
+                    w.proc.join(timeout=5)
+                    message = _crash_message(w.proc.exitcode)
+                    w.stop(kill=True)
+                    pool[i] = _Worker(ctx, work, memory_mb)
+                    done(failed(job, "crash", message, elapsed))
+                elif timeout is not None and elapsed >= timeout:
+                    w.stop(kill=True)
+                    pool[i] = _Worker(ctx, work, memory_mb)
+                    done(failed(job, "timeout", f"timed out after {timeout:g} s "
+                                                 "(the worker was stopped)", elapsed))
+    finally:
+        for w in pool:
+            w.stop(kill=w.job is not None)
+

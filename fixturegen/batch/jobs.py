@@ -1,0 +1,155 @@
+"""What a run is made of: one job per input, what a worker sends back for it.
+
+Jobs carry everything a worker needs (settings, formats, the drawing's bytes),
+so a worker in another process or on another machine looks nothing up.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from .. import __version__
+from ..config import PartSettings, RunConfig, display_path, plain_name, printable, settings_hash
+from ..errors import ConfigError, LimitExceeded
+
+# Outputs the default reporters write, for sweeping stale temporary files.
+SUFFIX_BY_NAME = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf",
+                  "plate": ".plate.dxf", "template": ".template.pdf"}
+
+
+@dataclass(frozen=True)
+class Job:
+    """One part to process: everything a worker needs, nothing it must look up.
+
+    ``data`` is the drawing's bytes (filled in just before dispatch, so a
+    long run does not hold every drawing in memory).
+    """
+
+    index: int
+    source: str  # as shown to the user: relative to the config's folder
+    path: str  # absolute path of the drawing
+    stem: str  # output name stem, e.g. "pliers"
+    settings: PartSettings
+    formats: tuple[str, ...]
+    config_hash: str
+    want_result: bool = False
+    data: bytes | None = None
+    scratch: str | None = None  # private folder of this part, owned (and removed) by the run
+
+    def sheet_part(self, k: int) -> Job:
+        """The job of part ``k`` of a sheet (``parts: each``): outputs ``{stem}-{k}.*``."""
+        return dataclasses.replace(self, stem=f"{self.stem}-{k}")
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a worker sends back for one part.
+
+    ``files``: (file name, bytes) per reporter, ``result.json`` last.
+    ``kind``: why a part failed (docs/result-json.md lists every ``error_kind``).
+    """
+
+    index: int
+    ok: bool
+    seconds: float
+    error: str | None = None
+    kind: str | None = None
+    files: tuple[tuple[str, bytes], ...] = ()
+    links: int | None = None
+    quality_initial: float | None = None
+    quality: float | None = None
+    input_sha256: str = ""
+    result: Any = None  # the Result object, for summary thumbnails
+    trace: str | None = None
+    clamp: str | None = None  # the clamp locator and its preload (N), docs/plate.md
+    preload: float | None = None
+    part: int | None = None  # k of ``{stem}-{k}`` for one part of a sheet (parts: each)
+    parts: tuple[Outcome, ...] = ()  # a sheet read with parts: each: one per part
+
+
+Work = Callable[[Job], Outcome]
+Done = Callable[[Outcome], None]
+
+
+def sha256(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def failed(job: Job, kind: str, message: str, seconds: float) -> Outcome:
+    return Outcome(index=job.index, ok=False, seconds=seconds, error=message, kind=kind)
+
+
+def unreadable(exc: OSError) -> str:
+    return f"cannot read the drawing: {exc.strerror or type(exc).__name__}"
+
+
+def read_drawing(path: str | os.PathLike) -> bytes:
+    """The drawing's bytes; a file past ``limits.MAX_DRAWING_BYTES`` is refused
+    before it is read (OSError when it cannot be read at all)."""
+    from .. import limits
+
+    with open(path, "rb") as fh:
+        size = os.fstat(fh.fileno()).st_size
+        if size > limits.MAX_DRAWING_BYTES:
+            raise LimitExceeded(f"the drawing is {size / 1e6:.3g} MB, more than "
+                                f"{limits.MAX_DRAWING_BYTES / 1e6:g} MB (limit "
+                                "MAX_DRAWING_BYTES)")
+        return fh.read(limits.MAX_DRAWING_BYTES + 1)
+
+
+def with_data(job: Job, done: Done) -> Job | None:
+    """The job with its drawing's bytes; None (the part recorded as failed) when the
+    drawing cannot be read any more (unreadable, vanished, a folder now)."""
+    try:
+        return dataclasses.replace(job, data=read_drawing(job.path))
+    except OSError as exc:
+        done(failed(job, "input", unreadable(exc), 0.0))
+        return None
+    except LimitExceeded as exc:
+        done(failed(job, "import", exc.detail, 0.0))
+        return None
+
+
+def suffixes(formats: Sequence[str]) -> dict[str, str]:
+    """Reporter name -> output suffix, without importing the reporters when the
+    built-in names are used."""
+    out = {}
+    unknown = [f for f in formats if f not in SUFFIX_BY_NAME]
+    if unknown:
+        from ..plugins import reporters
+
+        for rep in reporters(unknown):
+            out[rep.name] = rep.suffix
+    for f in formats:
+        out.setdefault(f, SUFFIX_BY_NAME.get(f, ""))
+    return out
+
+
+def plan(config: RunConfig) -> list[Job]:
+    """One job per input, in sorted input order; output names checked for clashes."""
+    jobs: list[Job] = []
+    seen: dict[str, str] = {}
+    for i, path in enumerate(config.inputs):
+        source = printable(display_path(path, config.base_dir))
+        stem = config.naming.format(stem=path.stem, name=path.name, parent=path.parent.name)
+        try:
+            plain_name(stem)
+        except ValueError as exc:
+            raise ConfigError(f"{config.path or 'config'}: naming: for input {source} it "
+                              f"{exc}") from None
+        if stem.lower() in seen:
+            raise ConfigError(f"{config.path or 'config'}: inputs {seen[stem.lower()]} and "
+                              f"{source} would both write {stem}.* into the output folder "
+                              "(set naming: \"{parent}_{stem}\")")
+        seen[stem.lower()] = source
+        settings = config.settings_for(path)
+        jobs.append(Job(index=i, source=source, path=str(path), stem=stem, settings=settings,
+                        formats=config.formats,
+                        config_hash=settings_hash(settings, config.formats, __version__),
+                        want_result=config.summary_pdf and config.thumbnails))
+    return jobs

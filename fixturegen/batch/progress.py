@@ -1,0 +1,48 @@
+"""Progress of a run as it goes: a tqdm bar on a terminal, one plain line per
+part otherwise (logs, CI), so a long run shows where it is either way."""
+
+from __future__ import annotations
+
+from typing import TextIO
+
+from .summary import Row
+
+
+class Progress:
+    """tqdm on a terminal, one plain line per part otherwise (logs, CI)."""
+
+    def __init__(self, total: int, stream: TextIO, quiet: bool, verbose: bool) -> None:
+        self.total, self.stream, self.quiet, self.verbose = total, stream, quiet, verbose
+        self.count = 0
+        self.bar = None
+        if not quiet and total and getattr(stream, "isatty", lambda: False)():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, file=stream, unit="part", dynamic_ncols=True)
+
+    def log(self, text: str) -> None:
+        if self.quiet:
+            return
+        if self.bar is not None:
+            self.bar.write(text, file=self.stream)
+        else:
+            print(text, file=self.stream, flush=True)
+
+    def part(self, row: Row) -> None:
+        self.count += 1
+        if row.status == "ok":
+            text = (f"[{self.count}/{self.total}] ok     {row.source}  Q1 {row.quality:.4g}"
+                    f"  ({row.seconds:.2f} s{', resumed' if row.resumed else ''})")
+        else:
+            text = f"[{self.count}/{self.total}] FAILED {row.source}: {row.error}"
+        if self.bar is not None:
+            if row.status != "ok" or self.verbose:
+                self.bar.write(text, file=self.stream)
+            self.bar.update(1)
+        elif not self.quiet:
+            print(text, file=self.stream, flush=True)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
