@@ -4,6 +4,7 @@ and hanging parts, and the same result.json from every executor."""
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import os
 import time
@@ -181,3 +182,63 @@ def test_strip_timing_removes_only_timing():
     assert strip_timing(doc) == {"search": {"seed": 0}, "parts": [{"source": "a"}],
                                  "quality": {"seconds": 5}, "links": [{"seconds": 4}]}
     assert ("search", "seconds") in TIMING_FIELDS
+
+
+# ---------------------------------------------------------------- the executor protocol
+
+def test_every_executor_kind_of_the_config_is_a_registered_executor(tmp_path):
+    from fixturegen.batch import EXECUTORS
+
+    assert set(EXECUTORS) == {"serial", "process", "dask"}
+    for kind in EXECUTORS:
+        assert config(tmp_path, [SAMPLES / "laptop.dxf"], f"executor: {kind}\n"
+                      ).executor.kind == kind
+
+
+def test_the_driver_runs_any_registered_executor(tmp_path, monkeypatch):
+    """An executor is one function in the registry: a new one (here: the parts in
+    reverse order, in this process) gets the same jobs, resources and ``done``,
+    and the rows still come out in input order with their outputs written."""
+    from fixturegen.batch import EXECUTORS
+
+    seen = {}
+
+    def backwards(jobs, work, timeout, done, resources):
+        seen.update(resources=resources, timeout=timeout, stems=[j.stem for j in jobs])
+        for job in reversed(jobs):
+            done(work(dataclasses.replace(job, data=Path(job.path).read_bytes())))
+
+    monkeypatch.setitem(EXECUTORS, "backwards", backwards)
+    names = ["laptop.dxf", "truck.dxf", "bad/cycle.dxf"]
+    cfg = config(tmp_path, [SAMPLES / n for n in names],
+                 QUICK + "timeout: 30\nexecutor: {kind: process, memory_mb: 512}\n")
+    report = run_batch(cfg, quiet=True, executor="backwards", workers=3)
+    assert seen["stems"] == ["cycle", "laptop", "truck"] and seen["timeout"] == 30
+    assert seen["resources"].workers == 3 and seen["resources"].memory_mb == 512
+    assert [Path(r.source).stem for r in report.rows] == seen["stems"]
+    assert [r.status for r in report.rows] == ["failed", "ok", "ok"]
+    assert (cfg.output / "truck.result.json").is_file()
+    assert not (cfg.output / "cycle.result.json").exists()
+
+
+def test_run_batch_reports_and_the_cli_prints_the_final_line(tmp_path):
+    import io
+    import subprocess
+    import sys
+
+    cfg = config(tmp_path, [SAMPLES / "laptop.dxf"], QUICK + "executor: serial\n")
+    stream = io.StringIO()
+    report = run_batch(cfg, stream=stream)
+    assert stream.getvalue().startswith("[1/1] ok     ") and "laptop.dxf  Q1 " in stream.getvalue()
+    assert "summary:" not in stream.getvalue()  # the caller prints the end of the run
+    line = report.final_line()
+    assert line.startswith("1 parts: 1 ok, 0 failed in ") and line.endswith(
+        f"summary: {cfg.output / 'summary.json'}")
+    r = subprocess.run([sys.executable, "-m", "fixturegen", "run", str(cfg.path)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.splitlines()[-1].startswith("1 parts: 1 ok, 0 failed in ")
+    assert r.stderr.splitlines()[-1].endswith("summary.json")
+    quiet = subprocess.run([sys.executable, "-m", "fixturegen", "run", "-q", str(cfg.path)],
+                           capture_output=True, text=True, timeout=120)
+    assert quiet.returncode == 0 and quiet.stderr == "" and quiet.stdout == ""
