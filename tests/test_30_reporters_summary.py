@@ -28,8 +28,9 @@ def test_summary_lists_parts_and_errors(tmp_path):
              "of this outline do not meet within the join tolerance of 0.01 mm")
     rows.append({"source": "drawings/broken.dxf", "status": "failed", "links": None,
                  "quality_initial": None, "quality": None, "seconds": 0.02, "error": error})
-    rows.append({"source": "drawings/later.dxf", "status": "skipped", "links": 2,
-                 "quality_initial": None, "quality": None, "seconds": None, "error": None})
+    rows.append({"source": "drawings/later.dxf", "status": "ok", "links": 2,
+                 "quality_initial": 0.05, "quality": 0.1, "seconds": 1.5, "error": None,
+                 "resumed": True})
     out = tmp_path / "summary.pdf"
     write_summary_pdf(rows, out, title="Run 42", thumbnails=True)
     text = _flat(" ".join(p.extract_text() for p in PdfReader(out).pages))
@@ -39,7 +40,8 @@ def test_summary_lists_parts_and_errors(tmp_path):
     assert f"{rows[1]['quality']}" in text
     assert "preload N" in text and "L3" in text
     assert f"{12.345:.1f}" in text and f"{12.345 * 3:.1f}" in text  # each part's own preload
-    assert "1 failed" in text and "Run 42" in text
+    assert "4 parts: 3 ok, 1 failed, 1 resumed." in text and "Run 42" in text
+    assert text.count("resumed") == 2 and "skipped" not in text
     assert not list(tmp_path.glob(".*.tmp"))
 
 

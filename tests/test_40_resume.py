@@ -125,7 +125,41 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
     _, err = resumed.communicate(timeout=60)
     assert resumed.returncode == 1, err.decode()
     assert "resumed" in err.decode()
+    assert f", {len(done_before)} resumed in " in err.decode()
     for name, mtime in done_before.items():  # finished parts were skipped, not redone
         assert (out / name).stat().st_mtime_ns == mtime
     assert check_complete(out) == []
     assert outputs(out) == outputs(ref_cfg.parent / "out")
+
+
+def _serial_config(folder: Path, extra: str = ""):
+    from fixturegen.config import parse_config
+
+    folder.mkdir(exist_ok=True)
+    path = folder / "production.yaml"
+    text = run_config_text([SAMPLES / "laptop.dxf", SAMPLES / "truck.dxf"],
+                           "executor: serial\n" + extra)
+    path.write_text(text, encoding="utf-8")
+    return parse_config(text, name=str(path), base_dir=folder, path=path)
+
+
+def test_a_resumed_part_is_counted_in_the_report_and_summary_pdf(tmp_path):
+    from pypdf import PdfReader
+
+    from fixturegen.batch import run_batch
+
+    cfg = _serial_config(tmp_path)
+    first = run_batch(cfg, quiet=True)
+    assert (first.resumed, first.ran) == (0, 2)
+    assert "resumed" not in first.final_line().split("summary:")[0]
+    again = run_batch(cfg, quiet=True, resume=True)
+    assert (again.resumed, again.ran) == (2, 0)
+    assert [r.status for r in again.rows] == ["ok", "ok"] and all(r.resumed for r in again.rows)
+    assert ", 2 resumed in " in again.final_line()
+    text = " ".join(" ".join(p.extract_text() for p in PdfReader(cfg.output / "summary.pdf")
+                             .pages).split())
+    assert "2 parts: 2 ok, 0 failed, 2 resumed." in text
+    assert text.count("resumed") == 3  # the header and each part's status
+    doc = json.loads((cfg.output / "summary.json").read_text())
+    assert [p["status"] for p in doc["parts"]] == ["ok", "ok"]
+

@@ -36,8 +36,8 @@ class BatchReport:
     rows: tuple[Row, ...]
     output: Path
     seconds: float
-    skipped: int = 0
-    ran: int = 0  # inputs processed by this run (not resumed)
+    resumed: int = 0  # inputs done by an earlier run and kept (``--resume``)
+    ran: int = 0  # inputs processed by this run
 
     @property
     def failed(self) -> tuple[Row, ...]:
@@ -52,7 +52,7 @@ class BatchReport:
         n_fail = len(self.failed)
         rate = self.ran / self.seconds if self.seconds > 0 else math.inf
         return (f"{len(self.rows)} parts: {len(self.rows) - n_fail} ok, {n_fail} failed"
-                f"{f', {self.skipped} resumed' if self.skipped else ''}"
+                f"{f', {self.resumed} resumed' if self.resumed else ''}"
                 f" in {self.seconds:.1f} s ({rate:.1f} parts/s); summary: "
                 f"{self.output / 'summary.json'}")
 
@@ -130,7 +130,8 @@ def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: boo
             summary_pdf(ordered, output / "summary.pdf", config)
         except Exception as exc:  # noqa: BLE001 - the per-part outputs are what matter
             progress.log(f"summary.pdf not written: {type(exc).__name__}: {exc}")
-    return BatchReport(ordered, output, seconds, skipped=len(jobs) - len(todo), ran=len(todo))
+    return BatchReport(ordered, output, seconds, resumed=len(jobs) - len(todo),
+                       ran=len(todo))
 
 
 def _write_part(output: Path, job: Job, sub: Outcome, by_name: dict[str, str]) -> Row:

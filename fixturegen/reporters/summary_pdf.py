@@ -17,7 +17,7 @@ from .pdf import MM, footer_painter, sheet_drawing
 
 __all__ = ["write_summary_pdf"]
 
-_STATUS_COLOURS = {"ok": "#1e7b1e", "failed": "#c00000", "skipped": "#8a6d00"}
+_STATUS_COLOURS = {"ok": "#1e7b1e", "failed": "#c00000"}
 
 
 def _num(v: Any) -> str:
@@ -29,10 +29,11 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
                       thumbnails: bool = True) -> None:
     """Write the summary of a production run.
 
-    rows: one mapping per part with ``source``, ``status`` (ok / failed /
-        skipped), ``links``, ``quality_initial``, ``quality``, ``seconds``,
-        ``error`` and optionally ``clamp`` and ``preload`` (the plate's clamp
-        locator and its force, N) and ``result`` (a Result, for the thumbnail).
+    rows: one mapping per part with ``source``, ``status`` (ok / failed),
+        ``links``, ``quality_initial``, ``quality``, ``seconds``, ``error`` and
+        optionally ``clamp`` and ``preload`` (the plate's clamp locator and its
+        force, N), ``resumed`` (true: done by an earlier run, kept by
+        ``--resume``) and ``result`` (a Result, for the thumbnail).
     thumbnails: draw each solved part with its pins in the first column.
     """
     from reportlab.lib.pagesizes import A4
@@ -44,6 +45,7 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
     cell = ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=10)
     err = ParagraphStyle("e", parent=cell, textColor="#900000", fontSize=7.5, leading=9)
     counts = {s: sum(1 for r in rows if r.get("status") == s) for s in _STATUS_COLOURS}
+    resumed = sum(1 for r in rows if r.get("resumed"))
     thumb_w, thumb_h = 34 * MM, 22 * MM
     header = ["part", "status", "links", "Q1 initial", "Q1 final", "clamp", "preload N",
               "seconds", "error"]
@@ -62,7 +64,8 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
         line: list[Any] = [
             Paragraph(escape(str(r.get("source", ""))), cell),
             Paragraph(f'<font color="{_STATUS_COLOURS.get(status, "#000000")}"><b>'
-                      f"{escape(status)}</b></font>", cell),
+                      f"{escape(status)}</b></font>"
+                      + ("<br/>resumed" if r.get("resumed") else ""), cell),
             _num(r.get("links")), _num(r.get("quality_initial")), _num(r.get("quality")),
             str(r.get("clamp") or ""),
             "" if r.get("preload") is None else f"{r['preload']:.1f}",
@@ -78,8 +81,8 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
             style.append(("BACKGROUND", (0, i), (-1, i), "#fbeaea"))
     table = Table(table_rows, colWidths=widths, repeatRows=1, hAlign="LEFT")
     table.setStyle(TableStyle(style))
-    summary = (f"{len(rows)} parts: {counts['ok']} ok, {counts['failed']} failed, "
-               f"{counts['skipped']} skipped. {report_date()}.")
+    summary = (f"{len(rows)} parts: {counts['ok']} ok, {counts['failed']} failed"
+               f"{f', {resumed} resumed' if resumed else ''}. {report_date()}.")
     out_path = Path(out_path)
     with atomic_path(out_path) as tmp:
         doc = SimpleDocTemplate(str(tmp), pagesize=A4, leftMargin=10 * MM,
