@@ -163,3 +163,25 @@ def test_a_resumed_part_is_counted_in_the_report_and_summary_pdf(tmp_path):
     doc = json.loads((cfg.output / "summary.json").read_text())
     assert [p["status"] for p in doc["parts"]] == ["ok", "ok"]
 
+
+def test_resume_without_the_json_report_is_refused_before_any_part_runs(tmp_path):
+    import pytest
+
+    from fixturegen.batch import run_batch
+    from fixturegen.errors import ConfigError
+
+    no_json = "report: {formats: [dxf], summary_pdf: false}\n"
+    cfg = _serial_config(tmp_path / "api", no_json + "resume: true\n")
+    with pytest.raises(ConfigError, match="resume needs the json report"):
+        run_batch(cfg, quiet=True)
+    assert not cfg.output.exists()
+    assert run_batch(cfg, quiet=True, resume=False).exit_status == 0  # fine without resume
+
+    cli = _serial_config(tmp_path / "cli", no_json)
+    r = subprocess.run([sys.executable, "-m", "fixturegen", "run", str(cli.path), "--resume"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and r.stdout == ""
+    assert len(r.stderr.splitlines()) == 1, r.stderr
+    assert r.stderr.startswith(f"{cli.path}: resume needs the json report")
+    assert "['dxf']" in r.stderr and "Traceback" not in r.stderr
+    assert not (cli.output / "laptop.fixture.dxf").exists()

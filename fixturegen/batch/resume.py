@@ -2,7 +2,8 @@
 
 A finished part's ``result.json`` carries ``input_sha256`` and
 ``config_hash``; the part is skipped when both still match and all its other
-outputs exist. Failed parts are always run again.
+outputs exist. Failed parts are always run again. Without the ``json``
+report there is nothing to compare, so resume is refused before any part runs.
 """
 
 from __future__ import annotations
@@ -11,8 +12,19 @@ import json
 from pathlib import Path
 from typing import Any
 
+from ..config import RunConfig
+from ..errors import ConfigError
 from .jobs import Job, read_drawing, sha256
 from .summary import Row
+
+
+def check_resumable(config: RunConfig) -> None:
+    """Resume reads each part's ``result.json``: refuse it (exit 2) when the run
+    does not write one, rather than silently redoing every part."""
+    if "json" not in config.formats:
+        raise ConfigError(f"{config.path or 'config'}: resume needs the json report, and "
+                          f"report.formats is {list(config.formats)}: add json to it, or "
+                          "run without --resume / resume: true")
 
 
 def resumable(job: Job, output: Path, suffixes: dict[str, str]) -> Row | None:

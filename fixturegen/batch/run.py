@@ -24,7 +24,7 @@ from .executors import EXECUTORS, Resources
 from .jobs import Job, Outcome, Work, failed, plan, suffixes
 from .output import check_output_folder, output_lock, remove_stale, sweep_temporaries
 from .progress import Progress
-from .resume import resumable
+from .resume import check_resumable, resumable
 from .summary import Row, row_of, summary_csv, summary_json, summary_pdf
 from .worker import run_part
 
@@ -69,6 +69,8 @@ def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | N
     t0 = time.perf_counter()
     stream = stream or sys.stderr
     resume = config.resume if resume is None else resume
+    if resume:
+        check_resumable(config)
     kind = executor or config.executor.kind
     resources = Resources(workers=workers or config.executor.workers,
                           memory_mb=config.executor.memory_mb,
