@@ -65,7 +65,8 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
             Paragraph(escape(str(r.get("source", ""))), cell),
             Paragraph(f'<font color="{_STATUS_COLOURS.get(status, "#000000")}"><b>'
                       f"{escape(status)}</b></font>"
-                      + ("<br/>resumed" if r.get("resumed") else ""), cell),
+                      + ('<br/><font size="6">resumed</font>' if r.get("resumed") else ""),
+                      cell),
             _num(r.get("links")), _num(r.get("quality_initial")), _num(r.get("quality")),
             str(r.get("clamp") or ""),
             "" if r.get("preload") is None else f"{r['preload']:.1f}",
