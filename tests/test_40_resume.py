@@ -160,6 +160,9 @@ def test_a_resumed_part_is_counted_in_the_report_and_summary_pdf(tmp_path):
                              .pages).split())
     assert "2 parts: 2 ok, 0 failed, 2 resumed." in text
     assert text.count("resumed") == 3  # the header and each part's status
+    for row in again.rows:  # the plate's clamp and preload, kept from the first run
+        assert row.clamp and row.preload
+        assert f"{row.clamp} {row.preload:.1f}" in text
     doc = json.loads((cfg.output / "summary.json").read_text())
     assert [p["status"] for p in doc["parts"]] == ["ok", "ok"]
 

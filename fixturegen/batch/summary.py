@@ -113,7 +113,8 @@ def summary_pdf(rows: Sequence[Row], target: Path, config: RunConfig) -> None:
         d = {"source": r.source if r.part is None else f"{r.source} part {r.part}",
              "status": r.status, "links": r.links,
              "quality_initial": r.quality_initial, "quality": r.quality,
-             "seconds": r.seconds, "error": r.error, "resumed": r.resumed}
+             "seconds": r.seconds, "error": r.error, "resumed": r.resumed,
+             "clamp": r.clamp, "preload": r.preload}
         if r.result_obj is not None:
             d["result"] = r.result_obj
         dict_rows.append(d)
