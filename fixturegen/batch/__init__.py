@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from .executors import EXECUTORS, Executor, Resources, default_memory_mb
 from .jobs import Done, Job, Outcome, Work, plan, read_drawing
-from .jobs import suffixes as _suffixes
+from .jobs import suffixes as _suffixes  # the name config.py imports
 from .output import check_output_folder, output_lock
 from .run import BatchReport, run_batch
 from .summary import SUMMARY_SCHEMA, TIMING_FIELDS, Row, strip_timing
