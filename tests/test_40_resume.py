@@ -125,7 +125,66 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
     _, err = resumed.communicate(timeout=60)
     assert resumed.returncode == 1, err.decode()
     assert "resumed" in err.decode()
+    assert f", {len(done_before)} resumed in " in err.decode()
     for name, mtime in done_before.items():  # finished parts were skipped, not redone
         assert (out / name).stat().st_mtime_ns == mtime
     assert check_complete(out) == []
     assert outputs(out) == outputs(ref_cfg.parent / "out")
+
+
+def _serial_config(folder: Path, extra: str = ""):
+    from fixturegen.config import parse_config
+
+    folder.mkdir(exist_ok=True)
+    path = folder / "production.yaml"
+    text = run_config_text([SAMPLES / "laptop.dxf", SAMPLES / "truck.dxf"],
+                           "executor: serial\n" + extra)
+    path.write_text(text, encoding="utf-8")
+    return parse_config(text, name=str(path), base_dir=folder, path=path)
+
+
+def test_a_resumed_part_is_counted_in_the_report_and_summary_pdf(tmp_path):
+    from pypdf import PdfReader
+
+    from fixturegen.batch import run_batch
+
+    cfg = _serial_config(tmp_path)
+    first = run_batch(cfg, quiet=True)
+    assert (first.resumed, first.ran) == (0, 2)
+    assert "resumed" not in first.final_line().split("summary:")[0]
+    again = run_batch(cfg, quiet=True, resume=True)
+    assert (again.resumed, again.ran) == (2, 0)
+    assert [r.status for r in again.rows] == ["ok", "ok"] and all(r.resumed for r in again.rows)
+    assert ", 2 resumed in " in again.final_line()
+    text = " ".join(" ".join(p.extract_text() for p in PdfReader(cfg.output / "summary.pdf")
+                             .pages).split())
+    assert "2 parts: 2 ok, 0 failed, 2 resumed." in text
+    assert text.count("resumed") == 3  # the header and each part's status
+    for row in again.rows:  # the plate's clamp and preload, kept from the first run
+        assert row.clamp and row.preload
+        assert f"{row.clamp} {row.preload:.1f}" in text
+    doc = json.loads((cfg.output / "summary.json").read_text())
+    assert [p["status"] for p in doc["parts"]] == ["ok", "ok"]
+
+
+def test_resume_without_the_json_report_is_refused_before_any_part_runs(tmp_path):
+    import pytest
+
+    from fixturegen.batch import run_batch
+    from fixturegen.errors import ConfigError
+
+    no_json = "report: {formats: [dxf], summary_pdf: false}\n"
+    cfg = _serial_config(tmp_path / "api", no_json + "resume: true\n")
+    with pytest.raises(ConfigError, match="resume needs the json report"):
+        run_batch(cfg, quiet=True)
+    assert not cfg.output.exists()
+    assert run_batch(cfg, quiet=True, resume=False).exit_status == 0  # fine without resume
+
+    cli = _serial_config(tmp_path / "cli", no_json)
+    r = subprocess.run([sys.executable, "-m", "fixturegen", "run", str(cli.path), "--resume"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and r.stdout == ""
+    assert len(r.stderr.splitlines()) == 1, r.stderr
+    assert r.stderr.startswith(f"{cli.path}: resume needs the json report")
+    assert "['dxf']" in r.stderr and "Traceback" not in r.stderr
+    assert not (cli.output / "laptop.fixture.dxf").exists()
