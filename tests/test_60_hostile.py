@@ -527,6 +527,21 @@ def test_annotated_dxf_is_byte_identical(tmp_path, capsys):
     assert doc.header["$FINGERPRINTGUID"] == doc.header["$FINGERPRINTGUID"].upper()
 
 
+def test_drawings_do_not_depend_on_the_hash_seed(tmp_path):
+    """Set iteration order changes with PYTHONHASHSEED; the bytes must not."""
+    import subprocess
+
+    cfg = _fast(tmp_path)
+    digests = []
+    for seed in ("1", "4"):
+        out = tmp_path / f"seed{seed}"
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        subprocess.run([sys.executable, "-m", "fixturegen", "solve", str(SAMPLES / "truck.dxf"),
+                        "--out", str(out), "--config", str(cfg), "-q"], env=env, check=True)
+        digests.append([(out / f"truck{s}").read_bytes() for s in (".fixture.dxf", ".plate.dxf")])
+    assert digests[0] == digests[1]
+
+
 def _fast(tmp_path: Path) -> Path:
     return write_config(tmp_path, "inputs: []\n" + FAST, name="fast.yaml")
 

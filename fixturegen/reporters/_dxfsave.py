@@ -6,6 +6,8 @@ ezdxf stamps every save with the time ($TDCREATE/$TDUPDATE), random GUIDs
 the time it was made; its fixed-metadata option writes constants instead.
 The option is process-global, so it is set under a lock and restored, and
 two reporters saving at once in threads cannot undo each other's setting.
+ezdxf also adds the CLASS definitions a version needs in the order of a
+Python set, which changes with the hash seed: they are written sorted.
 """
 
 from __future__ import annotations
@@ -37,6 +39,11 @@ def save_deterministic(doc, out_path: Path) -> None:
     """Save ``doc`` to ``out_path`` (temporary file + rename) with fixed metadata."""
     import ezdxf
 
+    doc.classes.add_required_classes(doc.dxfversion)  # what saveas adds, added first
+    classes = doc.classes.classes  # their order does not matter to a reader; bytes do
+    ordered = sorted(classes.items())
+    classes.clear()
+    classes.update(ordered)
     with atomic_path(out_path) as tmp, _LOCK:
         old = ezdxf.options.write_fixed_meta_data_for_testing
         ezdxf.options.write_fixed_meta_data_for_testing = True
