@@ -38,8 +38,8 @@ def test_summary_lists_parts_and_errors(tmp_path):
         assert row["source"] in text
     assert _flat(error) in text
     assert f"{rows[1]['quality']}" in text
-    assert "preload N" in text and "L3" in text
-    assert f"{12.345:.1f}" in text and f"{12.345 * 3:.1f}" in text  # each part's own preload
+    assert "preload" in text and "L3" in text
+    assert f"{12.345:.1f} N" in text and f"{12.345 * 3:.1f} N" in text  # each part's own preload
     assert "4 parts: 3 ok, 1 failed, 1 resumed." in text and "Run 42" in text
     assert text.count("resumed") == 2 and "skipped" not in text
     assert not list(tmp_path.glob(".*.tmp"))

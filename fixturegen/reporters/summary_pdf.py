@@ -47,9 +47,9 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
     counts = {s: sum(1 for r in rows if r.get("status") == s) for s in _STATUS_COLOURS}
     resumed = sum(1 for r in rows if r.get("resumed"))
     thumb_w, thumb_h = 34 * MM, 22 * MM
-    header = ["part", "status", "links", "Q1 initial", "Q1 final", "clamp", "preload N",
+    header = ["part", "status", "links", "Q1 initial", "Q1 final", "clamp", "preload",
               "seconds", "error"]
-    widths = [m * MM for m in (30, 14, 9, 17, 17, 10, 14, 12, 31 if thumbnails else 65)]
+    widths = [m * MM for m in (30, 13, 8, 21, 21, 10, 13, 14, 23 if thumbnails else 59)]
     if thumbnails:
         header.insert(0, "")
         widths.insert(0, thumb_w + 2 * MM)
@@ -69,7 +69,7 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
                       cell),
             _num(r.get("links")), _num(r.get("quality_initial")), _num(r.get("quality")),
             str(r.get("clamp") or ""),
-            "" if r.get("preload") is None else f"{r['preload']:.1f}",
+            "" if r.get("preload") is None else f"{r['preload']:.1f} N",
             "" if r.get("seconds") is None else f"{r['seconds']:.2f}",
             Paragraph(escape(str(r.get("error") or "")), err),
         ]
