@@ -1,120 +1,132 @@
-"""Solver options: one frozen value, every field with a documented default.
+"""Every option of a part, declared once: how to read it, solve it and build its plate.
 
-The YAML config (``fixturegen.config``) maps onto this; the core never reads
-YAML itself.
+Each field is an :func:`~fixturegen.declare.option` with its type, default,
+bounds and description; the YAML schema and docs/config.md (built by
+``fixturegen.config``) and the validation of values built in Python all come
+from these declarations, so the two ways in cannot drift apart. The nesting
+mirrors the YAML: :class:`ImportSettings` is the top level of a part (its
+layer patterns in ``layers:``), :class:`SolveOptions` is ``solver:`` (its
+``load:`` a :class:`LoadSpec`), :class:`PlateOptions` is ``plate:``.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass
 
-from .errors import ConfigError
+from .declare import Options, SimplePolygon, option
+
+__all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PlateOptions"]
 
 STRATEGIES = ("default", "paper")
+UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um")
+CLAMP_PATTERN = r"^(auto|none|L[1-9][0-9]*)$"
 
 
 @dataclass(frozen=True)
-class LoadSpec:
-    """An external load on the part: a force (N) at the reference point and a
-    moment (N·mm) about it; hinge moments (N·mm) optional, one per hinge."""
+class ImportSettings(Options):
+    """How to read a drawing (docs/dxf-convention.md, docs/config.md)."""
 
-    force: tuple[float, float] = (0.0, 0.0)
-    moment: float = 0.0
-    hinge_moments: tuple[float, ...] = ()
+    links: str = option("LINK*", section="layers", doc="layers whose closed outlines are links")
+    hinges: str = option("HINGE*", section="layers", doc="layers whose marks are hinges")
+    keepout: str = option("KEEPOUT*", section="layers",
+                          doc="layers whose outlines are keep-outs")
+    include_hidden: bool = option(False, section="layers",
+                                  doc="also read frozen and switched-off layers")
+    hinge_source: str = option("layer", choices=("layer", "holes"),
+                               doc="layer (hinge marks) or holes (coincident pin holes)")
+    units: str | None = option(None, choices=UNITS,
+                               doc="override of the drawing's $INSUNITS (null: honour it)")
+    join_tol: float | None = option(None, gt=0,
+                                    doc="largest gap closed when chaining open pieces, mm "
+                                        "(null: 1e-4 of the drawing's extent, at least 0.01)")
+    parts: str = option("one", choices=("one", "each"),
+                        doc="one (the drawing is one part) or each (every group of "
+                            "hinge-joined links is a part of its own)")
+    hole_tol: float = option(0.05, gt=0, doc="largest distance between pin-hole centres "
+                                             "that make a hinge, mm")
+    flatten_rel: float = option(1e-5, gt=0, lt=0.1,
+                                doc="curve flattening error relative to the part size")
+    base_link: str | None = option(None, doc="name of the link to make link 1 "
+                                             "(null: the documented chain end)")
 
 
 @dataclass(frozen=True)
-class SolveOptions:
-    """How to search for locators.
+class LoadSpec(Options):
+    """An external load on the part, for the load check."""
 
-    strategy: ``default`` (batched best-improvement with restarts and
-        continuous refinement) or ``paper`` (Algorithm 1 as published).
-    seed: seed of every random choice; same seed, same result.
-    restarts: grasps of the default strategy that climb to the end (best kept).
-    starts: random starts screened by successive halving down to ``restarts``
-        (every 3 steps the worse half of the climbing grasps stops).
-    kicks: perturbed copies of the best grasps climbed again, per round (two
-        rounds of iterated local search after the starts).
-    candidates: target number of candidate contacts when ``spacing`` is unset
-        (spacing = total outline length / candidates).
-    spacing: distance between candidate contacts along the outline, mm.
-    corner_angle_deg: a tangent jump larger than this is a sharp corner.
-    corner_clearance: no candidate closer than this (mm, along the outline) to a
-        sharp corner; default 0.5 % of the part's size.
-    use_holes: allow contacts on holes other than hinge pin holes.
-    reference_point, torque_scale: overrides of c and rho (docs/mechanics.md).
-    max_iterations: cap on improvement steps per start.
-    refine: continuous refinement of each contact along its edge.
-    pin_diameter: locator pin diameter, mm.
-    pin_clearance: gap a pin must keep from every link other than the one it
-        touches, mm.
-    check_pins: drop candidates whose tangent pin would overlap the part.
-    allowed_links: 1-based links locators may touch (None: all).
-    reachable: polygons (lists of (x, y), mm) a contact must lie in (None: anywhere).
-    keepouts: extra keep-out polygons (lists of (x, y), mm) besides the drawing's.
-    min_pin_gap: minimum gap between two pins, mm (centre distance >= diameter + gap).
-    tolerances: compute locator tolerance intervals.
-    tolerance_alpha: intervals keep Q1 >= alpha * Q1_opt.
-    load: external load for the load check (None: worst case only).
-    budget_s: anytime search (default strategy): independent rounds of a
-        smaller search, each refined, until the next would pass this many
-        seconds of solve time; the best grasp is kept (None: the fixed,
-        machine-independent default effort). The result then depends on the
-        machine's speed; for the same seed a larger budget runs a longer
-        prefix of the same rounds, so it never gives a lower Q1.
-    """
+    force: tuple[float, float] = option((0.0, 0.0),
+                                        doc="force [fx, fy] at the reference point, N")
+    moment: float = option(0.0, doc="moment about the reference point, N·mm")
+    hinge_moments: tuple[float, ...] = option((), doc="one moment per hinge, N·mm")
 
-    strategy: str = "default"
-    seed: int = 0
-    restarts: int = 32
-    starts: int = 256
-    kicks: int = 32
-    candidates: int = 2000
-    spacing: float | None = None
-    corner_angle_deg: float = 20.0
-    corner_clearance: float | None = None
-    use_holes: bool = False
-    reference_point: tuple[float, float] | None = None
-    torque_scale: float | None = None
-    max_iterations: int = 500
-    refine: bool = True
-    pin_diameter: float = 6.0
-    pin_clearance: float = 0.0
-    check_pins: bool = True
-    allowed_links: tuple[int, ...] | None = None
-    reachable: tuple[tuple[tuple[float, float], ...], ...] | None = None
-    keepouts: tuple[tuple[tuple[float, float], ...], ...] = ()
-    min_pin_gap: float = 0.0
-    tolerances: bool = True
-    tolerance_alpha: float = 0.5
-    load: LoadSpec | None = field(default=None)
-    budget_s: float | None = None
 
-    def __post_init__(self) -> None:
-        problems = []
-        if self.strategy not in STRATEGIES:
-            problems.append(f"strategy must be one of {', '.join(STRATEGIES)}")
-        if self.restarts < 1:
-            problems.append("restarts must be >= 1")
-        if self.starts < 1:
-            problems.append("starts must be >= 1")
-        if self.candidates < 10:
-            problems.append("candidates must be >= 10")
-        if self.spacing is not None and self.spacing <= 0:
-            problems.append("spacing must be > 0")
-        if self.torque_scale is not None and self.torque_scale <= 0:
-            problems.append("torque_scale must be > 0")
-        if self.pin_diameter < 0:
-            problems.append("pin_diameter must be >= 0")
-        if not 0 < self.tolerance_alpha < 1:
-            problems.append("tolerance_alpha must be in (0, 1)")
-        if self.max_iterations < 1:
-            problems.append("max_iterations must be >= 1")
-        if self.budget_s is not None and not self.budget_s > 0:
-            problems.append("budget_s must be > 0")
-        if problems:
-            raise ConfigError("; ".join(problems))
+@dataclass(frozen=True)
+class SolveOptions(Options):
+    """How to search for locators (docs/config.md has the meaning of each)."""
 
-    def with_changes(self, **changes) -> SolveOptions:
-        """A copy with some fields changed (validated again)."""
-        return replace(self, **changes)
+    strategy: str = option("default", choices=STRATEGIES,
+                           doc="default (restarts + refinement) or paper (Algorithm 1)")
+    seed: int = option(0, ge=0, doc="seed of every random choice")
+    budget_s: float | None = option(None, gt=0,
+                                    doc="anytime search: seconds per part, best grasp kept "
+                                        "(null: fixed, machine-independent effort)")
+    restarts: int = option(32, ge=1, doc="grasps that climb to the end (best one kept)")
+    starts: int = option(256, ge=1, doc="random starts, halved every 3 steps down to restarts")
+    kicks: int = option(32, ge=0, doc="perturbed copies of the best grasps climbed again, "
+                                      "per round")
+    candidates: int = option(2000, ge=10, doc="target number of candidate contacts")
+    spacing: float | None = option(None, gt=0, doc="candidate spacing along the outline, mm "
+                                                   "(null: outline length / candidates)")
+    corner_angle_deg: float = option(20.0, ge=0, le=180,
+                                     doc="tangent jump that makes a sharp corner, degrees")
+    corner_clearance: float | None = option(None, ge=0,
+                                            doc="no contact this close to a sharp corner, mm "
+                                                "(null: 0.5 % of the part size)")
+    use_holes: bool = option(False, doc="allow contacts on holes other than pin holes")
+    reference_point: tuple[float, float] | None = option(
+        None, doc="override of c [x, y], mm (null: area-weighted centroid)")
+    torque_scale: float | None = option(None, gt=0, doc="override of rho, mm (null: farthest "
+                                                        "outline point from c)")
+    max_iterations: int = option(500, ge=1, doc="cap on improvement steps per start")
+    refine: bool = option(True, doc="continuous refinement of contacts")
+    pin_diameter: float = option(6.0, ge=0, doc="locator pin diameter, mm")
+    pin_clearance: float = option(0.0, ge=0, doc="gap a pin keeps from the other links, mm")
+    check_pins: bool = option(True, doc="drop contacts whose pin would overlap the part")
+    allowed_links: tuple[int, ...] | None = option(
+        None, ge=1, min_items=1, doc="1-based links locators may touch (null: all)")
+    reachable: tuple[SimplePolygon, ...] | None = option(
+        None, doc="polygons [[x, y], ...] a contact must lie in (null: anywhere)")
+    keepouts: tuple[SimplePolygon, ...] = option(
+        (), doc="extra keep-out polygons besides the drawing's")
+    min_pin_gap: float = option(0.0, ge=0, doc="minimum gap between pins, mm")
+    tolerances: bool = option(True, doc="compute locator tolerance intervals")
+    tolerance_alpha: float = option(0.5, gt=0, lt=1, doc="intervals keep Q1 >= alpha * Q1_opt")
+    load: LoadSpec | None = option(None, doc="external load {force, moment, hinge_moments} "
+                                             "(null: worst case only)")
+
+
+@dataclass(frozen=True)
+class PlateOptions(Options):
+    """How the plate is laid out and what it is made of (docs/plate.md)."""
+
+    clamp: str = option("auto", pattern=CLAMP_PATTERN,
+                        doc="auto (the locator with room for the clamp body and the smallest "
+                            "preload), none, or a locator L<k>")
+    clamp_envelope: tuple[float, float] = option(
+        (40.0, 20.0), gt=0, doc="[length, width] of the clamp body, mm, from the clamp's pin "
+                                "centre outwards along the normal")
+    clamp_thread: str = option("M6", doc="thread of the clamp's two mounting holes")
+    clamp_designation: str = option("push clamp, body 40 x 20 mm, pressure pad 6 mm",
+                                    doc="clamp in the bill of materials")
+    margin: float = option(20.0, ge=0, doc="plate material round the part, pins and clamp, mm")
+    rotation: str = option("0", choices=("0", "auto"), spellings={0: "0"},
+                           doc="0 (plate axes = drawing axes) or auto (the smallest plate)")
+    thickness: float = option(15.0, gt=0, doc="plate thickness, mm")
+    material: str = option("S355J2 steel plate, ground both faces",
+                           doc="plate material (bill of materials)")
+    fit: str = option("H7", doc="ISO fit of the pin holes")
+    fit_play: float = option(0.01, ge=0, doc="pin displacement in its hole besides position "
+                                             "error (fit play + pin radius deviation), mm")
+    min_tolerance: float = option(0.01, ge=0, doc="warn when a hole position tolerance is "
+                                                  "below this, mm")
+    pin: str = option("ISO 8734 - 6 m6 x 20", doc="dowel pin designation (bill of materials)")

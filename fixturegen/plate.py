@@ -36,63 +36,14 @@ from shapely.ops import unary_union
 
 from .errors import ConfigError
 from .mechanics import wrenches
+from .options import PlateOptions
 from .result import Result
 
 __all__ = ["PlateOptions", "Hole", "Clamp", "ClampCandidate", "Plate", "compute_plate",
            "with_plate", "preload", "rotation_matrix", "position_tolerances"]
 
-_CLAMP_RE = re.compile(r"^(auto|none|L[1-9][0-9]*)$")
 _SECOND_ORDER = 0.5  # share of each interval the first-order analysis may use
 _H = 1e-3            # mm: finite-difference step along the outline at a contact
-
-
-@dataclass(frozen=True)
-class PlateOptions:
-    """How the plate is laid out and what it is made of.
-
-    clamp: ``auto`` (the fitting locator with the smallest preload), ``none``
-        (every locator a fixed pin) or a locator id ``L<k>``.
-    clamp_envelope: (length, width) mm of the clamp body, a rectangle from the
-        clamp's pin centre outwards along the contact normal.
-    clamp_thread: thread of the clamp's two mounting holes.
-    margin: plate material round everything it carries, mm.
-    rotation: ``0`` (plate axes = drawing axes) or ``auto`` (smallest plate).
-    thickness, material: of the plate (bill of materials).
-    fit: ISO fit of the pin holes (H7 for an m6 dowel pin).
-    fit_play: largest displacement of a pin's working surface that is not
-        hole position error (radial play of the fit plus the pin's radius
-        deviation), mm; taken off every position tolerance.
-    min_tolerance: a position tolerance below this is warned about, mm.
-    pin: designation of the dowel pins (bill of materials).
-    clamp_designation: designation of the clamp (bill of materials).
-    """
-
-    clamp: str = "auto"
-    clamp_envelope: tuple[float, float] = (40.0, 20.0)
-    clamp_thread: str = "M6"
-    margin: float = 20.0
-    rotation: str = "0"
-    thickness: float = 15.0
-    material: str = "S355J2 steel plate, ground both faces"
-    fit: str = "H7"
-    fit_play: float = 0.01
-    min_tolerance: float = 0.01
-    pin: str = "ISO 8734 - 6 m6 x 20"
-    clamp_designation: str = "push clamp, body 40 x 20 mm, pressure pad 6 mm"
-
-    def __post_init__(self) -> None:
-        problems = []
-        if not _CLAMP_RE.match(self.clamp):
-            problems.append(f"clamp must be auto, none or L<k> (got {self.clamp!r})")
-        if self.rotation not in ("0", "auto"):
-            problems.append(f"rotation must be 0 or auto (got {self.rotation!r})")
-        if min(self.clamp_envelope) <= 0:
-            problems.append("clamp_envelope must be > 0")
-        if self.margin < 0 or self.thickness <= 0 or self.fit_play < 0 or \
-                self.min_tolerance < 0:
-            problems.append("margin, fit_play and min_tolerance must be >= 0, thickness > 0")
-        if problems:
-            raise ConfigError("plate: " + "; ".join(problems))
 
 
 @dataclass(frozen=True)

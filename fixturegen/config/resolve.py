@@ -1,0 +1,329 @@
+"""Resolution: a validated document becomes a :class:`RunConfig` of real files.
+
+Globs, folders and files become sorted inputs (the run's own outputs left
+out); each input gets its effective settings, the overrides that match it
+merged onto the top level, as the option dataclasses the importer, solver and
+plate get. Kept apart from the schema and the YAML reading so each can be
+read (and changed) alone.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import fnmatch
+import glob
+import hashlib
+import json
+import os
+import typing
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..declare import hints_of, spec_of
+from ..errors import ConfigError
+from ..options import ImportSettings, PlateOptions, SolveOptions
+from .reading import Problems, PydanticError, message, read_yaml
+from .schema import PART_KEYS, Executor, PartFields, RunSchema
+
+__all__ = ["RunConfig", "PartSettings", "load_config", "parse_config", "part_settings_from",
+           "settings_hash", "default_part_settings", "display_path", "printable"]
+
+_GLOB_CHARS = set("*?[")
+
+
+@dataclass(frozen=True)
+class PartSettings:
+    """The effective settings of one part: what the importer and solver get."""
+
+    import_settings: ImportSettings
+    solve_options: SolveOptions
+    plate: PlateOptions = PlateOptions()
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """A validated production run. Paths are absolute; ``inputs`` sorted."""
+
+    path: Path | None
+    base_dir: Path
+    inputs: tuple[Path, ...]
+    output: Path
+    naming: str
+    formats: tuple[str, ...]
+    summary_pdf: bool
+    thumbnails: bool
+    executor: Executor
+    timeout: float | None
+    resume: bool
+    parts: dict[Path, PartSettings]  # input -> its effective settings
+    base_fields: dict = dataclasses.field(default_factory=dict, repr=False)
+    overrides: tuple[tuple[tuple[str, ...], dict], ...] = ()
+
+    def settings_for(self, path: Path) -> PartSettings:
+        """The effective settings of any drawing (overrides matched against it)."""
+        path = Path(path).resolve()
+        if path in self.parts:
+            return self.parts[path]
+        return _resolve(self.base_fields, self.overrides, path, self.base_dir)
+
+
+def _merge(base: dict, extra: dict) -> dict:
+    """Deep merge of plain mappings (``extra`` wins)."""
+    out = dict(base)
+    for k, v in extra.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _tuples(value: Any) -> Any:
+    if isinstance(value, list):
+        return tuple(_tuples(v) for v in value)
+    return value
+
+
+def _build(cls: type, values: dict) -> Any:
+    """An option dataclass from its validated YAML mapping (nested ones too);
+    the dataclass casts numbers to their declared type."""
+    hints = hints_of(cls)
+    kwargs = {}
+    for f in dataclasses.fields(cls):
+        value = values[f.name]
+        inner = [a for a in typing.get_args(hints[f.name]) or (hints[f.name],)
+                 if dataclasses.is_dataclass(a)]
+        if inner and isinstance(value, dict):
+            value = _build(inner[0], value)  # type: ignore[arg-type]
+        kwargs[f.name] = _tuples(value)
+    return cls(**kwargs)
+
+
+def part_settings_from(fields: Any) -> PartSettings:
+    """Map the validated YAML (a ``PartFields``) onto the importer's, the solver's
+    and the plate's dataclasses."""
+    raw = fields.model_dump()
+    flat = {f.name: raw[spec.section][f.name] if (spec := spec_of(f)).section else raw[f.name]
+            for f in dataclasses.fields(ImportSettings)}
+    return PartSettings(_build(ImportSettings, flat), _build(SolveOptions, raw["solver"]),
+                        _build(PlateOptions, raw["plate"]))
+
+
+def _expand(entry: str, base: Path, suffixes: Sequence[str]) -> list[Path]:
+    p = Path(os.path.expanduser(entry))
+    p = p if p.is_absolute() else base / p
+    if _GLOB_CHARS & set(entry):
+        found = [Path(f) for f in glob.glob(str(p), recursive=True)]
+        return [f for f in found if f.is_file()]
+    if p.is_dir():
+        return sorted(f for f in p.iterdir() if f.is_file() and f.suffix.lower() in suffixes)
+    return [p] if p.is_file() else []
+
+
+def _importer_suffixes() -> tuple[str, ...]:
+    try:
+        from ..plugins import IMPORTERS, load_group
+
+        return tuple(s for imp in load_group(IMPORTERS).values() for s in imp.suffixes)
+    except Exception:  # noqa: BLE001 - a broken plugin must not hide the config problems
+        return (".dxf",)
+
+
+def _reporter_names() -> set[str]:
+    from importlib.metadata import entry_points
+
+    from ..plugins import REPORTERS
+
+    return {ep.name for ep in entry_points(group=REPORTERS)}
+
+
+def printable(text: str) -> str:
+    """``text`` as valid Unicode: a file name that is not valid UTF-8 (held by
+    Python with surrogate escapes) shows its bad bytes as ``\\xNN``, so it can be
+    printed and written into UTF-8 summaries."""
+    return os.fsencode(text).decode("utf-8", "backslashreplace") if any(
+        "\udc80" <= c <= "\udcff" for c in text) else text
+
+
+def display_path(path: Path, base: Path) -> str:
+    """A path as the user wrote it: relative to the config's folder when inside it."""
+    try:
+        return path.relative_to(base).as_posix()
+    except ValueError:
+        return path.as_posix()
+
+
+def _matches(patterns: Sequence[str], path: Path, base: Path) -> bool:
+    rel = display_path(path, base).lower()
+    return any(fnmatch.fnmatchcase(rel, pat.lower()) or
+               fnmatch.fnmatchcase(path.name.lower(), pat.lower()) for pat in patterns)
+
+
+def _drop_own_outputs(found_by, out_dir: Path, formats: Sequence[str],
+                      problems: Problems) -> list[Path]:
+    """The inputs without the run's own outputs (``out/PART.fixture.dxf`` found by a
+    recursive glob, or by ``output: .``). Nothing else is dropped: a file named
+    explicitly that is an output, or a glob that finds only outputs, is an error."""
+    from ..batch import _suffixes
+
+    summaries = ("summary.json", "summary.csv", "summary.pdf")
+
+    try:
+        own = tuple(s for s in _suffixes(formats).values() if s)
+    except Exception:  # noqa: BLE001 - an unknown reporter is reported on its own
+        own = ()
+
+    def is_output(p: Path) -> bool:
+        return p.is_relative_to(out_dir) and (
+            p.name in summaries or any(p.name.lower().endswith(s.lower()) for s in own))
+
+    inputs: list[Path] = []
+    for i, entry, found in found_by:
+        keep = [p for p in found if not is_output(p)]
+        if found and not keep:
+            what = ("finds only outputs" if _GLOB_CHARS & set(entry) or len(found) > 1
+                    else "is an output")
+            problems.add(("inputs", i), f"{entry!r} {what} of this run (in the output "
+                                        f"folder {out_dir})")
+        inputs.extend(keep)
+    return inputs
+
+
+def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None = None,
+                 require_inputs: bool = True, path: Path | None = None) -> RunConfig:
+    """Validate a config document; raise one :class:`ConfigError` listing every problem."""
+    base = (base_dir or Path.cwd()).resolve()
+    data, lines, dups = read_yaml(text, name)
+    problems = Problems(name, lines)
+    if data is None and not require_inputs:
+        data = {}
+    if not isinstance(data, dict):
+        got = "nothing (empty file)" if data is None else f"a {type(data).__name__}"
+        raise ConfigError(f"{name}:1: the config must be a mapping of keys like "
+                          f"'inputs:' and 'output:' (got {got})")
+    for loc, line in dups:
+        problems.add(loc, "key given twice (the later one would silently win)", line)
+    if not require_inputs:  # solve/check: the drawing comes from the command line
+        data = {**data, "inputs": ["-"]}
+    schema = None
+    try:
+        schema = RunSchema.model_validate(data)
+    except PydanticError as exc:
+        problems.add_pydantic(exc)
+    report = data.get("report")
+    formats = report.get("formats") if isinstance(report, dict) else None
+    known = _reporter_names()
+    if isinstance(formats, list) and known:
+        for i, fmt in enumerate(formats):
+            if isinstance(fmt, str) and fmt not in known:
+                problems.add(("report", "formats", i),
+                             f"unknown reporter {fmt!r} (known: {', '.join(sorted(known))})")
+    # Each override is merged onto the top level and validated as a whole.
+    base_part = {k: v for k, v in data.items() if k in PART_KEYS}
+    for i, ov in enumerate(data.get("overrides") or []):
+        if not isinstance(ov, dict):
+            continue
+        own = {k: v for k, v in ov.items() if k != "match"}
+        merged = _merge(base_part, own)
+        try:
+            PartFields.model_validate(merged)
+        except PydanticError as exc:
+            for err in exc.errors():
+                loc, msg = message(err, PartFields)
+                node = own
+                from_override = True
+                for part in loc:
+                    if isinstance(node, dict) and part in node:
+                        node = node[part]
+                    elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+                        node = node[part]
+                    else:
+                        from_override = False
+                        break
+                if from_override:
+                    problems.add(("overrides", i) + loc, msg)
+    found_by: list[tuple[int, str, list[Path]]] = []
+    entries = data.get("inputs") if require_inputs else None
+    if isinstance(entries, list):
+        suffixes = _importer_suffixes()
+        for i, entry in enumerate(entries):
+            if not isinstance(entry, str):
+                continue
+            found = _expand(entry, base, suffixes)
+            if not found:
+                what = "no file matches" if _GLOB_CHARS & set(entry) else "no such file or folder"
+                problems.add(("inputs", i), f"{what}: {entry!r} (relative to {base})")
+            found_by.append((i, entry, [f.resolve() for f in found]))
+    if schema is None:
+        problems.raise_if_any()
+        raise AssertionError("unreachable")  # pragma: no cover
+    out_dir = Path(os.path.expanduser(schema.output))
+    out_dir = (out_dir if out_dir.is_absolute() else base / out_dir).resolve()
+    inputs = _drop_own_outputs(found_by, out_dir, schema.report.formats, problems)
+    inputs = sorted(set(inputs), key=lambda p: (display_path(p, base).lower(), str(p)))
+    overrides = tuple(
+        (tuple([ov.match] if isinstance(ov.match, str) else ov.match),
+         {k: v for k, v in data["overrides"][i].items() if k in PART_KEYS})
+        for i, ov in enumerate(schema.overrides))
+    parts: dict[Path, PartSettings] = {}
+    problems.raise_if_any()
+    try:
+        _resolve(base_part, (), base, base)  # the top level alone
+        for p in inputs:
+            parts[p] = _resolve(base_part, overrides, p, base)
+    except ConfigError as exc:
+        problems.add((), str(exc))
+    problems.raise_if_any()
+    executor = schema.executor
+    return RunConfig(
+        path=path, base_dir=base, inputs=tuple(parts), output=out_dir, naming=schema.naming,
+        formats=tuple(schema.report.formats),
+        summary_pdf=schema.report.summary_pdf, thumbnails=schema.report.thumbnails,
+        executor=executor, timeout=None if schema.timeout is None else float(schema.timeout),
+        resume=schema.resume, parts=parts, base_fields=base_part, overrides=overrides)
+
+
+def _resolve(base_part: dict, overrides, path: Path, base_dir: Path) -> PartSettings:
+    """Merge the overrides that match ``path`` (in order) onto the top level."""
+    merged = base_part
+    for patterns, own in overrides:
+        if _matches(patterns, path, base_dir):
+            merged = _merge(merged, own)
+    try:
+        return part_settings_from(PartFields.model_validate(merged))
+    except PydanticError as exc:  # checked per override already; kept for safety
+        raise ConfigError(f"settings for {path.name}: {exc.errors()[0]['msg']}") from None
+
+
+def load_config(path: str | os.PathLike, *, require_inputs: bool = True) -> RunConfig:
+    """Read and validate a config file (paths inside are relative to it)."""
+    path = Path(path)
+    name = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(f"{name}: no such config file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{name}: cannot read config ({exc})") from None
+    return parse_config(text, name=name, base_dir=path.resolve().parent,
+                        require_inputs=require_inputs, path=path.resolve())
+
+
+def default_part_settings() -> PartSettings:
+    """The settings of a part when no config is given."""
+    return PartSettings(ImportSettings(), SolveOptions())
+
+
+def settings_hash(settings: PartSettings, formats: Sequence[str], version: str) -> str:
+    """SHA-256 of everything that decides a part's outputs (resume compares it).
+
+    Run-level settings (executor, workers, timeout) are left out: they do not
+    change what a part's files contain.
+    """
+    doc = {"import": dataclasses.asdict(settings.import_settings),
+           "solve": dataclasses.asdict(settings.solve_options),
+           "plate": dataclasses.asdict(settings.plate),
+           "formats": list(formats), "version": version}
+    text = json.dumps(doc, sort_keys=True, default=str, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
