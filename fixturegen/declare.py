@@ -19,13 +19,12 @@ import types
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from functools import cache
 from typing import Annotated, Any
 
 from .errors import ConfigError
 
 __all__ = ["OptionSpec", "option", "spec_of", "hints_of", "Options", "SimplePolygon",
-           "SIMPLE_POLYGON", "got", "one_of", "plain_polygon"]
+           "SIMPLE_POLYGON", "got", "one_of", "plain_polygon", "pattern_message"]
 
 _META = "fixturegen.option"
 SIMPLE_POLYGON = "simple polygon"  # marker of a polygon the solver can use
@@ -49,6 +48,7 @@ class OptionSpec:
     pattern: str | None = None
     min_items: int | None = None
     section: str | None = None
+    pattern_words: str | None = None
     spellings: Mapping[Any, Any] = field(default_factory=dict)
 
     def bounds(self) -> dict[str, float]:
@@ -57,12 +57,26 @@ class OptionSpec:
 
 def option(default: Any, *, doc: str, ge: float | None = None, gt: float | None = None,
            le: float | None = None, lt: float | None = None, choices: tuple | None = None,
-           pattern: str | None = None, min_items: int | None = None,
-           section: str | None = None, spellings: Mapping[Any, Any] | None = None) -> Any:
-    """A dataclass field with its default and :class:`OptionSpec` metadata."""
+           pattern: str | None = None, pattern_words: str | None = None,
+           min_items: int | None = None, section: str | None = None,
+           spellings: Mapping[Any, Any] | None = None) -> Any:
+    """A dataclass field with its default and :class:`OptionSpec` metadata.
+
+    ``pattern_words`` says in words what ``pattern`` accepts, for the messages."""
     spec = OptionSpec(doc=doc, ge=ge, gt=gt, le=le, lt=lt, choices=choices, pattern=pattern,
-                      min_items=min_items, section=section, spellings=dict(spellings or {}))
+                      min_items=min_items, section=section, pattern_words=pattern_words,
+                      spellings=dict(spellings or {}))
+    if pattern is not None:
+        _PATTERN_WORDS[pattern] = pattern_words or f"a string matching {pattern!r}"
     return field(default=default, metadata={_META: spec})
+
+
+_PATTERN_WORDS: dict[str, str] = {}
+
+
+def pattern_message(pattern: str, value: Any) -> str:
+    """What a string refused by a declared ``pattern`` should have been."""
+    return f"must be {_PATTERN_WORDS.get(pattern, repr(pattern))} (got {got(value)})"
 
 
 def spec_of(f: dataclasses.Field) -> OptionSpec:
@@ -70,10 +84,14 @@ def spec_of(f: dataclasses.Field) -> OptionSpec:
     return f.metadata[_META]
 
 
-@cache
 def hints_of(cls: type) -> dict[str, Any]:
-    """Resolved field types of ``cls`` (``Annotated`` markers kept)."""
-    return typing.get_type_hints(cls, include_extras=True)
+    """Resolved field types of ``cls`` (``Annotated`` markers kept), worked out once."""
+    if cls not in _HINTS:
+        _HINTS[cls] = typing.get_type_hints(cls, include_extras=True)
+    return _HINTS[cls]
+
+
+_HINTS: dict[type, dict[str, Any]] = {}
 
 
 def got(value: Any) -> str:
@@ -140,7 +158,7 @@ def _convert(value: Any, hint: Any, spec: OptionSpec) -> Any:
         if type(value) is type(key) and value == key:
             value = stored
     original = value
-    if dataclasses.is_dataclass(hint):
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         if not isinstance(value, hint):
             raise _Bad(f"expected a {hint.__name__} (got {got(value)})")
         return value
@@ -161,11 +179,16 @@ def _convert(value: Any, hint: Any, spec: OptionSpec) -> Any:
         if not isinstance(value, bool):
             raise _Bad(f"expected true or false (got {got(value)})")
         return value
+    if spec.choices is not None and not (isinstance(value, typing.Hashable)
+                                         and value in spec.choices):
+        shown = tuple(next((k for k, s in spec.spellings.items() if s == c), c)
+                      for c in spec.choices)
+        raise _Bad(f"must be one of {one_of(shown)} (got {got(original)})")
     if hint is str:
         if not isinstance(value, str):
             raise _Bad(f"expected a string (got {got(value)})")
         if spec.pattern is not None and not re.match(spec.pattern, value):
-            raise _Bad(f"string should match pattern '{spec.pattern}' (got {got(value)})")
+            raise _Bad(pattern_message(spec.pattern, value))
     elif hint is int:
         if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             raise _Bad(f"expected an integer (got {got(value)})")
@@ -176,14 +199,11 @@ def _convert(value: Any, hint: Any, spec: OptionSpec) -> Any:
         value = float(value)
         if not math.isfinite(value):
             raise _Bad(f"must be a finite number (got {got(original)})")
-    if spec.choices is not None and value not in spec.choices:
-        shown = tuple(next((k for k, s in spec.spellings.items() if s == c), c)
-                      for c in spec.choices)
-        raise _Bad(f"must be one of {one_of(shown)} (got {got(value)})")
     if hint in (int, float):
         for key, bound in spec.bounds().items():
             op, ok = _OPS[key]
             if not ok(value, bound):
+                bound = float(bound) if hint is float else bound  # as YAML says it
                 raise _Bad(f"must be {op} {bound} (got {got(original)})")
     return value
 

@@ -109,7 +109,7 @@ class SolveOptions(Options):
 class PlateOptions(Options):
     """How the plate is laid out and what it is made of (docs/plate.md)."""
 
-    clamp: str = option("auto", pattern=CLAMP_PATTERN,
+    clamp: str = option("auto", pattern=CLAMP_PATTERN, pattern_words="auto, none or L<k>",
                         doc="auto (the locator with room for the clamp body and the smallest "
                             "preload), none, or a locator L<k>")
     clamp_envelope: tuple[float, float] = option(

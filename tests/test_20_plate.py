@@ -234,7 +234,7 @@ def test_choices_none_and_explicit(solved):
     assert last not in [h["locator"] for h in forced["holes"]]
     with pytest.raises(ConfigError, match="L99"):
         compute_plate(solved, PlateOptions(clamp="L99"))
-    with pytest.raises(ConfigError, match="clamp must be"):
+    with pytest.raises(ConfigError, match=r"clamp: must be auto, none or L<k> \(got .L0.\)"):
         PlateOptions(clamp="L0")
 
 

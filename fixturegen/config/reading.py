@@ -21,6 +21,7 @@ from pydantic_core import ErrorDetails
 
 from .. import limits
 from ..declare import got as _got
+from ..declare import pattern_message
 from ..errors import ConfigError
 from .schema import RunSchema
 
@@ -112,6 +113,8 @@ def message(err: ErrorDetails, model: type[BaseModel]) -> tuple[tuple, str]:
         return loc, f"expected a point [x, y] (two numbers) (got {_got(value)})"
     if kind == "value_error":
         return loc, str(ctx.get("error", err["msg"]))
+    if kind == "string_pattern_mismatch":
+        return loc, pattern_message(str(ctx.get("pattern")), value)
     if kind == "finite_number":
         return loc, f"must be a finite number (got {_got(value)})"
     simple = {

@@ -74,10 +74,10 @@ def _yaml_type(hint: Any, spec: OptionSpec) -> Any:
         return section_model(hint)  # type: ignore[arg-type]
     if origin is tuple:
         if len(args) == 2 and args[1] is Ellipsis:
-            items = list[_yaml_type(args[0], spec)]  # type: ignore[misc]
+            items: Any = list.__class_getitem__(_yaml_type(args[0], spec))
             return items if spec.min_items is None else Annotated[
                 items, Field(min_length=spec.min_items)]
-        return tuple[tuple(_yaml_type(a, spec) for a in args)]  # type: ignore[misc]
+        return tuple.__class_getitem__(tuple(_yaml_type(a, spec) for a in args))
     if spec.choices is not None:
         spelled = {stored: key for key, stored in spec.spellings.items()}
         return Literal[tuple(spelled.get(c, c) for c in spec.choices)]  # type: ignore[misc]
