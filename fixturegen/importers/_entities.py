@@ -22,7 +22,7 @@ from .. import limits
 from ..errors import LimitExceeded
 from ..model import Arc, Curve, Loop, Segment
 
-Piece = Segment | Arc | Curve
+DrawnPiece = Segment | Arc | Curve  # a piece as read from the drawing (model.Piece: any piece)
 
 #: Tangent turn allowed between neighbouring curve samples; the interpolated
 #: tangent between them is then within half of it of the true one.
@@ -76,7 +76,7 @@ class Roles:
 class Collected:
     """Everything read from the modelspace, by layer."""
 
-    open_pieces: dict[str, list[tuple[Piece, int]]] = field(default_factory=dict)
+    open_pieces: dict[str, list[tuple[DrawnPiece, int]]] = field(default_factory=dict)
     closed: dict[str, list[tuple[Loop, int]]] = field(default_factory=dict)
     marks: list[tuple[np.ndarray, int]] = field(default_factory=list)
     origins: list[Origin] = field(default_factory=list)
@@ -259,7 +259,7 @@ def _ellipse_params(start: float, span: float, a: float, b: float, rel: float) -
     return start + t
 
 
-def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[Piece | None, bool]:
+def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[DrawnPiece | None, bool]:
     """An ELLIPSE (ezdxf ConstructionEllipse, WCS) as one piece, and whether it
     is a full ellipse. A circular one becomes an exact Arc."""
     span = float(ce.param_span)
@@ -279,10 +279,10 @@ def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[Piece | None, bool]:
 
 
 def _bulge_pieces(pts: np.ndarray, bulges: np.ndarray, closed: bool, sign: float,
-                  min_len: float) -> list[Piece]:
+                  min_len: float) -> list[DrawnPiece]:
     """Polyline vertices (WCS, mm) with bulges as segments and exact arcs."""
     n = len(pts)
-    out: list[Piece] = []
+    out: list[DrawnPiece] = []
     for i in range(n if closed else n - 1):
         p, q = pts[i], pts[(i + 1) % n]
         if np.hypot(*(q - p)) <= min_len:
@@ -324,10 +324,10 @@ class Reader:
         self.out.origins.append(Origin(e.dxftype(), handle, layer))
         return len(self.out.origins) - 1
 
-    def _open(self, layer: str, pieces: Iterable[Piece], oid: int) -> None:
+    def _open(self, layer: str, pieces: Iterable[DrawnPiece], oid: int) -> None:
         self.out.open_pieces.setdefault(layer, []).extend((p, oid) for p in pieces)
 
-    def _loop(self, layer: str, pieces: list[Piece], oid: int) -> None:
+    def _loop(self, layer: str, pieces: list[DrawnPiece], oid: int) -> None:
         if pieces:
             self.out.closed.setdefault(layer, []).append((Loop(tuple(pieces)), oid))
 

@@ -20,9 +20,8 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 from shapely.geometry import LineString, Polygon
 
-from ..model import Arc, Curve, Loop, Segment
-from ..model import Piece as AnyPiece
-from ._entities import Piece
+from ..model import Arc, Curve, Loop, Piece, Segment
+from ._entities import DrawnPiece
 
 
 @dataclass(frozen=True)
@@ -62,7 +61,7 @@ def fmt_mm(v: float) -> str:
     return f"{v:.2g}" if v < 0.1 else f"{v:.2f}"
 
 
-def _ring_of(pieces: Sequence[AnyPiece]) -> np.ndarray:
+def _ring_of(pieces: Sequence[Piece]) -> np.ndarray:
     tol = ring_tol_len(pieces)
     return np.concatenate([p.flatten(tol)[:-1] for p in pieces], axis=0)
 
@@ -72,7 +71,7 @@ def ring_tol_len(pieces) -> float:
     return max(sum(p.length for p in pieces), 1e-9) * 2e-6
 
 
-def _snap(piece: Piece, a: np.ndarray, b: np.ndarray) -> Piece:
+def _snap(piece: DrawnPiece, a: np.ndarray, b: np.ndarray) -> DrawnPiece:
     """Move a piece's ends onto its nodes where that is exact (segments, curve
     samples); arcs keep their own ends, which are within the join tolerance."""
     if isinstance(piece, Segment):
@@ -217,8 +216,8 @@ def _nodes(pts: np.ndarray, lengths: np.ndarray, join_tol: float
     return int(label.max()) + 1, label, closed
 
 
-def merge_collinear(items: list[tuple[Piece, int]], tol: float
-                    ) -> tuple[list[tuple[Piece, int]], int]:
+def merge_collinear(items: list[tuple[DrawnPiece, int]], tol: float
+                    ) -> tuple[list[tuple[DrawnPiece, int]], int]:
     """Straight pieces on one line that overlap (by more than ``tol``) become
     one piece spanning both: an entity drawn twice, or an edge drawn in
     overlapping pieces. Returns the pieces and how many were merged away."""
@@ -243,7 +242,7 @@ def merge_collinear(items: list[tuple[Piece, int]], tol: float
     t0 = np.minimum(np.einsum("ij,ij->i", p, d), np.einsum("ij,ij->i", q, d))
     t1 = np.maximum(np.einsum("ij,ij->i", p, d), np.einsum("ij,ij->i", q, d))
     drop: set[int] = set()
-    replace: dict[int, Piece] = {}
+    replace: dict[int, DrawnPiece] = {}
     for g in np.nonzero(cnt >= 2)[0]:
         members = np.nonzero(grp == g)[0]
         members = members[np.argsort(t0[members], kind="stable")]
@@ -272,7 +271,7 @@ def piece_ends(pieces) -> np.ndarray:
     return np.array([end_xy(p, e) for p in pieces for e in (False, True)], dtype=float)
 
 
-def chain(layer: str, items: list[tuple[Piece, int]], join_tol: float
+def chain(layer: str, items: list[tuple[DrawnPiece, int]], join_tol: float
           ) -> tuple[list[RawLoop], list[Gap], int, Joined | None]:
     """Join open pieces end to end: the loops, the gaps, how many duplicate
     pieces were dropped, and the gaps closed."""
@@ -384,7 +383,7 @@ def _walk(layer, pieces, a, b, node_xy, oids) -> RawLoop:
     for e, (x, y) in enumerate(zip(a, b, strict=True)):
         at.setdefault(int(x), []).append(e)
         at.setdefault(int(y), []).append(e)
-    out: list[Piece] = []
+    out: list[DrawnPiece] = []
     e, node = 0, int(a[0])
     used = np.zeros(len(pieces), bool)
     while not used[e]:
@@ -399,14 +398,14 @@ def _walk(layer, pieces, a, b, node_xy, oids) -> RawLoop:
     return RawLoop(layer, Loop(tuple(out)), _ring_of(out), frozenset(int(o) for o in oids))
 
 
-def _bridged(pieces: list[Piece]) -> list[Piece]:
+def _bridged(pieces: list[DrawnPiece]) -> list[DrawnPiece]:
     """Arcs keep their exact ends, which may miss the joint by up to the join
     tolerance: a short straight bridge closes each such gap, so the loop is
     closed exactly and the arcs stay exact."""
     if not any(isinstance(p, Arc) for p in pieces):
         return pieces  # segments and curves are snapped onto their nodes
     total = sum(p.length for p in pieces)
-    out: list[Piece] = []
+    out: list[DrawnPiece] = []
     for p, q in zip(pieces, pieces[1:] + pieces[:1], strict=True):
         out.append(p)
         if not (isinstance(p, Arc) or isinstance(q, Arc)):
@@ -417,7 +416,7 @@ def _bridged(pieces: list[Piece]) -> list[Piece]:
     return out
 
 
-def mid_xy(p: Piece) -> np.ndarray:
+def mid_xy(p: DrawnPiece) -> np.ndarray:
     """The point halfway along a piece (cheap for segments and arcs)."""
     if isinstance(p, Segment):
         return 0.5 * (np.asarray(p.start, float) + np.asarray(p.end, float))
@@ -428,7 +427,7 @@ def mid_xy(p: Piece) -> np.ndarray:
     return p.evaluate(np.array([p.length / 2]))[0][0]
 
 
-def end_xy(p: Piece, end: bool) -> np.ndarray:
+def end_xy(p: DrawnPiece, end: bool) -> np.ndarray:
     """A piece's start or end point, cheaply (an arc's from its angles)."""
     if isinstance(p, Arc):
         t = p.start_angle + (p.sweep if end else 0.0)
