@@ -24,7 +24,8 @@ CLAMP_PATTERN = r"^(auto|none|L[1-9][0-9]*)$"
 
 @dataclass(frozen=True)
 class ImportSettings(Options):
-    """How to read a drawing (docs/dxf-convention.md, docs/config.md)."""
+    """How to read a drawing (docs/dxf-convention.md). ``join_tol`` defaults to a
+    share of the drawing's extent because drafting slop grows with its size."""
 
     links: str = option("LINK*", section="layers", doc="layers whose closed outlines are links")
     hinges: str = option("HINGE*", section="layers", doc="layers whose marks are hinges")
@@ -62,7 +63,14 @@ class LoadSpec(Options):
 
 @dataclass(frozen=True)
 class SolveOptions(Options):
-    """How to search for locators (docs/config.md has the meaning of each)."""
+    """How to search for locators.
+
+    The ``default`` strategy screens ``starts`` random grasps by successive
+    halving (every 3 steps the worse half stops) down to ``restarts`` that
+    climb to the end, then climbs ``kicks`` perturbed copies of the best ones
+    in two rounds of iterated local search, and refines each contact along its
+    edge; ``paper`` is Algorithm 1 as published. Same seed, same result.
+    """
 
     strategy: str = option("default", choices=STRATEGIES,
                            doc="default (restarts + refinement) or paper (Algorithm 1)")
