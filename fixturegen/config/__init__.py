@@ -4,8 +4,10 @@
   declarations of :mod:`fixturegen.options` (one declaration per option);
 - :mod:`.reading`: safe YAML loading (alias limits, float forms) and messages
   with the line of each problem;
-- :mod:`.resolve`: inputs (globs, folders, the run's own outputs left out),
-  per-input overrides, the effective settings of each part;
+- :mod:`.inputs`: globs, folders and files made real, the run's own outputs
+  left out;
+- :mod:`.resolve`: the document checked as a whole, per-input overrides, the
+  effective settings of each part and their hash (``--resume``);
 - :mod:`.docs`: the option table of docs/config.md.
 """
 

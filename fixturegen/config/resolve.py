@@ -10,8 +10,6 @@ read (and changed) alone.
 from __future__ import annotations
 
 import dataclasses
-import fnmatch
-import glob
 import hashlib
 import json
 import os
@@ -24,14 +22,12 @@ from typing import Any
 from ..declare import hints_of, spec_of
 from ..errors import ConfigError
 from ..options import ImportSettings, PlateOptions, SolveOptions
+from .inputs import display_path, drop_own_outputs, find_inputs, matches, printable
 from .reading import Problems, PydanticError, message, read_yaml
 from .schema import PART_KEYS, Executor, PartFields, RunSchema
 
 __all__ = ["RunConfig", "PartSettings", "load_config", "parse_config", "part_settings_from",
            "settings_hash", "default_part_settings", "display_path", "printable"]
-
-_GLOB_CHARS = set("*?[")
-
 
 @dataclass(frozen=True)
 class PartSettings:
@@ -108,86 +104,6 @@ def part_settings_from(fields: Any) -> PartSettings:
                         _build(PlateOptions, raw["plate"]))
 
 
-def _expand(entry: str, base: Path, suffixes: Sequence[str]) -> list[Path]:
-    p = Path(os.path.expanduser(entry))
-    p = p if p.is_absolute() else base / p
-    if _GLOB_CHARS & set(entry):
-        found = [Path(f) for f in glob.glob(str(p), recursive=True)]
-        return [f for f in found if f.is_file()]
-    if p.is_dir():
-        return sorted(f for f in p.iterdir() if f.is_file() and f.suffix.lower() in suffixes)
-    return [p] if p.is_file() else []
-
-
-def _importer_suffixes() -> tuple[str, ...]:
-    try:
-        from ..plugins import IMPORTERS, load_group
-
-        return tuple(s for imp in load_group(IMPORTERS).values() for s in imp.suffixes)
-    except Exception:  # noqa: BLE001 - a broken plugin must not hide the config problems
-        return (".dxf",)
-
-
-def _reporter_names() -> set[str]:
-    from importlib.metadata import entry_points
-
-    from ..plugins import REPORTERS
-
-    return {ep.name for ep in entry_points(group=REPORTERS)}
-
-
-def printable(text: str) -> str:
-    """``text`` as valid Unicode: a file name that is not valid UTF-8 (held by
-    Python with surrogate escapes) shows its bad bytes as ``\\xNN``, so it can be
-    printed and written into UTF-8 summaries."""
-    return os.fsencode(text).decode("utf-8", "backslashreplace") if any(
-        "\udc80" <= c <= "\udcff" for c in text) else text
-
-
-def display_path(path: Path, base: Path) -> str:
-    """A path as the user wrote it: relative to the config's folder when inside it."""
-    try:
-        return path.relative_to(base).as_posix()
-    except ValueError:
-        return path.as_posix()
-
-
-def _matches(patterns: Sequence[str], path: Path, base: Path) -> bool:
-    rel = display_path(path, base).lower()
-    return any(fnmatch.fnmatchcase(rel, pat.lower()) or
-               fnmatch.fnmatchcase(path.name.lower(), pat.lower()) for pat in patterns)
-
-
-def _drop_own_outputs(found_by, out_dir: Path, formats: Sequence[str],
-                      problems: Problems) -> list[Path]:
-    """The inputs without the run's own outputs (``out/PART.fixture.dxf`` found by a
-    recursive glob, or by ``output: .``). Nothing else is dropped: a file named
-    explicitly that is an output, or a glob that finds only outputs, is an error."""
-    from ..batch import _suffixes
-
-    summaries = ("summary.json", "summary.csv", "summary.pdf")
-
-    try:
-        own = tuple(s for s in _suffixes(formats).values() if s)
-    except Exception:  # noqa: BLE001 - an unknown reporter is reported on its own
-        own = ()
-
-    def is_output(p: Path) -> bool:
-        return p.is_relative_to(out_dir) and (
-            p.name in summaries or any(p.name.lower().endswith(s.lower()) for s in own))
-
-    inputs: list[Path] = []
-    for i, entry, found in found_by:
-        keep = [p for p in found if not is_output(p)]
-        if found and not keep:
-            what = ("finds only outputs" if _GLOB_CHARS & set(entry) or len(found) > 1
-                    else "is an output")
-            problems.add(("inputs", i), f"{entry!r} {what} of this run (in the output "
-                                        f"folder {out_dir})")
-        inputs.extend(keep)
-    return inputs
-
-
 def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None = None,
                  require_inputs: bool = True, path: Path | None = None) -> RunConfig:
     """Validate a config document; raise one :class:`ConfigError` listing every problem."""
@@ -209,56 +125,16 @@ def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None 
         schema = RunSchema.model_validate(data)
     except PydanticError as exc:
         problems.add_pydantic(exc)
-    report = data.get("report")
-    formats = report.get("formats") if isinstance(report, dict) else None
-    known = _reporter_names()
-    if isinstance(formats, list) and known:
-        for i, fmt in enumerate(formats):
-            if isinstance(fmt, str) and fmt not in known:
-                problems.add(("report", "formats", i),
-                             f"unknown reporter {fmt!r} (known: {', '.join(sorted(known))})")
-    # Each override is merged onto the top level and validated as a whole.
+    _check_reporters(data.get("report"), problems)
     base_part = {k: v for k, v in data.items() if k in PART_KEYS}
-    for i, ov in enumerate(data.get("overrides") or []):
-        if not isinstance(ov, dict):
-            continue
-        own = {k: v for k, v in ov.items() if k != "match"}
-        merged = _merge(base_part, own)
-        try:
-            PartFields.model_validate(merged)
-        except PydanticError as exc:
-            for err in exc.errors():
-                loc, msg = message(err, PartFields)
-                node = own
-                from_override = True
-                for part in loc:
-                    if isinstance(node, dict) and part in node:
-                        node = node[part]
-                    elif isinstance(node, list) and isinstance(part, int) and part < len(node):
-                        node = node[part]
-                    else:
-                        from_override = False
-                        break
-                if from_override:
-                    problems.add(("overrides", i) + loc, msg)
-    found_by: list[tuple[int, str, list[Path]]] = []
-    entries = data.get("inputs") if require_inputs else None
-    if isinstance(entries, list):
-        suffixes = _importer_suffixes()
-        for i, entry in enumerate(entries):
-            if not isinstance(entry, str):
-                continue
-            found = _expand(entry, base, suffixes)
-            if not found:
-                what = "no file matches" if _GLOB_CHARS & set(entry) else "no such file or folder"
-                problems.add(("inputs", i), f"{what}: {entry!r} (relative to {base})")
-            found_by.append((i, entry, [f.resolve() for f in found]))
+    _check_overrides(data.get("overrides"), base_part, problems)
+    found_by = find_inputs(data.get("inputs") if require_inputs else None, base, problems)
     if schema is None:
         problems.raise_if_any()
         raise AssertionError("unreachable")  # pragma: no cover
     out_dir = Path(os.path.expanduser(schema.output))
     out_dir = (out_dir if out_dir.is_absolute() else base / out_dir).resolve()
-    inputs = _drop_own_outputs(found_by, out_dir, schema.report.formats, problems)
+    inputs = drop_own_outputs(found_by, out_dir, schema.report.formats, problems)
     inputs = sorted(set(inputs), key=lambda p: (display_path(p, base).lower(), str(p)))
     overrides = tuple(
         (tuple([ov.match] if isinstance(ov.match, str) else ov.match),
@@ -282,11 +158,58 @@ def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None 
         resume=schema.resume, parts=parts, base_fields=base_part, overrides=overrides)
 
 
+def _check_reporters(report: Any, problems: Problems) -> None:
+    """Every format names an installed reporter."""
+    formats = report.get("formats") if isinstance(report, dict) else None
+    known = _reporter_names()
+    if isinstance(formats, list) and known:
+        for i, fmt in enumerate(formats):
+            if isinstance(fmt, str) and fmt not in known:
+                problems.add(("report", "formats", i),
+                             f"unknown reporter {fmt!r} (known: {', '.join(sorted(known))})")
+
+
+def _reporter_names() -> set[str]:
+    from importlib.metadata import entry_points
+
+    from ..plugins import REPORTERS
+
+    return {ep.name for ep in entry_points(group=REPORTERS)}
+
+
+def _check_overrides(overrides: Any, base_part: dict, problems: Problems) -> None:
+    """Each override merged onto the top level is valid; a problem is reported at
+    the override's own key (one the top level has is reported there)."""
+    for i, ov in enumerate(overrides or []):
+        if not isinstance(ov, dict):
+            continue
+        own = {k: v for k, v in ov.items() if k != "match"}
+        try:
+            PartFields.model_validate(_merge(base_part, own))
+        except PydanticError as exc:
+            for err in exc.errors():
+                loc, msg = message(err, PartFields)
+                if _has(own, loc):
+                    problems.add(("overrides", i) + loc, msg)
+
+
+def _has(node: Any, loc: Sequence) -> bool:
+    """``loc`` leads to a value given in ``node``."""
+    for part in loc:
+        if isinstance(node, dict) and part in node:
+            node = node[part]
+        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+            node = node[part]
+        else:
+            return False
+    return True
+
+
 def _resolve(base_part: dict, overrides, path: Path, base_dir: Path) -> PartSettings:
     """Merge the overrides that match ``path`` (in order) onto the top level."""
     merged = base_part
     for patterns, own in overrides:
-        if _matches(patterns, path, base_dir):
+        if matches(patterns, path, base_dir):
             merged = _merge(merged, own)
     try:
         return part_settings_from(PartFields.model_validate(merged))
