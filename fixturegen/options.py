@@ -70,6 +70,12 @@ class SolveOptions(Options):
     climb to the end, then climbs ``kicks`` perturbed copies of the best ones
     in two rounds of iterated local search, and refines each contact along its
     edge; ``paper`` is Algorithm 1 as published. Same seed, same result.
+
+    ``budget_s`` (anytime search, default strategy): independent rounds of a
+    smaller search, each refined, until the next would pass this many seconds
+    of solve time; the best grasp is kept. The result then depends on the
+    machine's speed; for the same seed a larger budget runs a longer prefix of
+    the same rounds, so it never gives a lower Q1.
     """
 
     strategy: str = option("default", choices=STRATEGIES,
