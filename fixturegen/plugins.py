@@ -16,6 +16,10 @@ from .errors import FixturegenError
 IMPORTERS = "fixturegen.importers"
 REPORTERS = "fixturegen.reporters"
 
+#: What the built-in reporters append to a part's stem (known without loading them).
+BUILTIN_SUFFIXES = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf",
+                    "plate": ".plate.dxf", "template": ".template.pdf"}
+
 
 @cache
 def load_group(group: str) -> dict[str, Any]:
@@ -48,3 +52,16 @@ def reporters(names=None) -> list[Any]:
         raise FixturegenError(f"unknown reporter(s): {', '.join(missing)} "
                               f"(known: {', '.join(sorted(group))})")
     return [group[n] for n in names]
+
+
+def output_suffixes(formats) -> dict[str, str]:
+    """Reporter name -> output suffix; the reporters are loaded only for names
+    that are not built in (a run's plan and its input globs need no PDF code)."""
+    out = {}
+    unknown = [f for f in formats if f not in BUILTIN_SUFFIXES]
+    if unknown:
+        for rep in reporters(unknown):
+            out[rep.name] = rep.suffix
+    for f in formats:
+        out.setdefault(f, BUILTIN_SUFFIXES.get(f, ""))
+    return out

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 from .executors import EXECUTORS, Executor, Resources, default_memory_mb
 from .jobs import Done, Job, Outcome, Work, plan, read_drawing
-from .jobs import suffixes as _suffixes  # the name config.py imports
 from .output import check_output_folder, output_lock
 from .run import BatchReport, run_batch
 from .summary import SUMMARY_SCHEMA, TIMING_FIELDS, Row, strip_timing
@@ -32,4 +31,4 @@ from .worker import limit_memory, part_scratch, run_part, warm_up
 __all__ = ["Job", "Outcome", "Row", "BatchReport", "plan", "run_batch", "run_part",
            "TIMING_FIELDS", "SUMMARY_SCHEMA", "strip_timing", "part_scratch", "output_lock",
            "check_output_folder", "read_drawing", "EXECUTORS", "Executor", "Resources",
-           "Work", "Done", "default_memory_mb", "limit_memory", "warm_up", "_suffixes"]
+           "Work", "Done", "default_memory_mb", "limit_memory", "warm_up"]

@@ -9,17 +9,13 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 from .. import __version__
 from ..config import PartSettings, RunConfig, display_path, plain_name, printable, settings_hash
 from ..errors import ConfigError, LimitExceeded
-
-# Outputs the default reporters write, for sweeping stale temporary files.
-SUFFIX_BY_NAME = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf",
-                  "plate": ".plate.dxf", "template": ".template.pdf"}
 
 
 @dataclass(frozen=True)
@@ -113,21 +109,6 @@ def with_data(job: Job, done: Done) -> Job | None:
     except LimitExceeded as exc:
         done(failed(job, "import", exc.detail, 0.0))
         return None
-
-
-def suffixes(formats: Sequence[str]) -> dict[str, str]:
-    """Reporter name -> output suffix, without importing the reporters when the
-    built-in names are used."""
-    out = {}
-    unknown = [f for f in formats if f not in SUFFIX_BY_NAME]
-    if unknown:
-        from ..plugins import reporters
-
-        for rep in reporters(unknown):
-            out[rep.name] = rep.suffix
-    for f in formats:
-        out.setdefault(f, SUFFIX_BY_NAME.get(f, ""))
-    return out
 
 
 def plan(config: RunConfig) -> list[Job]:

@@ -20,8 +20,9 @@ from typing import TextIO
 
 from ..atomic import write_bytes, write_text
 from ..config import RunConfig, printable
+from ..plugins import output_suffixes as suffixes
 from .executors import EXECUTORS, Resources
-from .jobs import Job, Outcome, Work, failed, plan, suffixes
+from .jobs import Job, Outcome, Work, failed, plan
 from .output import check_output_folder, output_lock, remove_stale, sweep_temporaries
 from .progress import Progress
 from .resume import check_resumable, resumable

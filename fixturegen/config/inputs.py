@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from ..plugins import output_suffixes
 from .reading import Problems
 
 __all__ = ["find_inputs", "drop_own_outputs", "matches", "display_path", "printable"]
@@ -85,12 +86,10 @@ def drop_own_outputs(found_by, out_dir: Path, formats: Sequence[str],
     """The inputs without the run's own outputs (``out/PART.fixture.dxf`` found by a
     recursive glob, or by ``output: .``). Nothing else is dropped: a file named
     explicitly that is an output, or a glob that finds only outputs, is an error."""
-    from ..batch import _suffixes
-
     summaries = ("summary.json", "summary.csv", "summary.pdf")
 
     try:
-        own = tuple(s for s in _suffixes(formats).values() if s)
+        own = tuple(s for s in output_suffixes(formats).values() if s)
     except Exception:  # noqa: BLE001 - an unknown reporter is reported on its own
         own = ()
 
