@@ -38,6 +38,11 @@ __all__ = ["epigraph_refine"]
 
 _REACH = 4.0  # how far (in candidate spacings) a contact may move per round
 _SAMPLES = 161  # feasibility samples across that reach
+#: Spacings a moved contact keeps from the end of its feasible stretch. An LP
+#: step runs to a bound when Q1 still rises there, and a contact right at the
+#: end of where its pin fits has a tolerance interval of zero on that side,
+#: and so a plate hole with no position tolerance at all.
+_EDGE = 1.0
 
 
 def _feasible_interval(filt: CandidateFilter, cur: Candidates, i: int) -> tuple[float, float]:
@@ -56,7 +61,10 @@ def _feasible_interval(filt: CandidateFilter, cur: Candidates, i: int) -> tuple[
     hi = mid
     while hi < _SAMPLES - 1 and ok[hi + 1]:
         hi += 1
-    return float(u[lo]), float(u[hi])
+    # a stretch that ends before the reach ends at a rule: keep off that end
+    a = float(u[lo]) + (_EDGE if lo > 0 else 0.0)
+    b = float(u[hi]) - (_EDGE if hi < _SAMPLES - 1 else 0.0)
+    return min(a, 0.0), max(b, 0.0)
 
 
 def _contacts(filt: CandidateFilter, base: Candidates, u: np.ndarray) -> Candidates:
