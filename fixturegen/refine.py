@@ -27,6 +27,9 @@ iterates.
 
 from __future__ import annotations
 
+import os
+import sys
+import threading
 from collections.abc import Callable
 
 import numpy as np
@@ -38,6 +41,7 @@ __all__ = ["epigraph_refine"]
 
 _REACH = 4.0  # how far (in candidate spacings) a contact may move per round
 _SAMPLES = 161  # feasibility samples across that reach
+_MIN_GAIN = 1e-9  # stop when the LP predicts less (the objective is in units of Q1)
 
 
 def _feasible_interval(filt: CandidateFilter, cur: Candidates, i: int) -> tuple[float, float]:
@@ -92,6 +96,83 @@ def _facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     return B[:, -1] / np.linalg.norm(B[:, :-1], axis=1), B
 
 
+_BANNER = threading.Lock()
+_quiet = False
+
+
+def _highs():
+    """A new silent HiGHS instance. The first one of a process prints a banner
+    on the C-level stdout before any option can be set; it goes to /dev/null,
+    so a report written to stdout stays clean."""
+    global _quiet
+    import highspy
+
+    with _BANNER:
+        if not _quiet:
+            sys.stdout.flush()
+            try:
+                saved = os.dup(1)
+            except OSError:  # no stdout at all: nothing to keep clean
+                saved = -1
+            try:
+                if saved >= 0:
+                    with open(os.devnull, "wb") as null:
+                        os.dup2(null.fileno(), 1)
+                h = highspy.Highs()
+            finally:
+                if saved >= 0:
+                    os.dup2(saved, 1)
+                    os.close(saved)
+            _quiet = True
+        else:
+            h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    return h
+
+
+def _epigraph_lp(k: int):
+    """A solver of the step LP ``max t : t - J du <= d, lo <= du <= hi``.
+
+    One HiGHS instance per refinement (never shared between solves, so the
+    result of a solve cannot depend on what ran before it in the process);
+    each step passes its whole model and solves it cold, so the step depends
+    on its own data only. Through highspy this costs a fraction of
+    scipy's ``linprog``, whose option checking and validation dominate on LPs
+    this small."""
+    import highspy
+
+    h = _highs()
+    h.setOptionValue("presolve", "off")  # a k x (k+1) dense LP: nothing to presolve
+    inf = highspy.kHighsInf
+    lp = highspy.HighsLp()
+    lp.num_col_ = k + 1
+    lp.num_row_ = k
+    cost = np.zeros(k + 1)
+    cost[k] = -1.0
+    lp.col_cost_ = cost
+    lp.row_lower_ = np.full(k, -inf)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+
+    def solve(J: np.ndarray, d: np.ndarray, lo: np.ndarray,
+              hi: np.ndarray) -> np.ndarray | None:
+        A = np.hstack([-J, np.ones((k, 1))])  # column-wise, zeros left out
+        nz = A.T != 0.0
+        lp.a_matrix_.start_ = np.concatenate([[0], np.cumsum(nz.sum(axis=1))]).astype(np.int32)
+        lp.a_matrix_.index_ = np.nonzero(nz)[1].astype(np.int32)
+        lp.a_matrix_.value_ = A.T[nz]
+        lp.col_lower_ = np.append(lo, -inf)
+        lp.col_upper_ = np.append(hi, inf)
+        lp.row_upper_ = np.asarray(d, float)
+        h.clearSolver()
+        h.passModel(lp)
+        h.run()
+        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            return None
+        return np.array(h.getSolution().col_value)
+
+    return solve
+
+
 def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     """Sequential linear programming with a trust region on the epigraph:
     maximise t subject to ``d + J du >= t``, ``|du| <= r`` and the bounds; a
@@ -99,29 +180,24 @@ def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     the predicted rise, else r shrinks. (An LP step is exact for a max-min of
     linearised distances; HiGHS is deterministic, unlike a quasi-Newton SQP
     whose BLAS reductions change with the thread count.)"""
-    from scipy.optimize import linprog
-
     k = len(bounds)
     u = np.zeros(k)
     r = 1.0
     cur = evaluate(u)
     if cur is None:
         return u
-    c = np.zeros(k + 1)
-    c[k] = -1.0
+    lp = _epigraph_lp(k)
     for _ in range(maxiter):
         d, J = cur
         t0 = float(d.min())
-        A = np.hstack([-J, np.ones((k, 1))])  # t - J du <= d
         lo = np.maximum(bounds[:, 0] - u, -r)
         hi = np.minimum(bounds[:, 1] - u, r)
-        res = linprog(c, A_ub=A, b_ub=d, bounds=list(zip(lo, hi, strict=True)) + [(None, None)],
-                      method="highs")
-        if res.status != 0:
+        x = lp(J, d, lo, hi)
+        if x is None:
             break
-        du = np.round(res.x[:k], 12)
-        predicted = float(res.x[k]) - t0
-        if predicted <= 1e-9:
+        du = np.round(x[:k], 12)
+        predicted = float(x[k]) - t0
+        if predicted <= _MIN_GAIN:
             break
         nxt = evaluate(u + du)
         actual = -np.inf if nxt is None else float(nxt[0].min()) - t0
