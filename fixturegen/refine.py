@@ -41,7 +41,7 @@ __all__ = ["epigraph_refine"]
 
 _REACH = 4.0  # how far (in candidate spacings) a contact may move per round
 _SAMPLES = 161  # feasibility samples across that reach
-_MIN_GAIN = 1e-9  # stop when the LP predicts less (the objective is in units of Q1)
+_MIN_GAIN = 1e-6  # stop when the LP predicts less (the objective is in units of Q1)
 
 
 def _feasible_interval(filt: CandidateFilter, cur: Candidates, i: int) -> tuple[float, float]:
@@ -173,19 +173,23 @@ def _epigraph_lp(k: int):
     return solve
 
 
-def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
+def _slp(evaluate, gradient, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     """Sequential linear programming with a trust region on the epigraph:
     maximise t subject to ``d + J du >= t``, ``|du| <= r`` and the bounds; a
     step is kept when the true min distance rises by at least a quarter of
-    the predicted rise, else r shrinks. (An LP step is exact for a max-min of
-    linearised distances; HiGHS is deterministic, unlike a quasi-Newton SQP
-    whose BLAS reductions change with the thread count.)"""
+    the predicted rise, else r shrinks; it stops once the LP predicts a
+    rise below ``_MIN_GAIN`` (a millionth of the starting Q1). ``evaluate(u)``
+    gives the distances and a state, ``gradient(state)`` their Jacobian.
+    (An LP step is exact for a max-min of linearised distances; HiGHS is
+    deterministic, unlike a quasi-Newton SQP whose BLAS reductions change
+    with the thread count.)"""
     k = len(bounds)
     u = np.zeros(k)
     r = 1.0
-    cur = evaluate(u)
-    if cur is None:
+    first = evaluate(u)
+    if first is None:
         return u
+    cur = first[0], gradient(first[1])
     lp = _epigraph_lp(k)
     for _ in range(maxiter):
         d, J = cur
@@ -201,8 +205,8 @@ def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
             break
         nxt = evaluate(u + du)
         actual = -np.inf if nxt is None else float(nxt[0].min()) - t0
-        if actual >= 0.25 * predicted:
-            u, cur = u + du, nxt
+        if nxt is not None and actual >= 0.25 * predicted:
+            u, cur = u + du, (nxt[0], gradient(nxt[1]))
             if actual >= 0.75 * predicted:
                 r = min(2.0 * r, 8.0)
         else:
@@ -242,14 +246,21 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
                   for lo, hi in (_feasible_interval(filt, base, i) for i in range(k))]
 
         def evaluate(u, base=base, q0=q0):
-            """Facet distances (over q0) and their gradients in u."""
-            both = _contacts(filt, base, sense * np.stack([u, u + h]))
-            W = wrench_of(both.take(np.arange(k)))
+            """Facet distances (over q0) at u, and what their gradient needs."""
+            W = wrench_of(_contacts(filt, base, sense * u))
             fb = _facets(W)
             if fb is None:
                 return None
             d, B = fb
-            dW = (wrench_of(both.take(np.arange(k, 2 * k))) - W) / h
+            # rounded, so that last-bit noise (BLAS threads, a moved copy) cannot
+            # steer the iterates elsewhere
+            return np.round(d / q0, 10), (u, W, B)
+
+        def gradient(state, base=base, q0=q0):
+            """Gradients in u of the facet distances (over q0): only for a
+            point the SLP moves to, a rejected trial never needs them."""
+            u, W, B = state
+            dW = (wrench_of(_contacts(filt, base, sense * (u + h))) - W) / h
             # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
             Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
             G = B[:, :-1]
@@ -258,11 +269,9 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
             dg = -Y[:, :, None] * G[None, :, :]  # (j, i, m)
             dd = dlam / gn[:, None] - (B[:, -1] / gn ** 3)[:, None] * np.einsum(
                 "jm,jim->ji", G, dg)
-            # rounded, so that last-bit noise (BLAS threads, a moved copy) cannot
-            # steer the iterates elsewhere
-            return np.round(d / q0, 10), np.round(dd / q0, 8)
+            return np.round(dd / q0, 8)
 
-        target = _slp(evaluate, np.array(bounds), maxiter)
+        target = _slp(evaluate, gradient, np.array(bounds), maxiter)
         improved = False
         for alpha in (1.0, 0.5, 0.25, 0.125):
             trial = _contacts(filt, base, sense * alpha * target)
