@@ -44,23 +44,22 @@ _SAMPLES = 161  # feasibility samples across that reach
 _MIN_GAIN = 1e-6  # stop when the LP predicts less (the objective is in units of Q1)
 
 
-def _feasible_interval(filt: CandidateFilter, cur: Candidates, i: int) -> tuple[float, float]:
-    """Offsets (in spacings) of the contiguous feasible stretch around contact i."""
+def _feasible_intervals(filt: CandidateFilter, cur: Candidates) -> np.ndarray:
+    """Offsets (in spacings) ``(k, 2)`` of the contiguous feasible stretch
+    around each contact, sampled for all contacts in one filter pass."""
     u = np.linspace(-_REACH, _REACH, _SAMPLES)
-    lp = filt.part.links[int(cur.link[i])].loops[int(cur.loop[i])]
-    s = np.mod(cur.s[i] + filt.spacing * u, lp.length)
-    pts, nrm = lp.normals(s)
-    cand = Candidates(pts, nrm, np.full(len(s), cur.link[i]), np.full(len(s), cur.loop[i]), s)
-    ok = filt.mask(cand)
+    k = len(cur)
+    ok = filt.mask(_contacts(filt, cur, np.repeat(u[:, None], k, axis=1))).reshape(_SAMPLES, k)
     mid = _SAMPLES // 2
-    ok[mid] = True  # the contact itself was admitted by the same filter
-    lo = mid
-    while lo > 0 and ok[lo - 1]:
-        lo -= 1
-    hi = mid
-    while hi < _SAMPLES - 1 and ok[hi + 1]:
-        hi += 1
-    return float(u[lo]), float(u[hi])
+    ok[mid] = True  # the contacts themselves were admitted by the same filter
+    out = np.empty((k, 2))
+    for i in range(k):  # one short scan per contact, outward from its sample
+        bad = np.nonzero(~ok[:, i])[0]
+        below, above = bad[bad < mid], bad[bad > mid]
+        lo = below[-1] + 1 if len(below) else 0
+        hi = above[0] - 1 if len(above) else _SAMPLES - 1
+        out[i] = u[lo], u[hi]
+    return out
 
 
 def _contacts(filt: CandidateFilter, base: Candidates, u: np.ndarray) -> Candidates:
@@ -242,8 +241,7 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
     for _ in range(rounds):
         base = current
         q0 = float(f"{q:.10g}")  # a scale only; rounded against last-bit noise
-        bounds = [tuple(sorted((sense * lo, sense * hi)))
-                  for lo, hi in (_feasible_interval(filt, base, i) for i in range(k))]
+        bounds = np.sort(sense * _feasible_intervals(filt, base), axis=1)
 
         def evaluate(u, base=base, q0=q0):
             """Facet distances (over q0) at u, and what their gradient needs."""
@@ -271,7 +269,7 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
                 "jm,jim->ji", G, dg)
             return np.round(dd / q0, 8)
 
-        target = _slp(evaluate, gradient, np.array(bounds), maxiter)
+        target = _slp(evaluate, gradient, bounds, maxiter)
         improved = False
         for alpha in (1.0, 0.5, 0.25, 0.125):
             trial = _contacts(filt, base, sense * alpha * target)
