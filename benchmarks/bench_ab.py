@@ -4,8 +4,9 @@ Two source trees (say an exported older commit and the working tree) are
 timed in alternation, one sweep over all parts per tree and repeat, each in
 a fresh subprocess after an untimed warm-up solve, so that both see the same
 load on a shared machine. Prints, per part, Q1 over the best known
-(the cached reference, ``benchmarks/reference.py``) and the median wall
-seconds of each tree, then the medians over the parts.
+(the cached reference, ``benchmarks/reference.py``), the median wall
+seconds and the median CPU seconds of the process (less sensitive to other
+load) of each tree, then the medians over the parts.
 
 Run: ``nice python benchmarks/bench_ab.py BEFORE_TREE AFTER_TREE [--repeat 3]``
 (``git archive COMMIT | tar -x -C DIR`` gives a tree of an older commit).
@@ -35,9 +36,10 @@ from fixturegen import SolveOptions, solve
 parts = benchmark_parts()[:int(sys.argv[2])]
 solve(parts[0], SolveOptions(tolerances=False))  # warm-up: lazy imports
 for part in parts:
-    t = time.perf_counter()
+    t, c = time.perf_counter(), time.process_time()
     r = solve(part, SolveOptions(tolerances=False))
-    print(json.dumps({"part": part.name, "q": r.quality_final, "s": time.perf_counter() - t}))
+    print(json.dumps({"part": part.name, "q": r.quality_final, "s": time.perf_counter() - t,
+                      "cpu": time.process_time() - c}))
 """
 
 
@@ -57,10 +59,12 @@ def main() -> None:
     args = ap.parse_args()
     trees = [str(Path(args.before).resolve()), str(Path(args.after).resolve())]
     ref = load()
-    print("| part | ratio before | ratio after | s before | s after | speed-up |")
-    print("|---|---|---|---|---|---|")
+    print("| part | ratio before | ratio after | s before | s after | speed-up | "
+          "CPU s before | CPU s after | CPU speed-up |")
+    print("|---|---|---|---|---|---|---|---|---|")
     rat: list[list[float]] = [[], []]
     sec: list[list[float]] = [[], []]
+    cpu: list[list[float]] = [[], []]
     sweeps: list[list[list[dict]]] = [[], []]
     for _ in range(args.repeat):
         for j, tree in enumerate(trees):
@@ -71,16 +75,20 @@ def main() -> None:
         q = [runs[j][0]["q"] for j in (0, 1)]
         best = max([ref.get(name, {}).get("q1", 0.0), *q])
         s = [statistics.median(r["s"] for r in runs[j]) for j in (0, 1)]
+        c = [statistics.median(r["cpu"] for r in runs[j]) for j in (0, 1)]
         for j in (0, 1):
             rat[j].append(q[j] / best)
             sec[j].append(s[j])
+            cpu[j].append(c[j])
         print(f"| {name} | {q[0] / best:.4f} | {q[1] / best:.4f} | {s[0]:.2f} | {s[1]:.2f} | "
-              f"{s[0] / s[1]:.2f} |", flush=True)
+              f"{s[0] / s[1]:.2f} | {c[0]:.2f} | {c[1]:.2f} | {c[0] / c[1]:.2f} |", flush=True)
     print(f"| **median** | {statistics.median(rat[0]):.4f} | {statistics.median(rat[1]):.4f} | "
           f"{statistics.median(sec[0]):.2f} | {statistics.median(sec[1]):.2f} | "
-          f"{statistics.median(sec[0]) / statistics.median(sec[1]):.2f} |")
+          f"{statistics.median(sec[0]) / statistics.median(sec[1]):.2f} | "
+          f"{statistics.median(cpu[0]):.2f} | {statistics.median(cpu[1]):.2f} | "
+          f"{statistics.median(cpu[0]) / statistics.median(cpu[1]):.2f} |")
     print(f"| **worst** | {min(rat[0]):.4f} | {min(rat[1]):.4f} | {max(sec[0]):.2f} | "
-          f"{max(sec[1]):.2f} | |")
+          f"{max(sec[1]):.2f} | | {max(cpu[0]):.2f} | {max(cpu[1]):.2f} | |")
 
 
 if __name__ == "__main__":

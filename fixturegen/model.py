@@ -35,6 +35,33 @@ def left_normal(t: np.ndarray) -> np.ndarray:
     return np.stack([-t[..., 1], t[..., 0]], axis=-1)
 
 
+def loop_normals(loops: list[Loop], s: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """Points and unit normals ``(r, k, 2)`` at arclengths ``s (r, k)``, column j
+    on ``loops[j]``: what ``loops[j].normals`` gives, bit for bit (the pieces'
+    own formulas), but in one pass for all columns instead of one call per
+    loop and piece. None when a loop has a piece without a closed form."""
+    tables = [lp.closed_form for lp in loops]
+    if any(t is None for t in tables):
+        return None
+    r, k = s.shape
+    s = np.mod(s, np.array([lp.length for lp in loops]))
+    rows = np.empty((r, k, 12))
+    for j, (lp, t) in enumerate(zip(loops, tables, strict=True)):  # k gathers, no piece loop
+        assert t is not None
+        idx = np.clip(np.searchsorted(lp.offsets, s[:, j], side="right") - 1, 0, len(t) - 1)
+        rows[:, j, :11] = t[idx]
+        rows[:, j, 11] = s[:, j] - lp.offsets[idx]
+    kind, sl = rows[..., 0], rows[..., 11]
+    seg_t = rows[..., 3:5] / rows[..., 5:6]
+    seg_p = rows[..., 1:3] + (sl / rows[..., 5])[..., None] * rows[..., 3:5]
+    a = rows[..., 9] + sl / rows[..., 8] * rows[..., 10]
+    c, sn = np.cos(a), np.sin(a)
+    arc_p = rows[..., 6:8] + rows[..., 8:9] * np.stack([c, sn], axis=-1)
+    arc_t = rows[..., 10:11] * np.stack([-sn, c], axis=-1)
+    arc = (kind == 1.0)[..., None]
+    return np.where(arc, arc_p, seg_p), left_normal(np.where(arc, arc_t, seg_t))
+
+
 def _ro(a) -> np.ndarray:
     arr = np.array(a, dtype=float)
     arr.setflags(write=False)
@@ -272,6 +299,24 @@ class Loop:
     @property
     def length(self) -> float:
         return float(self.offsets[-1])
+
+    @cached_property
+    def closed_form(self) -> np.ndarray | None:
+        """Per piece ``[kind, start x, y, direction x, y, length, centre x, y,
+        radius, start angle, sign]`` (kind 0 a segment, 1 an arc), so that
+        :func:`loop_normals` evaluates samples of several loops in one pass;
+        None when some piece has no closed form here."""
+        rows = []
+        for p in self.pieces:
+            if isinstance(p, Segment):
+                d = p.end - p.start
+                rows.append([0.0, *p.start, *d, p.length, 0.0, 0.0, 1.0, 0.0, 1.0])
+            elif isinstance(p, Arc):
+                rows.append([1.0, 0.0, 0.0, 0.0, 0.0, 1.0, *p.center, p.radius, p.start_angle,
+                             math.copysign(1.0, p.sweep)])
+            else:
+                return None
+        return np.array(rows, dtype=float)
 
     def evaluate(self, s) -> tuple[np.ndarray, np.ndarray]:
         """Points and unit tangents at arclengths ``s`` (wrapped round the loop)."""

@@ -36,6 +36,7 @@ import numpy as np
 
 from .candidates import CandidateFilter, Candidates
 from .mechanics import FC_EPS, simplex_quality
+from .model import loop_normals
 
 __all__ = ["epigraph_refine"]
 
@@ -68,6 +69,13 @@ def _contacts(filt: CandidateFilter, base: Candidates, u: np.ndarray) -> Candida
     u = np.atleast_2d(u)
     r, k = u.shape
     s = base.s[None, :] + filt.spacing * u
+    loops = [filt.part.links[int(i)].loops[int(j)] for i, j in zip(base.link, base.loop,
+                                                                   strict=True)]
+    fast = loop_normals(loops, s)
+    if fast is not None:  # every piece in closed form: one pass over all contacts
+        s = np.mod(s, np.array([lp.length for lp in loops]))
+        return Candidates(fast[0].reshape(-1, 2), fast[1].reshape(-1, 2), np.tile(base.link, r),
+                          np.tile(base.loop, r), s.ravel())
     pts = np.empty((r, k, 2))
     nrm = np.empty((r, k, 2))
     keys = base.link.astype(np.int64) * 100003 + base.loop
