@@ -27,17 +27,22 @@ iterates.
 
 from __future__ import annotations
 
+import os
+import sys
+import threading
 from collections.abc import Callable
 
 import numpy as np
 
 from .candidates import CandidateFilter, Candidates
 from .mechanics import FC_EPS, simplex_quality
+from .model import loop_normals
 
 __all__ = ["epigraph_refine"]
 
 _REACH = 4.0  # how far (in candidate spacings) a contact may move per round
 _SAMPLES = 161  # feasibility samples across that reach
+_MIN_GAIN = 1e-6  # stop when the LP predicts less (the objective is in units of Q1)
 #: Spacings a moved contact keeps from the end of its feasible stretch. An LP
 #: step runs to a bound when Q1 still rises there, and a contact right at the
 #: end of where its pin fits has a tolerance interval of zero on that side,
@@ -45,26 +50,25 @@ _SAMPLES = 161  # feasibility samples across that reach
 _EDGE = 1.0
 
 
-def _feasible_interval(filt: CandidateFilter, cur: Candidates, i: int) -> tuple[float, float]:
-    """Offsets (in spacings) of the contiguous feasible stretch around contact i."""
+def _feasible_intervals(filt: CandidateFilter, cur: Candidates) -> np.ndarray:
+    """Offsets (in spacings) ``(k, 2)`` of the contiguous feasible stretch
+    around each contact, sampled for all contacts in one filter pass."""
     u = np.linspace(-_REACH, _REACH, _SAMPLES)
-    lp = filt.part.links[int(cur.link[i])].loops[int(cur.loop[i])]
-    s = np.mod(cur.s[i] + filt.spacing * u, lp.length)
-    pts, nrm = lp.normals(s)
-    cand = Candidates(pts, nrm, np.full(len(s), cur.link[i]), np.full(len(s), cur.loop[i]), s)
-    ok = filt.mask(cand)
+    k = len(cur)
+    ok = filt.mask(_contacts(filt, cur, np.repeat(u[:, None], k, axis=1))).reshape(_SAMPLES, k)
     mid = _SAMPLES // 2
-    ok[mid] = True  # the contact itself was admitted by the same filter
-    lo = mid
-    while lo > 0 and ok[lo - 1]:
-        lo -= 1
-    hi = mid
-    while hi < _SAMPLES - 1 and ok[hi + 1]:
-        hi += 1
-    # a stretch that ends before the reach ends at a rule: keep off that end
-    a = float(u[lo]) + (_EDGE if lo > 0 else 0.0)
-    b = float(u[hi]) - (_EDGE if hi < _SAMPLES - 1 else 0.0)
-    return min(a, 0.0), max(b, 0.0)
+    ok[mid] = True  # the contacts themselves were admitted by the same filter
+    out = np.empty((k, 2))
+    for i in range(k):  # one short scan per contact, outward from its sample
+        bad = np.nonzero(~ok[:, i])[0]
+        below, above = bad[bad < mid], bad[bad > mid]
+        lo = below[-1] + 1 if len(below) else 0
+        hi = above[0] - 1 if len(above) else _SAMPLES - 1
+        # a stretch that ends before the reach ends at a rule: keep off that end
+        a = float(u[lo]) + (_EDGE if lo > 0 else 0.0)
+        b = float(u[hi]) - (_EDGE if hi < _SAMPLES - 1 else 0.0)
+        out[i] = min(a, 0.0), max(b, 0.0)
+    return out
 
 
 def _contacts(filt: CandidateFilter, base: Candidates, u: np.ndarray) -> Candidates:
@@ -73,6 +77,13 @@ def _contacts(filt: CandidateFilter, base: Candidates, u: np.ndarray) -> Candida
     u = np.atleast_2d(u)
     r, k = u.shape
     s = base.s[None, :] + filt.spacing * u
+    loops = [filt.part.links[int(i)].loops[int(j)] for i, j in zip(base.link, base.loop,
+                                                                   strict=True)]
+    fast = loop_normals(loops, s)
+    if fast is not None:  # every piece in closed form: one pass over all contacts
+        s = np.mod(s, np.array([lp.length for lp in loops]))
+        return Candidates(fast[0].reshape(-1, 2), fast[1].reshape(-1, 2), np.tile(base.link, r),
+                          np.tile(base.loop, r), s.ravel())
     pts = np.empty((r, k, 2))
     nrm = np.empty((r, k, 2))
     keys = base.link.astype(np.int64) * 100003 + base.loop
@@ -100,41 +111,117 @@ def _facets(W: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     return B[:, -1] / np.linalg.norm(B[:, :-1], axis=1), B
 
 
-def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
+_BANNER = threading.Lock()
+_quiet = False
+
+
+def _highs():
+    """A new silent HiGHS instance. The first one of a process prints a banner
+    on the C-level stdout before any option can be set; it goes to /dev/null,
+    so a report written to stdout stays clean."""
+    global _quiet
+    import highspy
+
+    with _BANNER:
+        if not _quiet:
+            sys.stdout.flush()
+            try:
+                saved = os.dup(1)
+            except OSError:  # no stdout at all: nothing to keep clean
+                saved = -1
+            try:
+                if saved >= 0:
+                    with open(os.devnull, "wb") as null:
+                        os.dup2(null.fileno(), 1)
+                h = highspy.Highs()
+            finally:
+                if saved >= 0:
+                    os.dup2(saved, 1)
+                    os.close(saved)
+            _quiet = True
+        else:
+            h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    return h
+
+
+def _epigraph_lp(k: int):
+    """A solver of the step LP ``max t : t - J du <= d, lo <= du <= hi``.
+
+    One HiGHS instance per refinement (never shared between solves, so the
+    result of a solve cannot depend on what ran before it in the process);
+    each step passes its whole model and solves it cold, so the step depends
+    on its own data only. Through highspy this costs a fraction of
+    scipy's ``linprog``, whose option checking and validation dominate on LPs
+    this small."""
+    import highspy
+
+    h = _highs()
+    h.setOptionValue("presolve", "off")  # a k x (k+1) dense LP: nothing to presolve
+    inf = highspy.kHighsInf
+    lp = highspy.HighsLp()
+    lp.num_col_ = k + 1
+    lp.num_row_ = k
+    cost = np.zeros(k + 1)
+    cost[k] = -1.0
+    lp.col_cost_ = cost
+    lp.row_lower_ = np.full(k, -inf)
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+
+    def solve(J: np.ndarray, d: np.ndarray, lo: np.ndarray,
+              hi: np.ndarray) -> np.ndarray | None:
+        A = np.hstack([-J, np.ones((k, 1))])  # column-wise, zeros left out
+        nz = A.T != 0.0
+        lp.a_matrix_.start_ = np.concatenate([[0], np.cumsum(nz.sum(axis=1))]).astype(np.int32)
+        lp.a_matrix_.index_ = np.nonzero(nz)[1].astype(np.int32)
+        lp.a_matrix_.value_ = A.T[nz]
+        lp.col_lower_ = np.append(lo, -inf)
+        lp.col_upper_ = np.append(hi, inf)
+        lp.row_upper_ = np.asarray(d, float)
+        h.clearSolver()
+        h.passModel(lp)
+        h.run()
+        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            return None
+        return np.array(h.getSolution().col_value)
+
+    return solve
+
+
+def _slp(evaluate, gradient, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     """Sequential linear programming with a trust region on the epigraph:
     maximise t subject to ``d + J du >= t``, ``|du| <= r`` and the bounds; a
     step is kept when the true min distance rises by at least a quarter of
-    the predicted rise, else r shrinks. (An LP step is exact for a max-min of
-    linearised distances; HiGHS is deterministic, unlike a quasi-Newton SQP
-    whose BLAS reductions change with the thread count.)"""
-    from scipy.optimize import linprog
-
+    the predicted rise, else r shrinks; it stops once the LP predicts a
+    rise below ``_MIN_GAIN`` (a millionth of the starting Q1). ``evaluate(u)``
+    gives the distances and a state, ``gradient(state)`` their Jacobian.
+    (An LP step is exact for a max-min of linearised distances; HiGHS is
+    deterministic, unlike a quasi-Newton SQP whose BLAS reductions change
+    with the thread count.)"""
     k = len(bounds)
     u = np.zeros(k)
     r = 1.0
-    cur = evaluate(u)
-    if cur is None:
+    first = evaluate(u)
+    if first is None:
         return u
-    c = np.zeros(k + 1)
-    c[k] = -1.0
+    cur = first[0], gradient(first[1])
+    lp = _epigraph_lp(k)
     for _ in range(maxiter):
         d, J = cur
         t0 = float(d.min())
-        A = np.hstack([-J, np.ones((k, 1))])  # t - J du <= d
         lo = np.maximum(bounds[:, 0] - u, -r)
         hi = np.minimum(bounds[:, 1] - u, r)
-        res = linprog(c, A_ub=A, b_ub=d, bounds=list(zip(lo, hi, strict=True)) + [(None, None)],
-                      method="highs")
-        if res.status != 0:
+        x = lp(J, d, lo, hi)
+        if x is None:
             break
-        du = np.round(res.x[:k], 12)
-        predicted = float(res.x[k]) - t0
-        if predicted <= 1e-9:
+        du = np.round(x[:k], 12)
+        predicted = float(x[k]) - t0
+        if predicted <= _MIN_GAIN:
             break
         nxt = evaluate(u + du)
         actual = -np.inf if nxt is None else float(nxt[0].min()) - t0
-        if actual >= 0.25 * predicted:
-            u, cur = u + du, nxt
+        if nxt is not None and actual >= 0.25 * predicted:
+            u, cur = u + du, (nxt[0], gradient(nxt[1]))
             if actual >= 0.75 * predicted:
                 r = min(2.0 * r, 8.0)
         else:
@@ -170,18 +257,24 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
     for _ in range(rounds):
         base = current
         q0 = float(f"{q:.10g}")  # a scale only; rounded against last-bit noise
-        bounds = [tuple(sorted((sense * lo, sense * hi)))
-                  for lo, hi in (_feasible_interval(filt, base, i) for i in range(k))]
+        bounds = np.sort(sense * _feasible_intervals(filt, base), axis=1)
 
         def evaluate(u, base=base, q0=q0):
-            """Facet distances (over q0) and their gradients in u."""
-            both = _contacts(filt, base, sense * np.stack([u, u + h]))
-            W = wrench_of(both.take(np.arange(k)))
+            """Facet distances (over q0) at u, and what their gradient needs."""
+            W = wrench_of(_contacts(filt, base, sense * u))
             fb = _facets(W)
             if fb is None:
                 return None
             d, B = fb
-            dW = (wrench_of(both.take(np.arange(k, 2 * k))) - W) / h
+            # rounded, so that last-bit noise (BLAS threads, a moved copy) cannot
+            # steer the iterates elsewhere
+            return np.round(d / q0, 10), (u, W, B)
+
+        def gradient(state, base=base, q0=q0):
+            """Gradients in u of the facet distances (over q0): only for a
+            point the SLP moves to, a rejected trial never needs them."""
+            u, W, B = state
+            dW = (wrench_of(_contacts(filt, base, sense * (u + h))) - W) / h
             # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
             Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
             G = B[:, :-1]
@@ -190,11 +283,9 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
             dg = -Y[:, :, None] * G[None, :, :]  # (j, i, m)
             dd = dlam / gn[:, None] - (B[:, -1] / gn ** 3)[:, None] * np.einsum(
                 "jm,jim->ji", G, dg)
-            # rounded, so that last-bit noise (BLAS threads, a moved copy) cannot
-            # steer the iterates elsewhere
-            return np.round(d / q0, 10), np.round(dd / q0, 8)
+            return np.round(dd / q0, 8)
 
-        target = _slp(evaluate, np.array(bounds), maxiter)
+        target = _slp(evaluate, gradient, bounds, maxiter)
         improved = False
         for alpha in (1.0, 0.5, 0.25, 0.125):
             trial = _contacts(filt, base, sense * alpha * target)
