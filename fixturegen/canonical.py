@@ -19,10 +19,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .mechanics import wrenches
+from .tolerances import CANONICAL_DIGITS as _DIGITS
 
 __all__ = ["CanonicalFrame"]
-
-_DIGITS = 10
 
 
 @dataclass(frozen=True)

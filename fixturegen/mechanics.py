@@ -14,7 +14,7 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
-FC_EPS = 1e-9  # a grasp is force closure only when Q1 > FC_EPS (docs/mechanics.md)
+from .tolerances import CERT_TOL, FC_EPS
 
 __all__ = [
     "FC_EPS", "wrenches", "simplex_quality", "hull_quality",
@@ -146,7 +146,7 @@ class Certificate:
     rank: int
 
 
-def fc_certificate(W: np.ndarray, tol: float = 1e-9) -> Certificate | None:
+def fc_certificate(W: np.ndarray, tol: float = CERT_TOL) -> Certificate | None:
     """None when the origin is strictly inside CH(W), else a certificate.
 
     LP (HiGHS): maximise ``t`` subject to ``W^T lam = 0``, ``sum lam = 1``,

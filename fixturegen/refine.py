@@ -32,7 +32,9 @@ from collections.abc import Callable
 import numpy as np
 
 from .candidates import CandidateFilter, Candidates
-from .mechanics import FC_EPS, simplex_quality
+from .kernels import pins_close
+from .mechanics import simplex_quality
+from .tolerances import BETTER_REL, FC_EPS
 
 __all__ = ["epigraph_refine"]
 
@@ -166,7 +168,6 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
         return current, q, 0
     h = 1e-2  # finite-difference step of the geometry, in spacings: coarse, so the
     # derivative taken from rounded canonical wrenches is the same for a moved copy
-    lim = max(pin_dist, 1e-9) ** 2
     for _ in range(rounds):
         base = current
         q0 = float(f"{q:.10g}")  # a scale only; rounded against last-bit noise
@@ -201,11 +202,10 @@ def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
             if not filt.mask(trial).all():
                 continue
             c = trial.pin_centers(diameter)
-            d2 = np.einsum("ijd,ijd->ij", c[:, None] - c[None], c[:, None] - c[None])
-            if np.any(d2[np.triu_indices(k, 1)] < lim):
+            if np.any(pins_close(c, c, pin_dist)[np.triu_indices(k, 1)]):
                 continue
             q_new = simplex_quality(wrench_of(trial))
-            if q_new > q * (1.0 + 1e-9):
+            if q_new > q * (1.0 + BETTER_REL):
                 current, q, improved = trial, q_new, True
                 break
         if not improved:

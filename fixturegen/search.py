@@ -25,95 +25,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SolverError
-from .mechanics import FC_EPS, simplex_quality
+from .kernels import (
+    batched_inverse,
+    beyond_nearest_facet,
+    gain,
+    inverse,
+    pins_close,
+    signed_quality,
+    snap,
+    swap_qualities,
+    swap_scores,
+)
+from .mechanics import simplex_quality
+from .tolerances import FC_EPS
 
 __all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search",
            "best_improvement", "default_search", "Pool"]
 
-_CHUNK = 4096
 _LONG = 13  # k above which the initial grasp starts from LP vertices (n > 10 links)
-
-
-def _gain(new, old):
-    """Does ``new`` improve on ``old`` by more than rounding noise? A tie never
-    counts, whatever the noise of a moved copy of the part says."""
-    return new > old + np.maximum(1e-11, 1e-9 * np.abs(old))
-
-
-def _snap(x: np.ndarray) -> np.ndarray:
-    """Round scores to 1e-12 before they decide anything, so rounding noise of
-    a moved, rotated or mirrored copy of the part cannot change a choice; ties
-    then go to the lowest index of the canonical candidate order."""
-    with np.errstate(over="ignore", invalid="ignore"):  # huge scores of degenerate swaps
-        return np.round(x, 12)
-
-
-def _inverse(Aug: np.ndarray) -> np.ndarray | None:
-    """Inverse of the augmented matrix ``[W^T; 1]`` of a simplex, or None."""
-    A = Aug.T
-    try:
-        B = np.linalg.inv(A)
-    except np.linalg.LinAlgError:
-        return None
-    # a nearly singular simplex (e.g. no contact beyond some hinge) has an
-    # inverse made of rounding noise: treat it as degenerate
-    if not np.all(np.isfinite(B)) or np.abs(B).max() * np.abs(A).max() > 1e9:
-        return None
-    return B
-
-
-def _signed_quality(B: np.ndarray) -> float:
-    """min_i lambda_i(0) / |grad lambda_i|: Q1 inside, negative outside."""
-    m = B.shape[0] - 1
-    return float(np.min(_snap(B[:, m]) / np.linalg.norm(B[:, :m], axis=1)))
-
-
-def swap_qualities(B: np.ndarray, aug: np.ndarray, signed: bool = False,
-                   slots: np.ndarray | None = None) -> np.ndarray:
-    """Quality ``(N, len(slots))`` of the grasp after putting candidate c in slot j.
-
-    B : (k, k) inverse augmented matrix of the current grasp
-    aug : (N, k) augmented candidate wrenches ``[w, 1]``
-    slots : which slots to try (default all k)
-    Non-FC results score 0 (or, with ``signed``, their negative facet distance,
-    which guides the search toward force closure). Degenerate swaps score -inf.
-    """
-    k = B.shape[0]
-    m = k - 1
-    slots = np.arange(k) if slots is None else np.asarray(slots)
-    lam0 = B[:, m]
-    G = B[:, :m]
-    gram = G @ G.T
-    gn2 = np.diag(gram).copy()
-    out = np.empty((len(aug), len(slots)))
-    col = np.arange(len(slots))
-    for lo in range(0, len(aug), _CHUNK):
-        Y = aug[lo:lo + _CHUNK] @ B.T  # (n, k): Y[c, i] = B_i . a_c
-        Yj = Y[:, slots]
-        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-            R = Y[:, None, :] / Yj[:, :, None]  # R[c, j, i] = y_i / y_j
-            lam = lam0[None, None, :] - R * lam0[slots][None, :, None]
-            g2 = gn2[None, None, :] - 2.0 * R * gram[slots][None, :, :] \
-                + R * R * gn2[slots][None, :, None]
-            lam[:, col, slots] = lam0[slots][None, :] / Yj
-            g2[:, col, slots] = gn2[slots][None, :] / (Yj * Yj)
-            q = (_snap(lam) / np.sqrt(np.maximum(g2, 1e-300))).min(axis=2)
-        bad = ~np.isfinite(q) | (np.abs(Yj) < 1e-12)
-        if not signed:
-            q = np.where(q > FC_EPS, q, 0.0)
-        out[lo:lo + _CHUNK] = np.where(bad, -np.inf, q)
-    return out
-
-
-def _nearest_facet(B: np.ndarray) -> tuple[int, np.ndarray, float]:
-    """Index f of the vertex opposite the facet nearest the origin, that facet's
-    outward unit normal u and its distance d."""
-    m = B.shape[0] - 1
-    g = B[:, :m]
-    gn = np.linalg.norm(g, axis=1)
-    dist = _snap(B[:, m]) / gn
-    f = int(np.argmin(_snap(dist)))
-    return f, -g[f] / gn[f], float(dist[f])
 
 
 @dataclass
@@ -145,8 +74,11 @@ class Pool:
 
     def _close(self, idx: np.ndarray, among: np.ndarray | None = None) -> np.ndarray:
         centres = self.centres if among is None else self.centres[among]
-        d = centres[:, None, :] - self.centres[idx][None, :, :]
-        return np.einsum("nkd,nkd->nk", d, d) < max(self.min_dist, 1e-9) ** 2
+        return pins_close(centres, self.centres[idx], self.min_dist)
+
+    def clear_of(self, c: int, chosen) -> bool:
+        """May candidate c join the contacts ``chosen`` (pin spacing)?"""
+        return not pins_close(self.centres[c][None], self.centres[chosen], self.min_dist).any()
 
 
 @dataclass(frozen=True)
@@ -173,8 +105,7 @@ def _random_grasp(pool: Pool, k: int, rng: np.random.Generator) -> np.ndarray | 
     order = rng.permutation(len(pool))
     chosen: list[int] = []
     for c in order:
-        if not chosen or np.all(np.linalg.norm(pool.centres[chosen] - pool.centres[c], axis=1)
-                                >= max(pool.min_dist, 1e-9)):
+        if not chosen or pool.clear_of(c, chosen):
             chosen.append(int(c))
             if len(chosen) == k:
                 return np.array(chosen)
@@ -205,11 +136,11 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
             break
         for _ in range(max_steps):
             steps += 1
-            B = _inverse(pool.aug[idx])
+            B = inverse(pool.aug[idx])
             if B is None:
                 idx[rng.integers(k)] = rng.integers(len(pool))
                 continue
-            lam = _snap(B[:, m])  # structural zeros (origin on a facet) stay zero
+            lam = snap(B[:, m])  # structural zeros (origin on a facet) stay zero
             g = np.linalg.norm(B[:, :m], axis=1)
             if np.all(lam > 0) and np.min(lam / g) > FC_EPS:
                 return idx, steps
@@ -220,14 +151,14 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
             shared = np.setdiff1d(np.arange(k), failing)
             j = int(rng.choice(shared)) if len(shared) else int(
                 rng.choice(np.setdiff1d(np.arange(k), [i_star])))
-            beyond = _snap(pool.aug[:, :m] @ B[i_star, :m]) < 0
+            beyond = snap(pool.aug[:, :m] @ B[i_star, :m]) < 0
             beyond &= pool.allowed_in(idx, j)
             options = np.nonzero(beyond)[0]
             if len(options) == 0:
                 break
             # among the candidates beyond H', take the one that moves the hull
             # furthest toward containing the origin
-            score = _snap(swap_qualities(B, pool.aug[options], signed=True,
+            score = snap(swap_qualities(B, pool.aug[options], signed=True,
                                          slots=np.array([j]))[:, 0])
             idx = idx.copy()
             idx[j] = int(options[int(np.argmax(score))])
@@ -237,19 +168,19 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
         raise SolverError("not enough candidate contacts for the required pin spacing")
     for _ in range(10 * k):
         steps += 1
-        B = _inverse(pool.aug[idx])
+        B = inverse(pool.aug[idx])
         if B is None:
             redraw = _random_grasp(pool, k, rng)
             if redraw is None:
                 break
             idx = redraw
             continue
-        if _signed_quality(B) > FC_EPS:
+        if signed_quality(B) > FC_EPS:
             return idx, steps
-        q = _snap(swap_qualities(B, pool.aug, signed=True))
+        q = snap(swap_qualities(B, pool.aug, signed=True))
         q[~pool.slot_allowed(idx)] = -np.inf
         c, slot = np.unravel_index(int(np.argmax(q)), q.shape)
-        if q[c, slot] <= _signed_quality(B):
+        if q[c, slot] <= signed_quality(B):
             break
         idx = idx.copy()
         idx[slot] = int(c)
@@ -259,7 +190,7 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
     draws = [g for g in (_spread_grasp(pool, k, rng) for _ in range(64)) if g is not None]
     if draws:
         ends, qs = _batched_ascent(pool, np.array(draws), 50 * k, 64)
-        best = int(np.argmax(_snap(qs)))
+        best = int(np.argmax(snap(qs)))
         if qs[best] > FC_EPS:
             return ends[best], steps + 1
     lp = lp_grasp(pool, k, rng)
@@ -283,13 +214,11 @@ def _lp_support(pool: Pool, k: int, cost: np.ndarray) -> np.ndarray | None:
     if res.status != 0:
         return None
     chosen = [int(c) for c in np.argsort(-res.x, kind="stable")[:k] if res.x[c] > 0]
-    lim = max(pool.min_dist, 1e-9) ** 2
     while len(chosen) < k:
         Q, _ = np.linalg.qr(pool.aug[chosen].T)  # orthonormal basis of the span so far
         resid = pool.aug - (pool.aug @ Q) @ Q.T
         score = np.einsum("ij,ij->i", resid, resid)
-        dd = pool.centres[:, None, :] - pool.centres[chosen][None, :, :]
-        score[np.einsum("ncd,ncd->nc", dd, dd).min(axis=1) < lim] = -1.0
+        score[pins_close(pool.centres, pool.centres[chosen], pool.min_dist).any(axis=1)] = -1.0
         c = int(np.argmax(score))
         if score[c] <= 1e-18:
             return None
@@ -316,7 +245,7 @@ def lp_grasp(pool: Pool, k: int, rng: np.random.Generator,
     if not starts:
         return None
     ends, qs = _batched_ascent(pool, np.array(starts), 50 * k, 64)
-    best = int(np.argmax(_snap(qs)))
+    best = int(np.argmax(snap(qs)))
     return ends[best] if qs[best] > FC_EPS else None
 
 
@@ -330,12 +259,11 @@ def _spread_grasp(pool: Pool, k: int, rng: np.random.Generator) -> np.ndarray | 
         return _random_grasp(pool, k, rng)
     need = np.ones(n, int) + rng.multinomial(k - n, np.full(n, 1.0 / n))
     chosen: list[int] = []
-    lim = max(pool.min_dist, 1e-9)
     for c in rng.permutation(len(pool)):
         lk = int(pool.link[c])
         if need[lk] == 0:
             continue
-        if chosen and np.any(np.linalg.norm(pool.centres[chosen] - pool.centres[c], axis=1) < lim):
+        if chosen and not pool.clear_of(c, chosen):
             continue
         chosen.append(int(c))
         need[lk] -= 1
@@ -350,31 +278,28 @@ def _quality_of(pool: Pool, idx: np.ndarray) -> float:
 
 def paper_search(pool: Pool, idx: np.ndarray, max_iter: int) -> SearchResult:
     """Algorithm 1 as published, first improvement in candidate order."""
-    k = len(idx)
-    m = k - 1
     idx = idx.copy()
     q = _quality_of(pool, idx)
     history = [q]
     it = 0
     while it < max_iter:
-        B = _inverse(pool.aug[idx])
+        B = inverse(pool.aug[idx])
         if B is None:
             break
-        f, u, d = _nearest_facet(B)  # F_Q is the facet opposite vertex f
-        beyond = np.nonzero(_snap(pool.aug[:, :m] @ u - d) > 0)[0]  # open half-space past H_Q
+        f, beyond = beyond_nearest_facet(B, pool.aug)  # F_Q is the facet opposite vertex f
         if len(beyond) == 0:
             break
-        qs = _snap(swap_qualities(B, pool.aug[beyond]))
+        qs = snap(swap_qualities(B, pool.aug[beyond]))
         qs[:, f] = -np.inf  # only the vertices of F_Q are replaced
         qs[~pool.slot_allowed(idx, beyond)] = -np.inf
-        better = np.argwhere(_gain(qs, q))  # row-major: candidate, then vertex
+        better = np.argwhere(gain(qs, q))  # row-major: candidate, then vertex
         if len(better) == 0:
             break
         c, j = better[0]
         trial = idx.copy()
         trial[j] = beyond[c]
         q_new = _quality_of(pool, trial)
-        if not _gain(q_new, q):
+        if not gain(q_new, q):
             break
         idx, q = trial, q_new
         history.append(q)
@@ -386,32 +311,31 @@ def best_improvement(pool: Pool, idx: np.ndarray, max_iter: int,
                      history: list[float] | None = None) -> tuple[np.ndarray, float, int]:
     """Swap in the best (candidate, slot) pair until no swap improves Q1."""
     idx = idx.copy()
-    B = _inverse(pool.aug[idx])
+    B = inverse(pool.aug[idx])
     if B is None:
         return idx, 0.0, 0
-    q = _signed_quality(B)
+    q = signed_quality(B)
     it = 0
     while it < max_iter and q > FC_EPS:
         # only a candidate beyond the nearest facet's hyperplane, put in a
         # vertex of that facet, can raise Q1 (every other hull stays inside
         # the half-space u.x <= d), so the exact best swap is found among them
-        f, u, d = _nearest_facet(B)
-        beyond = np.nonzero(_snap(pool.aug[:, :-1] @ u - d) > 0)[0]
+        f, beyond = beyond_nearest_facet(B, pool.aug)
         if len(beyond) == 0:
             break
-        qs = _snap(swap_qualities(B, pool.aug[beyond]))
+        qs = snap(swap_qualities(B, pool.aug[beyond]))
         qs[:, f] = -np.inf
         qs[~pool.slot_allowed(idx, beyond)] = -np.inf
         c, j = np.unravel_index(int(np.argmax(qs)), qs.shape)
-        if not _gain(qs[c, j], q):
+        if not gain(qs[c, j], q):
             break
         trial = idx.copy()
         trial[j] = beyond[c]
-        B_new = _inverse(pool.aug[trial])
+        B_new = inverse(pool.aug[trial])
         if B_new is None:
             break
-        q_new = _signed_quality(B_new)  # exact, not the rank-one estimate
-        if not _gain(q_new, q):
+        q_new = signed_quality(B_new)  # exact, not the rank-one estimate
+        if not gain(q_new, q):
             break
         idx, q, B = trial, q_new, B_new
         it += 1
@@ -452,8 +376,8 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
             better = ~np.isfinite(q[act]) | (q_now > q[act])
         q[act] = np.where(better, q_now, q[act])
         with np.errstate(invalid="ignore"):
-            moves = better & (swap[:, 0] >= 0) & _gain(
-                _snap(np.nan_to_num(swap[:, 2], neginf=-1e300)),
+            moves = better & (swap[:, 0] >= 0) & gain(
+                snap(np.nan_to_num(swap[:, 2], neginf=-1e300)),
                 np.where(np.isfinite(q[act]), q[act], -1e300))
         rows = act[moves]
         idx[rows, swap[moves, 1].astype(int)] = swap[moves, 0].astype(int)
@@ -465,7 +389,7 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
         if keep is not None and (it + 1) % prune_every == 0:
             climbing = np.nonzero(active)[0]
             if len(climbing) > keep:
-                order = np.argsort(-_snap(q[climbing]), kind="stable")
+                order = np.argsort(-snap(q[climbing]), kind="stable")
                 active[climbing[order[max(keep, len(climbing) // 2):]]] = False
     return idx, q
 
@@ -494,54 +418,29 @@ def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, n
     """
     R, k = idx.shape
     m = k - 1
-    lim = max(pool.min_dist, 1e-9) ** 2
     rows = np.arange(R)
-    eye = np.arange(k)
     P = min(width, len(pool))
-    A = np.transpose(pool.aug[idx], (0, 2, 1))  # (R, k, k)
-    ok = np.abs(np.linalg.det(A)) > 1e-300
-    B = np.zeros_like(A)
-    B[ok] = np.linalg.inv(A[ok])
-    lam, G = _snap(B[:, :, m]), B[:, :, :m]
-    gram = np.einsum("rim,rjm->rij", G, G)
-    g2d = np.einsum("rii->ri", gram)
-    gn = np.sqrt(g2d)
+    B, ok = batched_inverse(pool.aug[idx])  # (R, k, k)
+    lam, G = snap(B[:, :, m]), B[:, :, :m]
+    gn = np.sqrt(np.einsum("rii->ri", np.einsum("rim,rjm->rij", G, G)))
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(gn > 0, lam / gn, -np.inf)
-    f = np.argmin(_snap(ratio), axis=1)
+    f = np.argmin(snap(ratio), axis=1)
     q = np.where(ok, ratio[rows, f], -np.inf)
+    # the facet pruning, batched: reach beyond each grasp's nearest facet
     u = -G[rows, f] / np.where(gn[rows, f] > 0, gn[rows, f], 1.0)[:, None]
     qf = np.where(np.isfinite(q), q, 0.0)
-    excess = _snap(pool.aug[:, :m] @ u.T - qf[None, :])  # (N, R)
+    excess = snap(pool.aug[:, :m] @ u.T - qf[None, :])  # (N, R)
     top = np.sort(np.argpartition(-excess, P - 1, axis=0)[:P].T, axis=1)  # (R, P)
     valid = np.take_along_axis(excess.T, top, axis=1) > 0
     Y = np.einsum("rpc,rkc->rpk", pool.aug[top], B)  # Y[r, p, i] = B_i . a_p
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        # the (R, P, j, i) tensors dominate the cost: build them in place
-        Rt = Y[:, :, None, :] / Y[:, :, :, None]  # y_i / y_j
-        lam_n = Rt * -lam[:, None, :, None]
-        lam_n += lam[:, None, None, :]  # lam_i - (y_i / y_j) lam_j
-        g2 = Rt * gram[:, None, :, :]
-        g2 *= -2.0
-        Rt *= Rt
-        Rt *= g2d[:, None, :, None]
-        g2 += Rt
-        g2 += g2d[:, None, None, :]  # |g_i|^2 - 2 (y_i/y_j) g_i.g_j + (y_i/y_j)^2 |g_j|^2
-        lam_n[:, :, eye, eye] = lam[:, None, :] / Y
-        g2[:, :, eye, eye] = g2d[:, None, :] / (Y * Y)
-        np.maximum(g2, 1e-300, out=g2)
-        np.sqrt(g2, out=g2)
-        np.round(lam_n, 12, out=lam_n)  # _snap, in place
-        lam_n /= g2
-        score = lam_n.min(axis=3)  # (R, P, j)
-    score[~np.isfinite(score) | (np.abs(Y) < 1e-12)] = -np.inf
+    score = swap_scores(B, Y)  # (R, P, j)
     score[rows, :, f] = -np.inf
     score[~valid] = -np.inf
     score[~ok] = -np.inf
-    d = pool.centres[top][:, :, None, :] - pool.centres[idx][:, None, :, :]
-    close = np.einsum("rpkd,rpkd->rpk", d, d) < lim
+    close = pins_close(pool.centres[top], pool.centres[idx], pool.min_dist)
     score[(close.sum(axis=2)[:, :, None] - close) > 0] = -np.inf
-    flat = _snap(score.reshape(R, -1))
+    flat = snap(score.reshape(R, -1))
     best = np.argmax(flat, axis=1)
     p, j = np.divmod(best, k)
     value = flat[rows, best]
@@ -577,24 +476,22 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     # batched iterated local search: kick one to three contacts of the elite
     # grasps to random candidates and climb all the children at once
     rng = np.random.default_rng([seed, restarts, 1])
-    lim = max(pool.min_dist, 1e-9) ** 2
     for rnd in range(rounds):
         if kicks <= 0:
             break
-        elite = np.argsort(-_snap(qs), kind="stable")[:6]
+        elite = np.argsort(-snap(qs), kind="stable")[:6]
         children = ends[rng.choice(elite, size=kicks)].copy()
         for child in children:
             for j in rng.choice(k, size=int(rng.integers(1, 4)), replace=False):
                 c = int(rng.integers(len(pool)))
-                dd = pool.centres[np.delete(child, j)] - pool.centres[c]
-                if np.all(np.einsum("ij,ij->i", dd, dd) >= lim):
+                if pool.clear_of(c, np.delete(child, j)):
                     child[j] = c
         logs.append([])
         c_ends, c_qs = _batched_ascent(pool, children, max_iter, width, log=logs[-1])
         ends, qs = np.concatenate([ends, c_ends]), np.concatenate([qs, c_qs])
         owner = np.concatenate([owner, np.column_stack(
             [np.full(len(c_ends), rnd + 1), np.arange(len(c_ends))])])
-    order = np.argsort(-_snap(qs), kind="stable")
+    order = np.argsort(-snap(qs), kind="stable")
     optima: list[tuple[float, np.ndarray, tuple[float, ...]]] = []
     seen: list[frozenset[int]] = []
     for r in order:
@@ -614,7 +511,7 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
         idx, q, _ = best_improvement(pool, idx0, max_iter, hist)
         optima.append((q, idx, tuple(hist)))
     # best first; a tie keeps the order of the climb's ranking
-    ranked = sorted(range(len(optima)), key=lambda i: (-float(_snap(np.array(optima[i][0]))), i))
+    ranked = sorted(range(len(optima)), key=lambda i: (-float(snap(np.array(optima[i][0]))), i))
     optima = [optima[i] for i in ranked]
     q, idx, lineage = optima[0]
     return SearchResult(idx, q_init, q, lineage, len(lineage) - 1, init_steps,

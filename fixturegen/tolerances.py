@@ -1,0 +1,32 @@
+"""Numerical tolerances of the core, named in one place.
+
+Each one guards a decision taken on floating-point numbers; the comment says
+what it protects. Changing any of them changes results.
+"""
+
+from __future__ import annotations
+
+# a grasp is force closure only when Q1 > FC_EPS (docs/mechanics.md)
+FC_EPS = 1e-9
+# the LP certificate calls the origin strictly inside when its margin exceeds this
+CERT_TOL = 1e-9
+# scores are rounded to this many decimals before they decide anything, so the
+# rounding noise of a moved, rotated or mirrored copy cannot flip a choice
+SCORE_DECIMALS = 12
+# a step improves Q1 only by more than max(GAIN_ABS, GAIN_REL * |Q1|)
+GAIN_ABS = 1e-11
+GAIN_REL = 1e-9
+# a simplex whose |B|max * |A|max exceeds this is numerically singular
+INVERSE_CONDITION = 1e9
+# a rank-one swap with |y_j| below this is degenerate (the new simplex is flat)
+PIVOT_MIN = 1e-12
+# |det| at or below this: no inverse in the batched climb
+DET_MIN = 1e-300
+# floor of the pin-spacing distance, so coincident pins are never allowed
+PIN_DIST_MIN = 1e-9
+# a later grasp replaces the best so far only when better by this factor
+BETTER_REL = 1e-9
+# closed-form Q1 and Qhull's must agree to this (relative)
+QHULL_AGREE_REL = 1e-7
+# canonical coordinates are rounded to this many decimals
+CANONICAL_DIGITS = 10
