@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from fixturegen import SolveOptions, solve
-from fixturegen.candidates import sample_candidates
 from fixturegen.fixture import tolerance_intervals
 from fixturegen.importers import ImportSettings, load_part
+from fixturegen.problem import Problem
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,13 +60,13 @@ def main() -> None:
     times = []
     for name, part in parts():
         res = solve(part, SolveOptions(tolerances=False))
-        _, filt = sample_candidates(part, res.options)
+        problem = Problem.of(part, res.options)  # the problem the result was solved from
 
         alpha = res.options.tolerance_alpha
-        tf, facets = timed(lambda res=res, filt=filt, alpha=alpha: tolerance_intervals(
-            res, filt, alpha=alpha, method="facets"), args.repeat)
-        tw, wide = timed(lambda res=res, filt=filt, alpha=alpha: tolerance_intervals(
-            res, filt, alpha=alpha), args.repeat)
+        tf, facets = timed(lambda res=res, problem=problem, alpha=alpha: tolerance_intervals(
+            res, problem, alpha=alpha, method="facets"), args.repeat)
+        tw, wide = timed(lambda res=res, problem=problem, alpha=alpha: tolerance_intervals(
+            res, problem, alpha=alpha), args.repeat)
         times.append(tw)
         med = [float(np.median([a + b for a, b in tols])) for tols in (facets, wide)]
         mn = min(min(t) for t in wide)

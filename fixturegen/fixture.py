@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import nnls
@@ -28,6 +29,9 @@ from .candidates import CandidateFilter, Candidates
 from .mechanics import min_peak_forces, simplex_facets, wrenches, zonotope_facet
 from .model import Arc, Curve, Loop, Segment, left_normal
 from .result import LoadCheck, Result
+
+if TYPE_CHECKING:
+    from .problem import Problem
 
 __all__ = ["METHODS", "finish", "tolerance_intervals", "keep_pins_apart", "load_vector",
            "ldp_direction"]
@@ -447,7 +451,7 @@ def _leximin_better(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(len(diff)) and bool(sa[diff[0]] > sb[diff[0]])
 
 
-def tolerance_intervals(result: Result, filt: CandidateFilter, alpha: float = 0.5,
+def tolerance_intervals(result: Result, problem: Problem, alpha: float = 0.5,
                         method: str = "widened") -> list[tuple[float, float]]:
     """(minus, plus) in mm for each locator; plus runs along the loop direction.
 
@@ -463,7 +467,7 @@ def tolerance_intervals(result: Result, filt: CandidateFilter, alpha: float = 0.
         raise ValueError(f"method must be one of {', '.join(METHODS)}")
     r = alpha * result.quality_final
     r_cert = r * (1.0 + _SAFE)
-    geo = _Geometry(result, filt, r_cert)
+    geo = _Geometry(result, problem.filt, r_cert)
     k = len(result.locators)
     ends = [geo.end(i, sign) for i in range(k) for sign in (-1.0, 1.0)]
     U_f, _ = simplex_facets(geo.W0)
@@ -538,8 +542,8 @@ def load_vector(result: Result) -> np.ndarray:
     return v
 
 
-def finish(result: Result, filt: CandidateFilter) -> Result:
-    """Add tolerances and the load check to a solved grasp."""
+def finish(result: Result, problem: Problem) -> Result:
+    """Add tolerances and the load check to a solved grasp of ``problem``."""
     opts = result.options
     if not result.force_closure:
         return result
@@ -547,7 +551,7 @@ def finish(result: Result, filt: CandidateFilter) -> Result:
     alpha = None
     if opts.tolerances:
         alpha = opts.tolerance_alpha
-        tols = keep_pins_apart(result, tolerance_intervals(result, filt, alpha=alpha))
+        tols = keep_pins_apart(result, tolerance_intervals(result, problem, alpha=alpha))
         locators = tuple(replace(lc, tolerance_mm=t) for lc, t in zip(locators, tols, strict=True))
     Wk = result.wrenches()
     if opts.load is not None:

@@ -1,4 +1,11 @@
-"""Joint continuous refinement of a grasp on the epigraph of Q1.
+"""Refinement of the discrete optima off the candidate grid.
+
+:func:`refine` takes the best few distinct optima of the search, moves each
+contact on a shrinking grid of its own outline stretch (a pattern search in
+arclength, :func:`grid_refine`), then all contacts at once
+(:func:`epigraph_refine`), and keeps the best.
+
+Joint continuous refinement of a grasp on the epigraph of Q1:
 
 Q1 of a simplex is a max-min: ``min_j d_j`` over its facet distances. At a
 discrete optimum several facets are usually (nearly) as close as the nearest,
@@ -27,16 +34,21 @@ iterates.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .candidates import CandidateFilter, Candidates
 from .kernels import pins_close
 from .mechanics import simplex_quality
+from .search import SearchResult, best_improvement
 from .tolerances import BETTER_REL, FC_EPS
 
-__all__ = ["epigraph_refine"]
+if TYPE_CHECKING:
+    from .problem import Problem
+
+__all__ = ["refine", "grid_refine", "epigraph_refine"]
 
 _REACH = 4.0  # how far (in candidate spacings) a contact may move per round
 _SAMPLES = 161  # feasibility samples across that reach
@@ -146,19 +158,71 @@ def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     return u
 
 
-def epigraph_refine(chosen: Candidates, filt: CandidateFilter,
-                    wrench_of: Callable[[Candidates], np.ndarray], pin_dist: float,
-                    diameter: float, sense: float = 1.0,
-                    rounds: int = 2,
+def refine(problem: Problem, found: SearchResult, top: int = 8) -> tuple[Candidates,
+                                                                          SearchResult]:
+    """Refine the best few distinct discrete optima off the candidate grid by
+    a coordinate pattern search, then the joint LP refinement on the epigraph, and
+    keep the best. Refining several optima pays: optima
+    whose discrete Q1 is close often swap places once refined (measured).
+    Returns the contacts and the search result updated with their history."""
+    cand = problem.candidates
+    best = None
+    for idx, q, hist in found.optima[:top] or ((found.indices, found.quality, found.history),):
+        if best is not None and q < 0.85 * found.quality:
+            continue  # far below the best discrete optimum: refinement rarely closes it
+        history = list(hist)
+        chosen, q, _ = grid_refine(problem, cand.take(idx), q, history)
+        chosen, q2, _ = epigraph_refine(problem, chosen)
+        if q2 > q:
+            q = q2
+            history.append(q)
+        if best is None or q > best[0] * (1.0 + BETTER_REL):
+            best = (q, chosen, history)
+    assert best is not None
+    q, chosen, history = best
+    return chosen, replace(found, quality=q, history=tuple(history),
+                           iterations=len(history) - 1)
+
+
+def grid_refine(problem: Problem, chosen: Candidates, q: float,
+                history: list[float]) -> tuple[Candidates, float, int]:
+    """Re-search each contact on a fine grid of its own outline stretch,
+    shrinking the grid each round (a pattern search in arclength that keeps
+    every feasibility rule). Appends accepted steps to ``history``; returns
+    the refined contacts, their quality and the improvement steps taken."""
+    filt = problem.filt
+    current = chosen
+    iterations = 0
+    step = filt.spacing
+    offsets = np.linspace(-1.0, 1.0, 17)
+    for _ in range(4):
+        local = [filt.at(int(current.link[i]), int(current.loop[i]),
+                         current.s[i] + step * offsets) for i in range(len(current))]
+        # the current contacts first, the local ones in the canonical order
+        # (a mirrored outline runs the other way)
+        tail = Candidates.concat(local)
+        pool_c = Candidates.concat([current, tail.take(problem.order(tail))])
+        sel, q_new, it = best_improvement(problem.pool(pool_c), np.arange(len(current)),
+                                          problem.options.max_iterations, history)
+        iterations += it
+        if q_new > q:
+            current, q = pool_c.take(sel), q_new
+        step /= 4.0
+    return current, q, iterations
+
+
+def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
                     maxiter: int = 30) -> tuple[Candidates, float, int]:
     """Move all contacts at once to raise Q1 (see the module docstring).
 
     Returns the refined contacts, their Q1 (closed form) and the number of
-    accepted rounds. Never returns a lower Q1 than the input's. ``sense``
-    (+1 or -1, the sign of the canonical frame's determinant) orients every
-    variable so that a mirrored copy of the part, whose outlines run the
-    other way, follows the same iterates.
+    accepted rounds. Never returns a lower Q1 than the input's. Every
+    variable is oriented by the problem's ``sense`` (the sign of the
+    canonical frame's determinant) so that a mirrored copy of the part, whose
+    outlines run the other way, follows the same iterates.
     """
+    filt, wrench_of, sense = problem.filt, problem.wrench_of, problem.sense
+    pin_dist, diameter = problem.pin_dist, problem.options.pin_diameter
 
     k = len(chosen)
     current = chosen

@@ -8,47 +8,32 @@ import pytest
 from scipy.spatial import ConvexHull
 
 from fixturegen import SolveOptions, solve
-from fixturegen.candidates import sample_candidates
-from fixturegen.canonical import CanonicalFrame
 from fixturegen.mechanics import simplex_quality
+from fixturegen.problem import Problem
 from fixturegen.refine import epigraph_refine
-from fixturegen.search import Pool, default_search, lp_grasp
+from fixturegen.search import default_search, lp_grasp
 from fixturegen.testing import bar_chain, random_chain
 
 FAST = SolveOptions(candidates=600, restarts=8, kicks=8, tolerances=False)
 
 
 def _setup(part, opts):
-    cand, filt = sample_candidates(part, opts)
-    c = part.reference_point
-    rho = part.torque_scale(c)
-    canon = CanonicalFrame.of(cand.points, cand.link, c, rho)
-    cand = cand.take(canon.order(cand.points, cand.link))
-    hinges = part.hinge_points
-
-    def wrench_of(cs):
-        return canon.wrenches(cs.points, cs.normals, cs.link, hinges)
-
-    W = wrench_of(cand)
-    pin_dist = opts.pin_diameter + opts.min_pin_gap
-    pool = Pool(np.column_stack([W, np.ones(len(W))]), cand.pin_centers(opts.pin_diameter),
-                pin_dist, cand.link)
-    return cand, filt, wrench_of, pool, pin_dist, canon
+    problem = Problem.of(part, opts)
+    return problem, problem.pool(problem.candidates)
 
 
 @pytest.mark.parametrize("part", [bar_chain(3), random_chain(4, np.random.default_rng(3),
                                                             scale=200.0)],
                          ids=["chain3", "random4"])
 def test_epigraph_refinement_raises_q1_and_stays_feasible(part):
-    cand, filt, wrench_of, pool, pin_dist, canon = _setup(part, FAST)
+    problem, pool = _setup(part, FAST)
+    filt, wrench_of, pin_dist = problem.filt, problem.wrench_of, problem.pin_dist
     k = part.dof + 1
     found = default_search(pool, k, 0, 8, 200, 8, 64)
-    sense = float(np.sign(np.linalg.det(canon.R)))
     raised = 0
     for idx, q, _ in found.optima[:3]:
-        start = cand.take(idx)
-        out, q_new, _ = epigraph_refine(start, filt, wrench_of, pin_dist, FAST.pin_diameter,
-                                        sense)
+        start = problem.candidates.take(idx)
+        out, q_new, _ = epigraph_refine(problem, start)
         assert q_new >= q * (1 - 1e-12)  # never lower
         raised += q_new > q * (1 + 1e-6)
         # the refined contacts obey every candidate rule and the pin spacing
@@ -70,7 +55,7 @@ def test_epigraph_refinement_raises_q1_and_stays_feasible(part):
 
 def test_lp_grasp_is_force_closure_on_a_long_chain():
     part = bar_chain(16)
-    _, _, _, pool, _, _ = _setup(part, SolveOptions(tolerances=False))
+    _, pool = _setup(part, SolveOptions(tolerances=False))
     k = part.dof + 1
     idx = lp_grasp(pool, k, np.random.default_rng(0))
     assert idx is not None and len(set(idx.tolist())) == k

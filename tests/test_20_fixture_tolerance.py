@@ -16,9 +16,9 @@ import pytest
 from common import SEARCH
 
 from fixturegen import solve
-from fixturegen.candidates import sample_candidates
 from fixturegen.fixture import keep_pins_apart, ldp_direction, tolerance_intervals
 from fixturegen.mechanics import hull_quality, simplex_quality, wrenches
+from fixturegen.problem import Problem
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
 
 CODE_PARTS = {"bar_chain3": lambda: bar_chain(3), "plate": plate_with_hole,
@@ -85,31 +85,30 @@ def test_check_detects_intervals_that_are_too_wide():
         check_intervals(wide)
 
 
-def frame(result):
-    part = result.part
-    _, filt = sample_candidates(part, result.options)
-    return filt
+def problem_of(result):
+    """The problem the result was solved from (the same sampling and filter)."""
+    return Problem.of(result.part, result.options)
 
 
 @pytest.mark.parametrize("name", ["bar_chain3", "random5"])
 def test_widened_intervals_contain_the_facet_normal_ones_at_the_minimum(name):
     res = solve(CODE_PARTS[name](), SEARCH)
-    filt = frame(res)
-    facets = np.array(tolerance_intervals(res, filt, 0.5, method="facets"))
-    wide = np.array(tolerance_intervals(res, filt, 0.5))
+    problem = problem_of(res)
+    facets = np.array(tolerance_intervals(res, problem, 0.5, method="facets"))
+    wide = np.array(tolerance_intervals(res, problem, 0.5))
     assert np.sort(wide.ravel())[0] >= np.sort(facets.ravel())[0] - 1e-3
     # the reported intervals are these, shortened where two pins could meet
     apart = np.array(keep_pins_apart(res, [tuple(w) for w in wide]))
     assert np.all(apart <= wide + 1e-12)
     assert np.allclose(apart, np.array([lc.tolerance_mm for lc in res.locators]))
     with pytest.raises(ValueError):
-        tolerance_intervals(res, filt, 0.5, method="nope")
+        tolerance_intervals(res, problem, 0.5, method="nope")
 
 
 def test_intervals_stop_where_the_pin_stops_fitting():
     """Every sampled placement inside the intervals is a usable candidate."""
     res = solve(plate_with_hole(), SEARCH)
-    filt = frame(res)
+    filt = problem_of(res).filt
     for lc in res.locators:
         s = lc.s + np.linspace(-lc.tolerance_mm[0], lc.tolerance_mm[1], 400)
         assert len(filt.at(lc.link - 1, lc.loop, s)) == 400, lc
