@@ -20,6 +20,7 @@ import numpy as np
 
 from .mechanics import wrenches
 from .tolerances import CANONICAL_DIGITS as _DIGITS
+from .tolerances import CANONICAL_SIGN
 
 __all__ = ["CanonicalFrame"]
 
@@ -48,7 +49,7 @@ class CanonicalFrame:
         proj = rel @ R.T
         by_link = (link - link.mean()) @ proj / len(rel)
         skew = np.sum(proj ** 3, axis=0) / len(rel)
-        sign = np.where(np.abs(by_link) > 1e-9, np.sign(by_link), np.sign(skew))
+        sign = np.where(np.abs(by_link) > CANONICAL_SIGN, np.sign(by_link), np.sign(skew))
         R = R * np.where(sign < 0, -1.0, 1.0)[:, None]
         return cls(np.asarray(c, float), float(rho), R)
 

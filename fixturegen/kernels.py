@@ -29,6 +29,7 @@ from .tolerances import (
     PIN_DIST_MIN,
     PIVOT_MIN,
     SCORE_DECIMALS,
+    TINY,
 )
 
 _CHUNK = 4096  # candidates per block of swap_qualities
@@ -144,7 +145,7 @@ def swap_scores(B: np.ndarray, Y: np.ndarray, slots: np.ndarray | None = None) -
         g2 += g2d[:, None, None, :]  # |g_i|^2 - 2 (y_i/y_j) g_i.g_j + (y_i/y_j)^2 |g_j|^2
         lam_n[:, :, col, slots] = lam[:, None, slots] / Yj
         g2[:, :, col, slots] = g2d[:, None, slots] / (Yj * Yj)
-        np.maximum(g2, 1e-300, out=g2)
+        np.maximum(g2, TINY, out=g2)
         np.sqrt(g2, out=g2)
         np.round(lam_n, SCORE_DECIMALS, out=lam_n)  # snap, in place
         lam_n /= g2
@@ -185,7 +186,7 @@ def swap_qualities(B: np.ndarray, aug: np.ndarray, signed: bool = False,
                 + R * R * gn2[slots][None, :, None]
             lam[:, col, slots] = lam0[slots][None, :] / Yj
             g2[:, col, slots] = gn2[slots][None, :] / (Yj * Yj)
-            q = (snap(lam) / np.sqrt(np.maximum(g2, 1e-300))).min(axis=2)
+            q = (snap(lam) / np.sqrt(np.maximum(g2, TINY))).min(axis=2)
         bad = ~np.isfinite(q) | (np.abs(Yj) < PIVOT_MIN)
         if not signed:
             q = np.where(q > FC_EPS, q, 0.0)

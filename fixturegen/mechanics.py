@@ -14,7 +14,7 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
-from .tolerances import CERT_TOL, FC_EPS
+from .tolerances import CERT_TOL, FC_EPS, RANK_TOL
 
 __all__ = [
     "FC_EPS", "wrenches", "simplex_quality", "hull_quality",
@@ -163,7 +163,7 @@ def fc_certificate(W: np.ndarray, tol: float = CERT_TOL) -> Certificate | None:
     # fewer rows than dimensions, zero rows complete V^T to m x m.
     rows = Ws if N >= m else np.vstack([Ws, np.zeros((m - N, m))])
     _, sv, vt = np.linalg.svd(rows, full_matrices=False)
-    rank = int(np.sum(sv > 1e-9 * np.sqrt(N)))  # as matrix_rank(Ws, tol=...)
+    rank = int(np.sum(sv > RANK_TOL * np.sqrt(N)))  # as matrix_rank(Ws, tol=...)
     if rank < m:
         v = vt[-1]
         return Certificate(v / np.linalg.norm(v), float(np.max(Ws @ v)) * scale, rank)

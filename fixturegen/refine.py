@@ -38,12 +38,19 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy.optimize import linprog
 
 from .candidates import CandidateFilter, Candidates
 from .kernels import pins_close
 from .mechanics import simplex_quality
 from .search import SearchResult, best_improvement
-from .tolerances import BETTER_REL, FC_EPS
+from .tolerances import (
+    BETTER_REL,
+    FC_EPS,
+    REFINE_RADIUS_MIN,
+    REFINE_RISE_MIN,
+    REFINE_STALL_REL,
+)
 
 if TYPE_CHECKING:
     from .problem import Problem
@@ -121,8 +128,6 @@ def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     the predicted rise, else r shrinks. (An LP step is exact for a max-min of
     linearised distances; HiGHS is deterministic, unlike a quasi-Newton SQP
     whose BLAS reductions change with the thread count.)"""
-    from scipy.optimize import linprog
-
     k = len(bounds)
     u = np.zeros(k)
     r = 1.0
@@ -143,7 +148,7 @@ def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
             break
         du = np.round(res.x[:k], 12)
         predicted = float(res.x[k]) - t0
-        if predicted <= 1e-9:
+        if predicted <= REFINE_RISE_MIN:
             break
         nxt = evaluate(u + du)
         actual = -np.inf if nxt is None else float(nxt[0].min()) - t0
@@ -153,7 +158,7 @@ def _slp(evaluate, bounds: np.ndarray, maxiter: int) -> np.ndarray:
                 r = min(2.0 * r, 8.0)
         else:
             r /= 4.0
-            if r < 1e-6:
+            if r < REFINE_RADIUS_MIN:
                 break
     return u
 
@@ -275,6 +280,6 @@ def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
         if not improved:
             break
         accepted += 1
-        if q < q0 * (1.0 + 1e-6):
+        if q < q0 * (1.0 + REFINE_STALL_REL):
             break
     return current, q, accepted

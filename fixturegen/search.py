@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import linprog
 
 from .errors import SolverError
 from .kernels import (
@@ -37,7 +38,7 @@ from .kernels import (
     swap_scores,
 )
 from .mechanics import simplex_quality
-from .tolerances import FC_EPS
+from .tolerances import FC_EPS, SPAN_MIN
 
 __all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search",
            "best_improvement", "default_search", "Pool"]
@@ -205,8 +206,6 @@ def _lp_support(pool: Pool, k: int, cost: np.ndarray) -> np.ndarray | None:
     of the LP ``{lam >= 0, sum lam = 1, W^T lam = 0}``, completed to k by the
     candidates furthest from the affine span so far (a non-singular simplex
     with the origin in it, on its boundary when the vertex is degenerate)."""
-    from scipy.optimize import linprog
-
     m = k - 1
     b_eq = np.zeros(k)
     b_eq[m] = 1.0
@@ -220,7 +219,7 @@ def _lp_support(pool: Pool, k: int, cost: np.ndarray) -> np.ndarray | None:
         score = np.einsum("ij,ij->i", resid, resid)
         score[pins_close(pool.centres, pool.centres[chosen], pool.min_dist).any(axis=1)] = -1.0
         c = int(np.argmax(score))
-        if score[c] <= 1e-18:
+        if score[c] <= SPAN_MIN:
             return None
         chosen.append(c)
     return np.array(chosen)

@@ -30,3 +30,21 @@ BETTER_REL = 1e-9
 QHULL_AGREE_REL = 1e-7
 # canonical coordinates are rounded to this many decimals
 CANONICAL_DIGITS = 10
+# singular values above RANK_TOL * sqrt(N) (of wrenches scaled to |w|max = 1) count for the rank
+RANK_TOL = 1e-9
+# a principal axis is oriented by the link index when its first moment exceeds this
+CANONICAL_SIGN = 1e-9
+# floor of squared norms and divisors that may vanish (an underflow guard, not a threshold)
+TINY = 1e-300
+# a candidate adds a new direction to an LP support when its squared residual exceeds this
+SPAN_MIN = 1e-18
+# the epigraph refinement stops when the LP predicts a rise below REFINE_RISE_MIN (in units
+# of the starting Q1), when its trust radius falls below REFINE_RADIUS_MIN (spacings), or
+# when a round gains less than REFINE_STALL_REL
+REFINE_RISE_MIN = 1e-9
+REFINE_RADIUS_MIN = 1e-6
+REFINE_STALL_REL = 1e-6
+# relative margin on the certified radius r against rounding in the final tolerance check
+TOLERANCE_SAFE = 1e-9
+# mm: two pins anywhere in their intervals may come this much closer than the spacing
+PIN_CLEAR_MM = 1e-9

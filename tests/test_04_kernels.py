@@ -197,3 +197,15 @@ def test_unsigned_scores_are_zero_below_the_fc_threshold():
     low = np.isfinite(signed) & (signed <= FC_EPS)
     assert low.any() and (unsigned[low] == 0).all()
     assert np.array_equal(unsigned[signed > FC_EPS], signed[signed > FC_EPS])
+
+
+@pytest.mark.parametrize("module", ["solver", "problem", "kernels", "refine", "fixture"])
+def test_the_pipeline_modules_import_no_file_formats(module):
+    import subprocess
+    import sys
+
+    code = (f"import sys, fixturegen.{module}; bad = [m for m in ('ezdxf', 'reportlab', "
+            "'yaml', 'fixturegen.cli', 'fixturegen.config', 'fixturegen.batch') "
+            "if m in sys.modules]; print(bad); sys.exit(1 if bad else 0)")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
