@@ -8,14 +8,15 @@ wrench ``a`` is a rank-one change, so with ``y = B a`` the new inverse is
     row i != j: B_i - (y_i / y_j) B_j
 
 which gives the quality of *every* candidate in *every* slot from one matrix
-product (:func:`swap_qualities`); no Python loop runs over candidates.
+product; no Python loop runs over candidates. Those scores, the facet pruning
+and the pin-spacing test are the kernels of ``kernels.py``, used from there.
 
 - ``paper``: Algorithm 1 of the paper (nearest facet F_Q, candidates beyond its
   hyperplane, replace a vertex of F_Q, first improvement, stop when none).
 - ``default``: many seeded starts climbed at once (batched steps, successive
   halving down to ``restarts`` climbers), batched iterated local search, exact
-  best-improvement polish of the best few, then a continuous refinement of each
-  contact along its outline (docs/solver.md).
+  best-improvement polish of the best few, then (by the solver) a continuous refinement of each
+  contact along its outline (``refine.py``, docs/solver.md).
 """
 
 from __future__ import annotations
