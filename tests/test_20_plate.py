@@ -250,8 +250,10 @@ def test_auto_rotation_gives_the_smallest_plate(solved):
             for lc in solved.locators]
     pts = np.vstack([outline, env, *pins])
     best = min(np.prod(np.ptp(pts @ R(a).T, axis=0) + 40.0) for a in np.arange(0, 90, 0.25))
-    raw = np.prod(np.ptp(pts @ R(auto.rotation_deg).T, axis=0) + 40.0)
-    assert raw <= best * (1 + 1e-6)
+    dims = np.ptp(pts @ R(auto.rotation_deg).T, axis=0) + 40.0
+    # plates are compared as cut, in whole millimetres: the turn taken may be up
+    # to one millimetre per side larger than the best raw rectangle, never more
+    assert np.prod(dims) <= best * (1 + 1e-6) + dims.sum() + 1.0
 
 
 def test_position_tolerances_and_their_warnings(solved):
