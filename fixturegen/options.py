@@ -127,18 +127,21 @@ class PlateOptions(Options):
                         doc="auto (the locator with room for the clamp body and the smallest "
                             "preload), none, or a locator L<k>")
     clamp_envelope: tuple[float, float] = option(
-        (40.0, 20.0), gt=0, doc="[length, width] of the clamp body, mm, from the clamp's pin "
-                                "centre outwards along the normal")
+        (40.0, 20.0), gt=0, le=1000,
+        doc="[length, width] of the clamp body, mm, from the clamp's pin "
+            "centre outwards along the normal")
     clamp_thread: str = option("M6", doc="thread of the clamp's two mounting holes")
     clamp_designation: str = option("push clamp, body 40 x 20 mm, pressure pad 6 mm",
                                     doc="clamp in the bill of materials")
-    margin: float = option(20.0, ge=0, doc="plate material round the part, pins and clamp, mm")
+    margin: float = option(20.0, ge=0, le=1000,
+                           doc="plate material round the part, pins and clamp, mm")
     rotation: str = option("0", choices=("0", "auto"), spellings={0: "0"},
                            doc="0 (plate axes = drawing axes) or auto (the smallest plate)")
     thickness: float = option(15.0, gt=0, doc="plate thickness, mm")
     material: str = option("S355J2 steel plate, ground both faces",
                            doc="plate material (bill of materials)")
-    fit: str = option("H7", doc="ISO fit of the pin holes")
+    fit: str = option("H7", pattern=r"^[A-Za-z]{1,2}[0-9]{1,2}$",
+                      pattern_words="an ISO 286 hole fit like H7", doc="ISO fit of the pin holes")
     fit_play: float = option(0.01, ge=0, doc="pin displacement in its hole besides position "
                                              "error (fit play + pin radius deviation), mm")
     min_tolerance: float = option(0.01, ge=0, doc="warn when a hole position tolerance is "
