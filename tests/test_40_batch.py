@@ -242,3 +242,24 @@ def test_run_batch_reports_and_the_cli_prints_the_final_line(tmp_path):
     quiet = subprocess.run([sys.executable, "-m", "fixturegen", "run", "-q", str(cfg.path)],
                            capture_output=True, text=True, timeout=120)
     assert quiet.returncode == 0 and quiet.stderr == "" and quiet.stdout == ""
+
+
+def test_a_sheet_part_name_taken_by_another_input_is_a_config_error(tmp_path):
+    # sheet.dxf read with parts: each writes sheet-1.*, sheet-2.*: a drawing
+    # called sheet-1.dxf beside it would silently overwrite (or be overwritten)
+    from fixturegen.batch import plan
+    from fixturegen.errors import ConfigError
+
+    (tmp_path / "in").mkdir()
+    for name in ("sheet.dxf", "sheet-1.dxf", "other.dxf"):
+        (tmp_path / "in" / name).write_bytes((SAMPLES / "pliers.dxf").read_bytes())
+    def cfg(extra: str):
+        text = 'inputs: ["in/*.dxf"]\noutput: out\n' + extra
+        return parse_config(text, name="p.yaml", base_dir=tmp_path, path=tmp_path / "p.yaml")
+
+    each = 'overrides:\n  - match: "sheet.dxf"\n    parts: each\n'
+    with pytest.raises(ConfigError, match=r"sheet\.dxf \(parts: each\) and .*sheet-1\.dxf"):
+        plan(cfg(each))
+    # without the sheet, or with every input a sheet (sheet-1-1.*), nothing clashes
+    assert len(plan(cfg(""))) == 3
+    assert len(plan(cfg("parts: each\n"))) == 3

@@ -115,6 +115,7 @@ def plan(config: RunConfig) -> list[Job]:
     """One job per input, in sorted input order; output names checked for clashes."""
     jobs: list[Job] = []
     seen: dict[str, str] = {}
+    sheets: dict[str, str] = {}
     for i, path in enumerate(config.inputs):
         source = printable(display_path(path, config.base_dir))
         stem = config.naming.format(stem=path.stem, name=path.name, parent=path.parent.name)
@@ -129,8 +130,16 @@ def plan(config: RunConfig) -> list[Job]:
                               "(set naming: \"{parent}_{stem}\")")
         seen[stem.lower()] = source
         settings = config.settings_for(path)
+        if settings.import_settings.parts == "each":
+            sheets[stem.lower()] = source  # writes {stem}-1.*, {stem}-2.*, ...
         jobs.append(Job(index=i, source=source, path=str(path), stem=stem, settings=settings,
                         formats=config.formats,
                         config_hash=settings_hash(settings, config.formats, __version__),
                         want_result=config.summary_pdf and config.thumbnails))
+    for name, source in seen.items():  # a plain name that a sheet's part would take
+        head, _, k = name.rpartition("-")
+        if k.isdigit() and head in sheets and name not in sheets:
+            raise ConfigError(f"{config.path or 'config'}: inputs {sheets[head]} (parts: each) "
+                              f"and {source} could both write {name}.* into the output folder "
+                              "(set naming: \"{parent}_{stem}\", or rename one)")
     return jobs
