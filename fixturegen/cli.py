@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import signal
 import sys
 import threading
@@ -132,7 +133,6 @@ def _each(settings, args):
 def _time_limit(args) -> float | None:
     """Seconds ``solve``/``check`` may spend: --timeout, else the config's, else
     :data:`fixturegen.limits.PART_SECONDS` (0 or less: bad usage)."""
-    import math
 
     from . import limits
 
@@ -185,8 +185,8 @@ def _cmd_solve(args, out) -> int:
         settings = dataclasses.replace(
             settings, solve_options=settings.solve_options.with_changes(seed=args.seed))
     if args.budget is not None:
-        if not args.budget > 0:
-            raise _Usage(f"--budget must be > 0 seconds (got {args.budget})")
+        if not args.budget > 0 or math.isinf(args.budget):
+            raise _Usage(f"--budget must be a finite number of seconds > 0 (got {args.budget})")
         settings = dataclasses.replace(
             settings, solve_options=settings.solve_options.with_changes(budget_s=args.budget))
     out_dir: Path = args.out if args.out is not None else part.parent
@@ -194,6 +194,10 @@ def _cmd_solve(args, out) -> int:
     from .batch import check_output_folder
 
     limit = _time_limit(args)
+    budget = settings.solve_options.budget_s
+    if budget is not None and limit is not None and budget >= limit:
+        raise _Usage(f"a search budget of {budget:g} s does not fit the time limit of "
+                     f"{limit:g} s (--timeout): the part would time out with no result")
     check_output_folder(out_dir)  # before spending minutes on the part
 
     job = Job(index=0, source=str(part), path=str(part.resolve()), stem=part.stem,

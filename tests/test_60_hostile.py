@@ -610,3 +610,18 @@ def test_a_drawing_past_the_size_limit_is_refused_unread(tmp_path, capsys, monke
     report = run_batch(cfg, quiet=True, executor="serial")
     assert report.rows[0].error_kind == "import"
     assert "MAX_DRAWING_BYTES" in report.rows[0].error
+
+
+def test_a_budget_longer_than_the_time_limit_is_refused_before_the_part_runs(tmp_path, capsys):
+    t0 = time.perf_counter()
+    status, _, err = cli(capsys, "solve", SAMPLES / "pliers.dxf", "--out", tmp_path,
+                         "--budget", "1e9")
+    assert status == 2 and "does not fit the time limit of 300 s" in err
+    status, _, err = cli(capsys, "solve", SAMPLES / "pliers.dxf", "--out", tmp_path,
+                         "--budget", "inf")
+    assert status == 2 and "--budget" in err and len(err.strip().splitlines()) == 1
+    cfg = write_config(tmp_path, f'inputs: ["{(SAMPLES / "pliers.dxf").as_posix()}"]\n'
+                                 "output: out\ntimeout: 10\nsolver: {budget_s: 20}\n")
+    status, _, err = cli(capsys, "run", cfg)
+    assert status == 2 and "budget_s of 20 s" in err and "timeout of 10 s" in err
+    assert not list(tmp_path.glob("*.json")) and time.perf_counter() - t0 < 30

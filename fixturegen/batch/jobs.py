@@ -130,6 +130,11 @@ def plan(config: RunConfig) -> list[Job]:
                               "(set naming: \"{parent}_{stem}\")")
         seen[stem.lower()] = source
         settings = config.settings_for(path)
+        budget = settings.solve_options.budget_s
+        if budget is not None and config.timeout is not None and budget >= config.timeout:
+            raise ConfigError(f"{config.path or 'config'}: solver.budget_s of {budget:g} s for "
+                              f"{source} does not fit the timeout of {config.timeout:g} s: "
+                              "the part would time out with no result")
         if settings.import_settings.parts == "each":
             sheets[stem.lower()] = source  # writes {stem}-1.*, {stem}-2.*, ...
         jobs.append(Job(index=i, source=source, path=str(path), stem=stem, settings=settings,
