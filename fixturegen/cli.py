@@ -20,6 +20,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import ConfigError, FixturegenError, ImportFailure
+from .limits import budget_fits
 from .run_templates import DEFAULT as DEFAULT_TEMPLATE
 
 __all__ = ["main"]
@@ -195,7 +196,7 @@ def _cmd_solve(args, out) -> int:
 
     limit = _time_limit(args)
     budget = settings.solve_options.budget_s
-    if budget is not None and limit is not None and budget >= limit:
+    if not budget_fits(budget, limit):
         raise _Usage(f"a search budget of {budget:g} s does not fit the time limit of "
                      f"{limit:g} s (--timeout): the part would time out with no result")
     check_output_folder(out_dir)  # before spending minutes on the part

@@ -28,3 +28,10 @@ MAX_ALIAS_VALUES = 10_000
 #: A4 pages of one 1:1 plate template (60 pages tile a plate of about 1.5 x 1.4 m;
 #: a larger plate gets a one-page note instead of a stack of paper).
 MAX_TEMPLATE_PAGES = 60
+
+
+# (not a limit itself, so not in __all__, which lists the limits)
+def budget_fits(budget_s: float | None, time_limit: float | None) -> bool:
+    """Can a search budget end before the part's time limit? (Else the part
+    would time out with no result: refused before it runs.)"""
+    return budget_s is None or time_limit is None or budget_s < time_limit

@@ -16,6 +16,7 @@ from typing import Any
 from .. import __version__
 from ..config import PartSettings, RunConfig, display_path, plain_name, printable, settings_hash
 from ..errors import ConfigError, LimitExceeded
+from ..limits import budget_fits
 
 
 @dataclass(frozen=True)
@@ -131,7 +132,7 @@ def plan(config: RunConfig) -> list[Job]:
         seen[stem.lower()] = source
         settings = config.settings_for(path)
         budget = settings.solve_options.budget_s
-        if budget is not None and config.timeout is not None and budget >= config.timeout:
+        if not budget_fits(budget, config.timeout):
             raise ConfigError(f"{config.path or 'config'}: solver.budget_s of {budget:g} s for "
                               f"{source} does not fit the timeout of {config.timeout:g} s: "
                               "the part would time out with no result")

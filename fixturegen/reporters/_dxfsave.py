@@ -12,6 +12,7 @@ Python set, which changes with the hash seed: they are written sorted.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 from pathlib import Path
 
@@ -22,32 +23,34 @@ __all__ = ["new_drawing", "save_deterministic"]
 _LOCK = threading.Lock()
 
 
-def new_drawing(dxfversion: str = "R2010", setup: bool = False):
-    """``ezdxf.new`` with the constant creation marker instead of the time."""
+@contextlib.contextmanager
+def _fixed_metadata():
+    """ezdxf's fixed-metadata option on, under the lock, restored after."""
     import ezdxf
 
     with _LOCK:
         old = ezdxf.options.write_fixed_meta_data_for_testing
         ezdxf.options.write_fixed_meta_data_for_testing = True
         try:
-            return ezdxf.new(dxfversion, setup=setup)
+            yield
         finally:
             ezdxf.options.write_fixed_meta_data_for_testing = old
 
 
-def save_deterministic(doc, out_path: Path) -> None:
-    """Save ``doc`` to ``out_path`` (temporary file + rename) with fixed metadata."""
+def new_drawing(dxfversion: str = "R2010", setup: bool = False):
+    """``ezdxf.new`` with the constant creation marker instead of the time."""
     import ezdxf
 
+    with _fixed_metadata():
+        return ezdxf.new(dxfversion, setup=setup)
+
+
+def save_deterministic(doc, out_path: Path) -> None:
+    """Save ``doc`` to ``out_path`` (temporary file + rename) with fixed metadata."""
     doc.classes.add_required_classes(doc.dxfversion)  # what saveas adds, added first
     classes = doc.classes.classes  # their order does not matter to a reader; bytes do
     ordered = sorted(classes.items())
     classes.clear()
     classes.update(ordered)
-    with atomic_path(out_path) as tmp, _LOCK:
-        old = ezdxf.options.write_fixed_meta_data_for_testing
-        ezdxf.options.write_fixed_meta_data_for_testing = True
-        try:
-            doc.saveas(tmp)
-        finally:
-            ezdxf.options.write_fixed_meta_data_for_testing = old
+    with atomic_path(out_path) as tmp, _fixed_metadata():
+        doc.saveas(tmp)
