@@ -67,6 +67,9 @@ _SAMPLES = 161  # feasibility samples across that reach
 #: end of where its pin fits has a tolerance interval of zero on that side,
 #: and so a plate hole with no position tolerance at all.
 _EDGE = 1.0
+_SCREEN_ROUNDS = 2  # epigraph rounds for every optimum refined
+_FINISH = 2  # the best few refined on ...
+_FINISH_ROUNDS = 16  # ... for at most this many more rounds
 
 
 def _feasible_intervals(filt: CandidateFilter, cur: Candidates) -> np.ndarray:
@@ -165,7 +168,8 @@ def _highs():
 
 
 def _epigraph_lp(k: int):
-    """A solver of the step LP ``max t : t - J du <= d, lo <= du <= hi``.
+    """A solver of the step LP ``max t : t - J du <= d, A du <= b, lo <= du <= hi``
+    (``A du <= b``: the linearised pin spacing, possibly no rows).
 
     One HiGHS instance per refinement (never shared between solves, so the
     result of a solve cannot depend on what ran before it in the process);
@@ -180,23 +184,24 @@ def _epigraph_lp(k: int):
     inf = highspy.kHighsInf
     lp = highspy.HighsLp()
     lp.num_col_ = k + 1
-    lp.num_row_ = k
     cost = np.zeros(k + 1)
     cost[k] = -1.0
     lp.col_cost_ = cost
-    lp.row_lower_ = np.full(k, -inf)
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
 
-    def solve(J: np.ndarray, d: np.ndarray, lo: np.ndarray,
-              hi: np.ndarray) -> np.ndarray | None:
-        A = np.hstack([-J, np.ones((k, 1))])  # column-wise, zeros left out
-        nz = A.T != 0.0
+    def solve(J: np.ndarray, d: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+              A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+        M = np.vstack([np.hstack([-J, np.ones((k, 1))]),
+                       np.hstack([A, np.zeros((len(A), 1))])])
+        nz = M.T != 0.0  # column-wise, zeros left out
+        lp.num_row_ = len(M)
         lp.a_matrix_.start_ = np.concatenate([[0], np.cumsum(nz.sum(axis=1))]).astype(np.int32)
         lp.a_matrix_.index_ = np.nonzero(nz)[1].astype(np.int32)
-        lp.a_matrix_.value_ = A.T[nz]
+        lp.a_matrix_.value_ = M.T[nz]
         lp.col_lower_ = np.append(lo, -inf)
         lp.col_upper_ = np.append(hi, inf)
-        lp.row_upper_ = np.asarray(d, float)
+        lp.row_lower_ = np.full(len(M), -inf)
+        lp.row_upper_ = np.concatenate([np.asarray(d, float), np.asarray(b, float)])
         h.clearSolver()
         h.passModel(lp)
         h.run()
@@ -209,11 +214,13 @@ def _epigraph_lp(k: int):
 
 def _slp(evaluate, gradient, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     """Sequential linear programming with a trust region on the epigraph:
-    maximise t subject to ``d + J du >= t``, ``|du| <= r`` and the bounds; a
+    maximise t subject to ``d + J du >= t``, ``A du <= b``, ``|du| <= r`` and
+    the bounds; a
     step is kept when the true min distance rises by at least a quarter of
     the predicted rise, else r shrinks; it stops once the LP predicts a
     rise below ``REFINE_RISE_MIN`` (a millionth of the starting Q1). ``evaluate(u)``
-    gives the distances and a state, ``gradient(state)`` their Jacobian.
+    gives the distances and a state, ``gradient(state)`` their Jacobian J and
+    the linear constraints ``(A, b)`` that hold there.
     (An LP step is exact for a max-min of linearised distances; HiGHS is
     deterministic, unlike a quasi-Newton SQP whose BLAS reductions change
     with the thread count.)"""
@@ -226,11 +233,11 @@ def _slp(evaluate, gradient, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     cur = first[0], gradient(first[1])
     lp = _epigraph_lp(k)
     for _ in range(maxiter):
-        d, J = cur
+        d, (J, A, b) = cur
         t0 = float(d.min())
         lo = np.maximum(bounds[:, 0] - u, -r)
         hi = np.minimum(bounds[:, 1] - u, r)
-        x = lp(J, d, lo, hi)
+        x = lp(J, d, lo, hi, A, b)
         if x is None:
             break
         du = np.round(x[:k], 12)
@@ -250,6 +257,31 @@ def _slp(evaluate, gradient, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     return u
 
 
+def _spacing_rows(c: np.ndarray, c_moved: np.ndarray, h: float, pin_dist: float,
+                  spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """The pin spacing as LP rows ``A du <= b``: every pair of pins that a step
+    could bring closer than ``pin_dist`` may not approach, to first order,
+    beyond what it has to spare. Without them the LP's best step often pushes
+    two touching pins into each other and the refinement stalls where it
+    starts (measured: a 4-link chain held at 0.945 of the best known).
+    Rows are in spacings, so a scaled copy of the part gets the same LP."""
+    k = len(c)
+    i, j = np.triu_indices(k, 1)
+    diff = c[i] - c[j]
+    dist = np.sqrt(np.einsum("pd,pd->p", diff, diff))
+    spare = dist - pin_dist
+    near = spare < 4.0 * _REACH * spacing  # two contacts each moving a whole reach
+    i, j, diff, dist, spare = i[near], j[near], diff[near], dist[near], spare[near]
+    A = np.zeros((len(i), k))
+    if len(i):
+        unit = diff / np.where(dist > 0, dist, 1.0)[:, None]
+        dc = (c_moved - c) / h  # d centre / du, per contact (each moves alone)
+        A[np.arange(len(i)), i] = -np.einsum("pd,pd->p", unit, dc[i])
+        A[np.arange(len(i)), j] = np.einsum("pd,pd->p", unit, dc[j])
+    keep = 0.5 * np.clip(spare, 0.0, 1e-3 * spacing)  # a margin against curvature
+    return np.round(A / spacing, 8), np.round((np.maximum(spare, 0.0) - keep) / spacing, 8)
+
+
 def refine(problem: Problem, found: SearchResult, top: int = 8) -> tuple[Candidates,
                                                                           SearchResult]:
     """Refine the best few distinct discrete optima off the candidate grid by
@@ -258,16 +290,28 @@ def refine(problem: Problem, found: SearchResult, top: int = 8) -> tuple[Candida
     whose discrete Q1 is close often swap places once refined (measured).
     Returns the contacts and the search result updated with their history."""
     cand = problem.candidates
-    best = None
+    screened = []
     for idx, q, hist in found.optima[:top] or ((found.indices, found.quality, found.history),):
-        if best is not None and q < 0.90 * found.quality:
+        if screened and q < 0.90 * found.quality:
             continue  # far below the best discrete optimum: refinement rarely closes it
         history = list(hist)
         chosen, q, _ = grid_refine(problem, cand.take(idx), q, history)
-        chosen, q2, _ = epigraph_refine(problem, chosen)
+        chosen, q2, _ = epigraph_refine(problem, chosen, rounds=_SCREEN_ROUNDS)
         if q2 > q:
             q = q2
             history.append(q)
+        screened.append((q, chosen, history))
+    # the best few climb on: a round re-centres every contact's reach, and
+    # the optimum of a basin is often many reaches away (measured: truck
+    # 0.92 -> 1.00 of the best known)
+    order = sorted(range(len(screened)), key=lambda i: (-float(f"{screened[i][0]:.10g}"), i))
+    best = None
+    for i in order[:_FINISH]:
+        q, chosen, history = screened[i]
+        chosen, q2, _ = epigraph_refine(problem, chosen, rounds=_FINISH_ROUNDS)
+        if q2 > q:
+            q = q2
+            history = history + [q]
         if best is None or q > best[0] * (1.0 + BETTER_REL):
             best = (q, chosen, history)
     assert best is not None
@@ -341,10 +385,13 @@ def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
             return np.round(d / q0, 10), (u, W, B)
 
         def gradient(state, base=base, q0=q0):
-            """Gradients in u of the facet distances (over q0): only for a
-            point the SLP moves to, a rejected trial never needs them."""
+            """Gradients in u of the facet distances (over q0), and the pin
+            spacing linearised there: only for a point the SLP moves to, a
+            rejected trial never needs them."""
             u, W, B = state
-            dW = (wrench_of(_contacts(filt, base, sense * (u + h))) - W) / h
+            here = _contacts(filt, base, sense * u)
+            moved = _contacts(filt, base, sense * (u + h))
+            dW = (wrench_of(moved) - W) / h
             # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
             Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
             G = B[:, :-1]
@@ -353,7 +400,9 @@ def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
             dg = -Y[:, :, None] * G[None, :, :]  # (j, i, m)
             dd = dlam / gn[:, None] - (B[:, -1] / gn ** 3)[:, None] * np.einsum(
                 "jm,jim->ji", G, dg)
-            return np.round(dd / q0, 8)
+            A, b = _spacing_rows(here.pin_centers(diameter), moved.pin_centers(diameter), h,
+                                 pin_dist, filt.spacing)
+            return np.round(dd / q0, 8), A, b
 
         target = _slp(evaluate, gradient, bounds, maxiter)
         improved = False
