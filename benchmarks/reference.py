@@ -4,15 +4,21 @@ Per part and per seed: candidates every 1 mm along every outline
 (or twice the default density, whichever is denser), 8x the
 default starts, restarts and kicks (2,048 random force-closure-seeking starts,
 256 climbers, exact best-improvement polish over the whole single-swap
-neighbourhood by rank-one updates, iterated local search), then the solver's
-continuous refinement (coordinate pattern search along each outline and the
-joint SLSQP on the epigraph). The best over the seeds and over a second pass
-at the default candidate density is kept. Same pin diameter (6 mm) and the
-same candidate rules as the default solve, so the ratio default / reference
-is a fair gap.
+neighbourhood by rank-one updates), 8 rounds of iterated local search
+instead of 2 to 4, then the continuous refinement of the 12 best distinct
+optima (pattern search along each outline, then the joint LP refinement on
+the epigraph, each optimum climbed to its end) instead of 8 screened and 2
+finished. The best over the seeds and over a second pass at the default
+candidate density is kept. Same pin diameter (6 mm) and the same candidate
+rules as the default solve, so the ratio default / reference is a fair gap.
+
+Best known never falls: an entry cached by an older method (``METHOD``) is
+searched again and replaced only where the new search beats it, and
+``bench_quality.py`` takes the larger of this and anything it measures.
 
 Results are cached in ``benchmarks/reference_q1.json`` (part name -> Q1,
-locator points, seeds, seconds); ``--force`` recomputes.
+locator points, the Q1 of every run, seconds, method); ``--force`` starts
+from nothing.
 
 Run: ``nice python benchmarks/reference.py [--seeds 3] [--force]``.
 """
@@ -29,29 +35,48 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from solver_parts import benchmark_parts  # noqa: E402
 
-from fixturegen import SolveOptions, solve  # noqa: E402
+from fixturegen import SolveOptions  # noqa: E402
+from fixturegen.mechanics import simplex_quality  # noqa: E402
+from fixturegen.problem import Problem  # noqa: E402
+from fixturegen.refine import refine  # noqa: E402
+from fixturegen.search import default_search  # noqa: E402
+from fixturegen.solver import certify  # noqa: E402
 
 CACHE = Path(__file__).resolve().parent / "reference_q1.json"
+#: version of the reference method; a cached entry of an older one is searched
+#: again and kept only where the new search beats it (best known never falls)
+METHOD = 2
 
 
-def reference(part, seeds: int) -> dict:
+def _heavy(part, opts: SolveOptions, rounds: int) -> tuple[float, list]:
+    """One heavy search: the default pipeline with ``rounds`` rounds of
+    iterated local search and 12 optima refined (every one finished)."""
+    problem = Problem.of(part, opts)
+    pool = certify(problem)
+    found = default_search(pool, problem.k, opts.seed, opts.restarts, opts.max_iterations,
+                           opts.kicks, opts.starts, polish=12, rounds=rounds)
+    chosen, found = refine(problem, found, top=12, finish=12)
+    q = simplex_quality(problem.wrench_of(chosen))
+    return q, chosen.points.tolist()
+
+
+def reference(part, seeds: int, old: dict | None) -> dict:
     t0 = time.perf_counter()
     total = sum(loop.length for lk in part.links for loop in lk.loops)
-    best = None
-    runs = []
+    best_q, best_pts = (old["q1"], old["locators"]) if old else (-1.0, [])
+    runs = list(old["runs"]) if old else []
     for dense in (True, False):
         for seed in range(seeds):
             opts = SolveOptions(seed=1000 + seed, tolerances=False, starts=2048, restarts=256,
                                 kicks=256,
                                 candidates=max(4000, int(total)) if dense else 2000)
-            r = solve(part, opts)
-            runs.append(r.quality_final)
-            if best is None or r.quality_final > best.quality_final:
-                best = r
-    assert best is not None
-    return {"n": part.n, "q1": best.quality_final, "candidates": best.candidates,
-            "runs": runs, "seconds": time.perf_counter() - t0,
-            "locators": [list(lc.point) for lc in best.locators]}
+            q, pts = _heavy(part, opts, rounds=8)
+            runs.append(q)
+            if q > best_q:
+                best_q, best_pts = q, pts
+    return {"n": part.n, "q1": best_q, "runs": runs,
+            "seconds": time.perf_counter() - t0 + (old["seconds"] if old else 0.0),
+            "locators": best_pts}
 
 
 def load() -> dict:
@@ -65,9 +90,10 @@ def main() -> None:
     args = ap.parse_args()
     cache = {} if args.force else load()
     for part in benchmark_parts():
-        if part.name in cache:
+        if part.name in cache and cache[part.name].get("method", 1) >= METHOD:
             continue
-        cache[part.name] = reference(part, args.seeds)
+        cache[part.name] = {**reference(part, args.seeds, cache.get(part.name)),
+                            "method": METHOD}
         print(f"{part.name}: Q1 {cache[part.name]['q1']:.6g} "
               f"({cache[part.name]['seconds']:.0f} s)", flush=True)
         tmp = CACHE.with_suffix(".tmp")

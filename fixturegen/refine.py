@@ -50,6 +50,7 @@ from .search import SearchResult, best_improvement
 from .tolerances import (
     BETTER_REL,
     FC_EPS,
+    REFINE_FINISH_STALL_REL,
     REFINE_RADIUS_MIN,
     REFINE_RISE_MIN,
     REFINE_STALL_REL,
@@ -282,8 +283,8 @@ def _spacing_rows(c: np.ndarray, c_moved: np.ndarray, h: float, pin_dist: float,
     return np.round(A / spacing, 8), np.round((np.maximum(spare, 0.0) - keep) / spacing, 8)
 
 
-def refine(problem: Problem, found: SearchResult, top: int = 8) -> tuple[Candidates,
-                                                                          SearchResult]:
+def refine(problem: Problem, found: SearchResult, top: int = 8,
+           finish: int = _FINISH) -> tuple[Candidates, SearchResult]:
     """Refine the best few distinct discrete optima off the candidate grid by
     a coordinate pattern search, then the joint LP refinement on the epigraph, and
     keep the best. Refining several optima pays: optima
@@ -306,9 +307,10 @@ def refine(problem: Problem, found: SearchResult, top: int = 8) -> tuple[Candida
     # 0.92 -> 1.00 of the best known)
     order = sorted(range(len(screened)), key=lambda i: (-float(f"{screened[i][0]:.10g}"), i))
     best = None
-    for i in order[:_FINISH]:
+    for i in order[:finish]:
         q, chosen, history = screened[i]
-        chosen, q2, _ = epigraph_refine(problem, chosen, rounds=_FINISH_ROUNDS)
+        chosen, q2, _ = epigraph_refine(problem, chosen, rounds=_FINISH_ROUNDS,
+                                        stall=REFINE_FINISH_STALL_REL)
         if q2 > q:
             q = q2
             history = history + [q]
@@ -348,11 +350,13 @@ def grid_refine(problem: Problem, chosen: Candidates, q: float,
 
 
 def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
-                    maxiter: int = 30) -> tuple[Candidates, float, int]:
+                    maxiter: int = 30, stall: float = REFINE_STALL_REL) -> tuple[
+        Candidates, float, int]:
     """Move all contacts at once to raise Q1 (see the module docstring).
 
     Returns the refined contacts, their Q1 (closed form) and the number of
-    accepted rounds. Never returns a lower Q1 than the input's. Every
+    accepted rounds; it stops after a round that gains less than ``stall``
+    (relative). Never returns a lower Q1 than the input's. Every
     variable is oriented by the problem's ``sense`` (the sign of the
     canonical frame's determinant) so that a mirrored copy of the part, whose
     outlines run the other way, follows the same iterates.
@@ -420,6 +424,6 @@ def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
         if not improved:
             break
         accepted += 1
-        if q < q0 * (1.0 + REFINE_STALL_REL):
+        if q < q0 * (1.0 + stall):
             break
     return current, q, accepted

@@ -44,6 +44,9 @@ SPAN_MIN = 1e-18
 REFINE_RISE_MIN = 1e-6
 REFINE_RADIUS_MIN = 1e-6
 REFINE_STALL_REL = 1e-6
+# the long finish of the best optima stops at a round gaining less than this: a climb
+# that creeps by 1e-4 a round for 16 rounds costs half a second for 0.1 % (measured)
+REFINE_FINISH_STALL_REL = 3e-4
 # relative margin on the certified radius r against rounding in the final tolerance check
 TOLERANCE_SAFE = 1e-9
 # mm: two pins anywhere in their intervals may come this much closer than the spacing

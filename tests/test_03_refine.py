@@ -10,7 +10,7 @@ from scipy.spatial import ConvexHull
 from fixturegen import SolveOptions, solve
 from fixturegen.mechanics import simplex_quality
 from fixturegen.problem import Problem
-from fixturegen.refine import epigraph_refine
+from fixturegen.refine import epigraph_refine, grid_refine
 from fixturegen.search import default_search, lp_grasp
 from fixturegen.testing import bar_chain, random_chain
 
@@ -108,3 +108,51 @@ def test_scaled_copies_get_the_same_locators(factor):
     b = np.array([lc.point for lc in moved.locators]) / factor
     assert np.allclose(a, b, atol=1e-6 * part.size)
     assert moved.quality_final == pytest.approx(base.quality_final, rel=1e-6)
+
+
+def _touching_optimum():
+    """The best discrete optimum of a 4-link bar chain after the pattern
+    search: two of its pin pairs touch (centres exactly the spacing apart)."""
+    problem, pool = _setup(bar_chain(4), SolveOptions(tolerances=False))
+    opts = problem.options
+    found = default_search(pool, problem.k, 0, opts.restarts, opts.max_iterations, opts.kicks,
+                           opts.starts)
+    idx, q, _ = found.optima[0]
+    return problem, grid_refine(problem, problem.candidates.take(idx), q, [])[0]
+
+
+def test_spacing_rows_are_the_first_order_pin_distance():
+    from fixturegen.refine import _contacts, _spacing_rows
+
+    problem, start = _touching_optimum()
+    filt, diameter = problem.filt, problem.options.pin_diameter
+    k, h = len(start), 1e-2
+    c = start.pin_centers(diameter)
+    moved = _contacts(filt, start, np.full(k, h)).pin_centers(diameter)
+    A, b = _spacing_rows(c, moved, h, problem.pin_dist, filt.spacing)
+    assert len(A) >= 1
+    i, j = np.triu_indices(k, 1)
+    spare = np.linalg.norm(c[i] - c[j], axis=1) - problem.pin_dist
+    near = spare < 16.0 * filt.spacing
+    rng = np.random.default_rng(1)
+    for _ in range(5):
+        du = rng.uniform(-1e-3, 1e-3, k)
+        cd = _contacts(filt, start, du).pin_centers(diameter)
+        new_spare = np.linalg.norm(cd[i] - cd[j], axis=1) - problem.pin_dist
+        # A du (in spacings) is how much of its spare a pair loses, to first order
+        lost = (spare - new_spare)[near] / filt.spacing
+        assert np.allclose(A @ du, lost, atol=1e-6, rtol=1e-3)
+    assert np.all(b >= 0.0)
+
+
+def test_touching_pins_do_not_stop_the_refinement():
+    problem, start = _touching_optimum()
+    c = start.pin_centers(problem.options.pin_diameter)
+    d = np.linalg.norm(c[:, None] - c[None], axis=2)[np.triu_indices(len(c), 1)]
+    assert d.min() < problem.pin_dist * 1.001  # the case this is about: pins that touch
+    q = simplex_quality(problem.wrench_of(start))
+    out, q_new, rounds = epigraph_refine(problem, start)
+    assert rounds >= 1 and q_new > q * 1.001
+    c = out.pin_centers(problem.options.pin_diameter)
+    d = np.linalg.norm(c[:, None] - c[None], axis=2)[np.triu_indices(len(c), 1)]
+    assert d.min() >= problem.pin_dist - 1e-9
