@@ -71,6 +71,7 @@ _EDGE = 1.0
 _SCREEN_ROUNDS = 2  # epigraph rounds for every optimum refined
 _FINISH = 2  # the best few refined on ...
 _FINISH_ROUNDS = 16  # ... for at most this many more rounds
+_RELOCATE = 3  # at most this many rounds of swaps after the refinement
 
 
 def _feasible_intervals(filt: CandidateFilter, cur: Candidates) -> np.ndarray:
@@ -318,8 +319,40 @@ def refine(problem: Problem, found: SearchResult, top: int = 8,
             best = (q, chosen, history)
     assert best is not None
     q, chosen, history = best
+    for _ in range(_RELOCATE):
+        moved = _relocate(problem, chosen, q, history)
+        if moved is None:
+            break
+        chosen, q = moved
     return chosen, replace(found, quality=q, history=tuple(history),
                            iterations=len(history) - 1)
+
+
+def _relocate(problem: Problem, chosen: Candidates, q: float,
+              history: list[float]) -> tuple[Candidates, float] | None:
+    """Swaps of the refined contacts for candidates of the grid, then the
+    refinement again; None when no swap raises Q1.
+
+    Refined contacts sit off the grid where the facets differ from those of
+    the discrete optimum, so a swap that did not pay before may pay now
+    (measured: a contact of an 8-link part 37 mm from where the best known
+    grasp has it, one swap away)."""
+    k = len(chosen)
+    both = Candidates.concat([chosen, problem.candidates])
+    mark = len(history)
+    sel, q_new, _ = best_improvement(problem.pool(both), np.arange(k),
+                                     problem.options.max_iterations, history)
+    if not q_new > q * (1.0 + BETTER_REL):
+        del history[mark:]
+        return None
+    current, q = both.take(np.sort(sel)), q_new
+    current, q, _ = grid_refine(problem, current, q, history)
+    current, q2, _ = epigraph_refine(problem, current, rounds=_FINISH_ROUNDS,
+                                     stall=REFINE_FINISH_STALL_REL)
+    if q2 > q:
+        q = q2
+        history.append(q)
+    return current, q
 
 
 def grid_refine(problem: Problem, chosen: Candidates, q: float,

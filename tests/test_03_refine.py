@@ -156,3 +156,32 @@ def test_touching_pins_do_not_stop_the_refinement():
     c = out.pin_centers(problem.options.pin_diameter)
     d = np.linalg.norm(c[:, None] - c[None], axis=2)[np.triu_indices(len(c), 1)]
     assert d.min() >= problem.pin_dist - 1e-9
+
+
+def test_swaps_after_the_refinement_only_ever_raise_q1(monkeypatch):
+    import fixturegen.refine as refine_module
+    from fixturegen.candidates import Candidates
+
+    part = random_chain(4, np.random.default_rng(3), scale=200.0)
+    seen: list[tuple[float, tuple[Candidates, float] | None]] = []
+    original = refine_module._relocate
+
+    def spy(problem, chosen, q, history):
+        out = original(problem, chosen, q, history)
+        seen.append((q, out))
+        if out is not None:
+            moved, q_new = out
+            assert q_new > q
+            assert problem.filt.mask(moved).all()
+            c = moved.pin_centers(FAST.pin_diameter)
+            d = np.linalg.norm(c[:, None] - c[None], axis=2)[np.triu_indices(len(c), 1)]
+            assert d.min() >= problem.pin_dist - 1e-9
+            assert simplex_quality(problem.wrench_of(moved)) == pytest.approx(q_new, rel=1e-12)
+        return out
+
+    monkeypatch.setattr(refine_module, "_relocate", spy)
+    result = solve(part, FAST)
+    assert any(out is not None for _, out in seen)  # this part is one where a swap pays
+    assert seen[-1][1] is None or len(seen) == refine_module._RELOCATE
+    assert result.quality_final == pytest.approx(max(
+        [q for q, _ in seen] + [out[1] for _, out in seen if out is not None]), rel=1e-9)
