@@ -113,10 +113,12 @@ def _parser() -> argparse.ArgumentParser:
 
 def _settings(config: Path | None, part: Path):
     """The part's settings from a config (with its overrides), or the defaults."""
-    from .config import DEFAULT_FORMATS, default_part_settings, load_config
-
     if config is None:
+        from .config import DEFAULT_FORMATS, default_part_settings
+
         return default_part_settings(), DEFAULT_FORMATS
+    from .config import load_config
+
     cfg = load_config(config, require_inputs=False)
     return cfg.settings_for(part), cfg.formats
 

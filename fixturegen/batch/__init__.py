@@ -17,18 +17,47 @@ The modules: :mod:`.jobs` (what a run is made of), :mod:`.worker` (one part),
 :mod:`.executors` (where parts run), :mod:`.output` (the output folder's
 guards), :mod:`.resume`, :mod:`.summary`, :mod:`.progress`, :mod:`.run` (the
 driver).
+
+The public names are imported on first use, so ``fixturegen solve`` (one job,
+one worker, no run config) does not pay for the executors, the summaries and
+the config schema.
 """
 
 from __future__ import annotations
 
-from .executors import EXECUTORS, Executor, Resources, default_memory_mb
-from .jobs import Done, Job, Outcome, Work, plan, read_drawing
-from .output import check_output_folder, output_lock
-from .run import BatchReport, run_batch
-from .summary import SUMMARY_SCHEMA, TIMING_FIELDS, Row, strip_timing
-from .worker import limit_memory, part_scratch, run_part, warm_up
+from importlib import import_module
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from .executors import EXECUTORS, Executor, Resources, default_memory_mb
+    from .jobs import Done, Job, Outcome, Work, plan, read_drawing
+    from .output import check_output_folder, output_lock
+    from .run import BatchReport, run_batch
+    from .summary import SUMMARY_SCHEMA, TIMING_FIELDS, Row, strip_timing
+    from .worker import limit_memory, part_scratch, run_part, warm_up
+
+_PUBLIC = {
+    "EXECUTORS": "executors", "Executor": "executors", "Resources": "executors",
+    "default_memory_mb": "executors",
+    "Done": "jobs", "Job": "jobs", "Outcome": "jobs", "Work": "jobs", "plan": "jobs",
+    "read_drawing": "jobs",
+    "check_output_folder": "output", "output_lock": "output",
+    "BatchReport": "run", "run_batch": "run",
+    "SUMMARY_SCHEMA": "summary", "TIMING_FIELDS": "summary", "Row": "summary",
+    "strip_timing": "summary",
+    "limit_memory": "worker", "part_scratch": "worker", "run_part": "worker",
+    "warm_up": "worker",
+}
 
 __all__ = ["Job", "Outcome", "Row", "BatchReport", "plan", "run_batch", "run_part",
            "TIMING_FIELDS", "SUMMARY_SCHEMA", "strip_timing", "part_scratch", "output_lock",
            "check_output_folder", "read_drawing", "EXECUTORS", "Executor", "Resources",
            "Work", "Done", "default_memory_mb", "limit_memory", "warm_up"]
+
+
+def __getattr__(name: str):
+    if name in _PUBLIC:
+        value = getattr(import_module(f".{_PUBLIC[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'fixturegen.batch' has no attribute {name!r}")

@@ -11,12 +11,16 @@ import hashlib
 import os
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .. import __version__
-from ..config import PartSettings, RunConfig, display_path, plain_name, printable, settings_hash
+from ..config.inputs import display_path, printable
+from ..config.settings import PartSettings, settings_hash
 from ..errors import ConfigError, LimitExceeded
 from ..limits import budget_fits
+
+if TYPE_CHECKING:
+    from ..config import RunConfig
 
 
 @dataclass(frozen=True)
@@ -114,6 +118,8 @@ def with_data(job: Job, done: Done) -> Job | None:
 
 def plan(config: RunConfig) -> list[Job]:
     """One job per input, in sorted input order; output names checked for clashes."""
+    from ..config.schema import plain_name
+
     jobs: list[Job] = []
     seen: dict[str, str] = {}
     sheets: dict[str, str] = {}

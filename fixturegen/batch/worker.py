@@ -18,7 +18,7 @@ import traceback
 from pathlib import Path
 
 from .. import __version__
-from ..config import printable
+from ..config.inputs import printable
 from ..errors import (
     ConfigError,
     FixturegenError,

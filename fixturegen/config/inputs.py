@@ -11,10 +11,12 @@ import glob
 import os
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..plugins import output_suffixes
-from .reading import Problems
+
+if TYPE_CHECKING:
+    from .reading import Problems
 
 __all__ = ["find_inputs", "drop_own_outputs", "matches", "display_path", "printable"]
 

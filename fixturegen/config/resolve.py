@@ -10,8 +10,6 @@ read (and changed) alone.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import os
 import typing
 from collections.abc import Sequence
@@ -22,21 +20,12 @@ from typing import Any
 from ..declare import hints_of, spec_of
 from ..errors import ConfigError
 from ..options import ImportSettings, PlateOptions, SolveOptions
-from .inputs import display_path, drop_own_outputs, find_inputs, matches, printable
+from .inputs import display_path, drop_own_outputs, find_inputs, matches
 from .reading import Problems, PydanticError, message, read_yaml
 from .schema import PART_KEYS, Executor, PartFields, RunSchema
+from .settings import PartSettings
 
-__all__ = ["RunConfig", "PartSettings", "load_config", "parse_config", "part_settings_from",
-           "settings_hash", "default_part_settings", "display_path", "printable"]
-
-@dataclass(frozen=True)
-class PartSettings:
-    """The effective settings of one part: what the importer and solver get."""
-
-    import_settings: ImportSettings
-    solve_options: SolveOptions
-    plate: PlateOptions = PlateOptions()
-
+__all__ = ["RunConfig", "load_config", "parse_config", "part_settings_from"]
 
 @dataclass(frozen=True)
 class RunConfig:
@@ -229,24 +218,3 @@ def load_config(path: str | os.PathLike, *, require_inputs: bool = True) -> RunC
         raise ConfigError(f"{name}: cannot read config ({exc})") from None
     return parse_config(text, name=name, base_dir=path.resolve().parent,
                         require_inputs=require_inputs, path=path.resolve())
-
-
-def default_part_settings() -> PartSettings:
-    """The settings of a part when no config is given."""
-    return PartSettings(ImportSettings(), SolveOptions())
-
-
-def settings_hash(settings: PartSettings, formats: Sequence[str], version: str) -> str:
-    """SHA-256 of everything that decides a part's outputs (resume compares it).
-
-    Run-level settings (executor, workers, timeout) are left out: they do not
-    change what a part's files contain.
-    """
-    doc = {"import": dataclasses.asdict(settings.import_settings),
-           "solve": dataclasses.asdict(settings.solve_options),
-           "plate": dataclasses.asdict(settings.plate),
-           "formats": list(formats), "version": version}
-    text = json.dumps(doc, sort_keys=True, default=str, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()
-
-

@@ -36,11 +36,11 @@ from pydantic import (
 from .. import limits
 from ..declare import SIMPLE_POLYGON, OptionSpec, hints_of, plain_polygon, spec_of
 from ..options import ImportSettings, PlateOptions, SolveOptions
+from .settings import DEFAULT_FORMATS
 
 __all__ = ["PartFields", "RunSchema", "ReportSection", "Executor", "Override", "PART_KEYS",
            "DEFAULT_FORMATS", "check_naming", "plain_name", "NAMING_FIELDS"]
 
-DEFAULT_FORMATS = ("json", "dxf", "pdf", "plate", "template")
 # scheme://host:port, host:port, [ipv6]:port, inproc://host/pid/n (dask's own forms)
 _ADDRESS = re.compile(r"^([a-z][a-z0-9+.-]*://)?(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+)(:\d{1,5})?"
                       r"(/[^\s]*)?$")

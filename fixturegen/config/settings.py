@@ -1,0 +1,47 @@
+"""The effective settings of one part, with no YAML and no schema behind them.
+
+``fixturegen solve`` without ``--config`` needs only these (the defaults and
+their hash), so they live apart from the pydantic schema and the YAML reader.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from ..options import ImportSettings, PlateOptions, SolveOptions
+
+__all__ = ["PartSettings", "DEFAULT_FORMATS", "default_part_settings", "settings_hash"]
+
+DEFAULT_FORMATS = ("json", "dxf", "pdf", "plate", "template")
+
+
+@dataclass(frozen=True)
+class PartSettings:
+    """The effective settings of one part: what the importer and solver get."""
+
+    import_settings: ImportSettings
+    solve_options: SolveOptions
+    plate: PlateOptions = PlateOptions()
+
+
+def default_part_settings() -> PartSettings:
+    """The settings of a part when no config is given."""
+    return PartSettings(ImportSettings(), SolveOptions())
+
+
+def settings_hash(settings: PartSettings, formats: Sequence[str], version: str) -> str:
+    """SHA-256 of everything that decides a part's outputs (resume compares it).
+
+    Run-level settings (executor, workers, timeout) are left out: they do not
+    change what a part's files contain.
+    """
+    doc = {"import": dataclasses.asdict(settings.import_settings),
+           "solve": dataclasses.asdict(settings.solve_options),
+           "plate": dataclasses.asdict(settings.plate),
+           "formats": list(formats), "version": version}
+    text = json.dumps(doc, sort_keys=True, default=str, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
