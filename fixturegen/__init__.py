@@ -5,18 +5,15 @@ The pipeline, one way: ``importers`` (drawing -> :class:`~fixturegen.model.Part`
 -> ``reporters`` (Result -> files), driven by ``batch`` and ``cli``.
 
 The public names are imported on first use, so ``fixturegen --version`` does
-not pay for numpy, scipy and shapely.
+not pay for numpy, scipy and shapely. The version is a literal (pyproject.toml
+reads it from here): asking the installed metadata costs importlib.metadata.
 """
 
 from __future__ import annotations
 
 from importlib import import_module
-from importlib.metadata import PackageNotFoundError, version
 
-try:
-    __version__ = version("fixturegen")
-except PackageNotFoundError:  # running from a source tree
-    __version__ = "0.0.0+src"
+__version__ = "0.1.0"
 
 _PUBLIC = {
     "solve": "solver",

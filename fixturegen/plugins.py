@@ -3,13 +3,19 @@
 The built-ins are registered the same way in ``pyproject.toml``, so a third
 party adds a format by publishing a package with an entry point in the group
 ``fixturegen.importers`` or ``fixturegen.reporters``; nothing here changes.
+
+The installed metadata is scanned once per process (both groups at once) and
+a plugin's module is imported only when that plugin is asked for, so writing
+``result.json`` alone never imports the PDF code.
 """
 
 from __future__ import annotations
 
 from functools import cache
-from importlib.metadata import entry_points
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from importlib.metadata import EntryPoint
 
 from .errors import FixturegenError
 
@@ -22,13 +28,30 @@ BUILTIN_SUFFIXES = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".repo
 
 
 @cache
+def _registered() -> dict[str, dict[str, EntryPoint]]:
+    """Group -> name -> entry point, for our groups, from one scan of the metadata."""
+    from importlib.metadata import entry_points
+
+    every = entry_points()
+    return {group: {ep.name: ep for ep in every.select(group=group)}
+            for group in (IMPORTERS, REPORTERS)}
+
+
+def plugin_names(group: str) -> list[str]:
+    """The registered plugin names of a group, without importing any plugin."""
+    return list(_registered()[group])
+
+
+@cache
+def _load(group: str, name: str) -> Any:
+    """The plugin object (the entry point's class instantiated)."""
+    obj = _registered()[group][name].load()
+    return obj() if isinstance(obj, type) else obj
+
+
 def load_group(group: str) -> dict[str, Any]:
-    """Name -> plugin object (the entry point's class instantiated)."""
-    found: dict[str, Any] = {}
-    for ep in entry_points(group=group):
-        obj = ep.load()
-        found[ep.name] = obj() if isinstance(obj, type) else obj
-    return found
+    """Name -> plugin object, every plugin of the group."""
+    return {name: _load(group, name) for name in plugin_names(group)}
 
 
 def importer_for(path) -> Any:
@@ -44,14 +67,14 @@ def importer_for(path) -> Any:
 
 def reporters(names=None) -> list[Any]:
     """Reporter plugins, in the given order (default: every registered one)."""
-    group = load_group(REPORTERS)
+    known = _registered()[REPORTERS]
     if names is None:
-        return list(group.values())
-    missing = [n for n in names if n not in group]
+        return list(load_group(REPORTERS).values())
+    missing = [n for n in names if n not in known]
     if missing:
         raise FixturegenError(f"unknown reporter(s): {', '.join(missing)} "
-                              f"(known: {', '.join(sorted(group))})")
-    return [group[n] for n in names]
+                              f"(known: {', '.join(sorted(known))})")
+    return [_load(REPORTERS, n) for n in names]
 
 
 def output_suffixes(formats) -> dict[str, str]:

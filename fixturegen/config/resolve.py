@@ -159,11 +159,9 @@ def _check_reporters(report: Any, problems: Problems) -> None:
 
 
 def _reporter_names() -> set[str]:
-    from importlib.metadata import entry_points
+    from ..plugins import REPORTERS, plugin_names
 
-    from ..plugins import REPORTERS
-
-    return {ep.name for ep in entry_points(group=REPORTERS)}
+    return set(plugin_names(REPORTERS))
 
 
 def _check_overrides(overrides: Any, base_part: dict, problems: Problems) -> None:
