@@ -10,11 +10,13 @@ there, nothing else changes.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib.resources import files
-from importlib.resources.abc import Traversable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .errors import ConfigError
+
+if TYPE_CHECKING:
+    from importlib.resources.abc import Traversable
 
 __all__ = ["DEFAULT", "Template", "template", "templates", "template_folder"]
 
@@ -34,6 +36,8 @@ class Template:
 def template_folder() -> Traversable:
     """Where the templates are: inside the installed package, or the
     ``templates/`` folder of a source checkout (an editable install)."""
+    from importlib.resources import files  # not at import: --version and --help need none
+
     installed = files("fixturegen") / "templates"
     if installed.is_dir():
         return installed
