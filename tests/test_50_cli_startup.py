@@ -6,6 +6,7 @@ fails here instead of silently adding tenths of a second to every run."""
 from __future__ import annotations
 
 import ast
+import importlib
 import subprocess
 import sys
 import tomllib
@@ -67,3 +68,14 @@ def test_the_version_literal_is_the_installed_one():
         assert version("fixturegen") == fixturegen.__version__
     except PackageNotFoundError:
         pytest.skip("fixturegen is not installed (pip install -e .)")
+
+
+@pytest.mark.parametrize("package", ["fixturegen", "fixturegen.config", "fixturegen.batch"])
+def test_every_lazy_public_name_resolves(package):
+    """The packages that import their names on first use list each one once,
+    in ``__all__`` and in the table that says where it lives."""
+    module = importlib.import_module(package)
+    public = set(module.__all__) - {"__version__"}
+    assert public == set(module._PUBLIC)
+    for name in public:
+        assert getattr(module, name) is not None, name
