@@ -108,7 +108,7 @@ class _Pen:
             self.doc.layers.add(name, color=colour)
 
     def polyline(self, pts: np.ndarray, layer: str, closed: bool = False) -> None:
-        verts = [self.u(p) for p in pts]
+        verts = (np.asarray(pts, float) * self.k).tolist()  # as u() does, all points at once
         attribs = {"layer": layer}
         if self.r12:
             self.msp.add_polyline2d(verts, close=closed, dxfattribs=attribs)

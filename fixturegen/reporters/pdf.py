@@ -9,6 +9,7 @@ holds, so a text search for a coordinate finds it in both files.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 from pathlib import Path
@@ -106,7 +107,9 @@ def footer_painter(text: str):
     return paint
 
 
+@functools.cache
 def _styles():
+    """Paragraph styles, made once per process (building reads them, never changes them)."""
     from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
 
     base = getSampleStyleSheet()

@@ -111,7 +111,7 @@ def plate_drawing(result: Result, context: ReportContext):
     for lk in result.part.links:
         for loop in lk.loops:
             ring = plate.to_plate(loop.flatten(lk.flatten_tol))
-            msp.add_lwpolyline([tuple(map(float, q)) for q in ring], close=True,
+            msp.add_lwpolyline(ring.tolist(), close=True,
                                dxfattribs={"layer": "PLATE-PART"})
     mark = 0.6 * max((h.diameter for h in plate.holes), default=6.0)
     for h in plate.holes:

@@ -106,15 +106,22 @@ class TemplateReporter:
             c.setTitle(f"Plate template 1:1: {name}")
             c.setAuthor("fixturegen")
             wx, wy = _window(is_land)[:2]
+            rings = _rings(result, plate)
             for n, org in enumerate(origins):
-                _page(c, result, plate, org, (wx, wy, ww, wh), n + 1, len(origins), name,
-                      context)
+                _page(c, result, plate, rings, org, (wx, wy, ww, wh), n + 1, len(origins),
+                      name, context)
                 c.showPage()
             c.save()
 
 
-def _page(c, result: Result, plate: Plate, org, window, number: int, total: int, name: str,
-          context: ReportContext) -> None:
+def _rings(result: Result, plate: Plate) -> list[list[list[float]]]:
+    """The part's outlines in plate mm, once for all the pages that show them."""
+    return [plate.to_plate(loop.flatten(max(lk.flatten_tol, 0.02))).tolist()
+            for lk in result.part.links for loop in lk.loops]
+
+
+def _page(c, result: Result, plate: Plate, rings: list[list[list[float]]], org, window,
+          number: int, total: int, name: str, context: ReportContext) -> None:
     wx, wy, ww, wh = window
     c.saveState()
     clip = c.beginPath()
@@ -128,15 +135,13 @@ def _page(c, result: Result, plate: Plate, org, window, number: int, total: int,
     c.rect(0, 0, W, H, stroke=1, fill=0)
     c.setStrokeColorRGB(0.45, 0.45, 0.45)
     c.setLineWidth(0.2)
-    for lk in result.part.links:
-        for loop in lk.loops:
-            ring = plate.to_plate(loop.flatten(max(lk.flatten_tol, 0.02)))
-            p = c.beginPath()
-            p.moveTo(*ring[0])
-            for q in ring[1:]:
-                p.lineTo(*q)
-            p.close()
-            c.drawPath(p, stroke=1, fill=0)
+    for ring in rings:
+        p = c.beginPath()
+        p.moveTo(*ring[0])
+        for x, y in ring[1:]:
+            p.lineTo(x, y)
+        p.close()
+        c.drawPath(p, stroke=1, fill=0)
     c.setStrokeColorRGB(0.8, 0.0, 0.0)
     c.setLineWidth(0.2)
     for h in plate.holes:
