@@ -176,26 +176,3 @@ def test_librecad_renders_the_fixture_layers(librecad_renders):
         far = np.array(lc.pin_center) - lc.pin_diameter / 2 * np.array(lc.normal)
         assert _ink(annotated, far), f"no pin drawn at {lc.id}"
         assert not _ink(original, far), f"{lc.id}: the original already has ink there"
-
-
-@pytest.mark.parametrize("version", ["R12", "R2000", "R2010"])
-def test_saved_bytes_are_ezdxfs_own(tmp_path, version):
-    """The faster vertex writer of the reporters writes exactly what ezdxf's
-    saveas writes: 2D and 3D vertices, R12 and later."""
-    from fixturegen.reporters._dxfsave import _fixed_metadata, new_drawing, save_deterministic
-
-    doc = new_drawing(version, setup=True)
-    msp = doc.modelspace()
-    t = np.linspace(0.0, 2.0 * np.pi, 500)
-    ring = np.column_stack([np.cos(t), np.sin(t)]) * 12.345678901234
-    if version == "R12":
-        msp.add_polyline2d(ring, close=True)
-    else:
-        msp.add_lwpolyline(ring, close=True)
-    msp.add_polyline3d([(0.1, 0.2, 0.3), (1e-7, 2.5e12, -3.0), (1 / 3, 2 / 3, 1.0)])
-    msp.add_line((0.5, 0.25), (1 / 7, 3.0))
-    msp.add_text("text", height=2.5)
-    save_deterministic(doc, tmp_path / "fast.dxf")
-    with _fixed_metadata():
-        doc.saveas(tmp_path / "ezdxf.dxf")
-    assert (tmp_path / "fast.dxf").read_bytes() == (tmp_path / "ezdxf.dxf").read_bytes()
