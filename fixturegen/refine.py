@@ -292,7 +292,7 @@ def refine(problem: Problem, found: SearchResult, top: int = 8,
     whose discrete Q1 is close often swap places once refined (measured).
     Returns the contacts and the search result updated with their history."""
     cand = problem.candidates
-    screened = []
+    screened: list[tuple[float, Candidates, list[float]]] = []
     for idx, q, hist in found.optima[:top] or ((found.indices, found.quality, found.history),):
         if screened and q < 0.90 * found.quality:
             continue  # far below the best discrete optimum: refinement rarely closes it
