@@ -48,7 +48,9 @@ def loop_normals(loops: list[Loop], s: np.ndarray) -> tuple[np.ndarray, np.ndarr
     rows = np.empty((r, k, 12))
     for j, (lp, t) in enumerate(zip(loops, tables, strict=True)):  # k gathers, no piece loop
         assert t is not None
-        idx = np.clip(np.searchsorted(lp.offsets, s[:, j], side="right") - 1, 0, len(t) - 1)
+        # minimum/maximum, not np.clip: the same integers for a fraction of the overhead
+        idx = np.minimum(np.maximum(np.searchsorted(lp.offsets, s[:, j], side="right") - 1, 0),
+                         len(t) - 1)
         rows[:, j, :11] = t[idx]
         rows[:, j, 11] = s[:, j] - lp.offsets[idx]
     kind, sl = rows[..., 0], rows[..., 11]

@@ -68,7 +68,7 @@ _SAMPLES = 161  # feasibility samples across that reach
 #: end of where its pin fits has a tolerance interval of zero on that side,
 #: and so a plate hole with no position tolerance at all.
 _EDGE = 1.0
-_SCREEN_ROUNDS = 2  # epigraph rounds for every optimum refined
+_SCREEN_ROUNDS = 1  # epigraph rounds for every optimum refined (2 measured no better, slower)
 _FINISH = 2  # the best few refined on ...
 _FINISH_ROUNDS = 16  # ... for at most this many more rounds
 _RELOCATE = 3  # at most this many rounds of swaps after the refinement
@@ -412,21 +412,21 @@ def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
 
         def evaluate(u, base=base, q0=q0):
             """Facet distances (over q0) at u, and what their gradient needs."""
-            W = wrench_of(_contacts(filt, base, sense * u))
+            here = _contacts(filt, base, sense * u)
+            W = wrench_of(here)
             fb = _facets(W)
             if fb is None:
                 return None
             d, B = fb
             # rounded, so that last-bit noise (BLAS threads, a moved copy) cannot
             # steer the iterates elsewhere
-            return np.round(d / q0, 10), (u, W, B)
+            return np.round(d / q0, 10), (u, here, W, B)
 
         def gradient(state, base=base, q0=q0):
             """Gradients in u of the facet distances (over q0), and the pin
             spacing linearised there: only for a point the SLP moves to, a
             rejected trial never needs them."""
-            u, W, B = state
-            here = _contacts(filt, base, sense * u)
+            u, here, W, B = state
             moved = _contacts(filt, base, sense * (u + h))
             dW = (wrench_of(moved) - W) / h
             # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
