@@ -25,9 +25,6 @@ from .tolerances import BETTER_REL, FC_EPS, QHULL_AGREE_REL
 
 __all__ = ["solve", "frame", "certify", "search", "assemble"]
 
-# one round of the anytime search: a quarter of the default effort
-_ROUND = {"starts": 64, "restarts": 8, "kicks": 8, "polish": 4}
-
 
 def solve(part: Part, options: SolveOptions | None = None) -> Result:
     """Find k = n + 3 frictionless locators with the largest Ferrari-Canny Q1.
@@ -83,10 +80,16 @@ def search(problem: Problem, pool: Pool, t0: float) -> tuple[Candidates, SearchR
                         init_iterations=init_steps)
         return problem.candidates.take(found.indices), found
     if options.budget_s is None:
-        return _search_refined(problem, pool, options.seed, starts=options.starts,
-                               restarts=options.restarts, kicks=options.kicks,
-                               polish=8 if k <= 13 else 2, rounds=_ils_rounds(k))
+        return _default_round(problem, pool, options.seed)
     return _anytime(problem, pool, t0)
+
+
+def _default_round(problem: Problem, pool: Pool, seed: int) -> tuple[Candidates, SearchResult]:
+    """The default search with ``seed``: what a solve without a budget runs."""
+    options, k = problem.options, problem.k
+    return _search_refined(problem, pool, seed, starts=options.starts,
+                           restarts=options.restarts, kicks=options.kicks,
+                           polish=8 if k <= 13 else 2, rounds=_ils_rounds(k))
 
 
 def _ils_rounds(k: int) -> int:
@@ -110,11 +113,14 @@ def _search_refined(problem: Problem, pool: Pool, seed: int, *, starts: int, res
 
 
 def _anytime(problem: Problem, pool: Pool, t0: float) -> tuple[Candidates, SearchResult]:
-    """Rounds r = 0, 1, ... of a small refined search (round 0 with the
-    options' seed, round r with its own seed stream) until the next round
-    would end after ``budget_s``; the best grasp wins, ties to the earlier
-    round. Round 0 always runs. Every round is complete, so a larger budget
-    runs a longer prefix of the same rounds and never loses quality."""
+    """Rounds r = 0, 1, ... of the default search (round 0 with the options'
+    seed, so exactly the search without a budget; round r with its own seed
+    stream) until the next round would end after ``budget_s``; the best grasp
+    wins, ties to the earlier round. Round 0 always runs, so a budget never
+    gives less than no budget, and a larger budget runs a longer prefix of
+    the same rounds and never loses quality. (Quarter-size rounds were
+    tried: faster under a small budget, but below the default on 6- and
+    8-link parts even at 5 s.)"""
     options = problem.options
     budget = options.budget_s
     assert budget is not None
@@ -124,7 +130,7 @@ def _anytime(problem: Problem, pool: Pool, t0: float) -> tuple[Candidates, Searc
     while True:
         t = time.perf_counter()
         seed = options.seed if r == 0 else options.seed + 1_000_003 * r
-        chosen, found = _search_refined(problem, pool, seed, **_ROUND)
+        chosen, found = _default_round(problem, pool, seed)
         spent.append(time.perf_counter() - t)
         if r == 0:
             q_init = found.quality_initial  # the paper's initial grasp, as without a budget

@@ -83,6 +83,9 @@ def test_budget_is_loosely_kept_and_more_never_worse():
     large = solve(part, opts.with_changes(budget_s=3.0))
     assert large.quality_final >= small.quality_final * (1 - 1e-12)
     assert large.quality_initial == small.quality_initial  # round 0 is the same
+    plain = solve(part, opts)  # ... and it is the search without a budget
+    assert small.quality_final == plain.quality_final
+    assert [lc.point for lc in small.locators] == [lc.point for lc in plain.locators]
     assert large.seconds < 3.0 * 4  # loosely: the budget ends the search
     assert small.force_closure and large.force_closure
 
