@@ -68,14 +68,16 @@ class SolveOptions(Options):
     The ``default`` strategy screens ``starts`` random grasps by successive
     halving (every 3 steps the worse half stops) down to ``restarts`` that
     climb to the end, then climbs ``kicks`` perturbed copies of the best ones
-    in two rounds of iterated local search, and refines each contact along its
-    edge; ``paper`` is Algorithm 1 as published. Same seed, same result.
+    in rounds of iterated local search, and refines the best optima along
+    their outlines; ``paper`` is Algorithm 1 as published. Same seed, same
+    result.
 
-    ``budget_s`` (anytime search, default strategy): independent rounds of a
-    smaller search, each refined, until the next would pass this many seconds
-    of solve time; the best grasp is kept. The result then depends on the
-    machine's speed; for the same seed a larger budget runs a longer prefix of
-    the same rounds, so it never gives a lower Q1.
+    ``budget_s`` (anytime search, default strategy): rounds of the default
+    search with new seeds, round 0 exactly the search without a budget, until
+    the next would pass this many seconds of solve time; the best grasp is
+    kept. The result then depends on the machine's speed; for the same seed a
+    larger budget runs a longer prefix of the same rounds, so it never gives a
+    lower Q1, nor one below no budget.
     """
 
     strategy: str = option("default", choices=STRATEGIES,

@@ -95,7 +95,7 @@ def _default_round(problem: Problem, pool: Pool, seed: int) -> tuple[Candidates,
 def _ils_rounds(k: int) -> int:
     """Rounds of iterated local search: four for 7 to 10 links, where two
     leave the best basin unfound on some seeds (measured over 5 seeds: an
-    8-link part 0.86 -> 1.00 of the best known on average), two elsewhere
+    8-link part 0.77 -> 0.90 of the best known on average), two elsewhere
     (more rounds measured no better on fewer links, and too slow on longer
     chains)."""
     return 4 if 10 <= k <= 13 else 2
