@@ -82,6 +82,12 @@ class Pool:
         """May candidate c join the contacts ``chosen`` (pin spacing)?"""
         return not pins_close(self.centres[c][None], self.centres[chosen], self.min_dist).any()
 
+    def spaced(self, idx: np.ndarray) -> bool:
+        """Do the pins of grasp ``idx`` keep the spacing, pair by pair? A climb
+        only checks the contacts it moves in, so a start must already hold."""
+        close = pins_close(self.centres[idx], self.centres[idx], self.min_dist)
+        return not close[np.triu_indices(len(idx), 1)].any()
+
 
 @dataclass(frozen=True)
 class SearchResult:
@@ -139,8 +145,11 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
         for _ in range(max_steps):
             steps += 1
             B = inverse(pool.aug[idx])
-            if B is None:
-                idx[rng.integers(k)] = rng.integers(len(pool))
+            if B is None:  # a degenerate simplex: one contact moved at random, pins apart
+                j = int(rng.integers(k))
+                c = int(rng.integers(len(pool)))
+                if pool.clear_of(c, np.delete(idx, j)):
+                    idx[j] = c
                 continue
             lam = snap(B[:, m])  # structural zeros (origin on a facet) stay zero
             g = np.linalg.norm(B[:, :m], axis=1)
@@ -213,7 +222,10 @@ def _lp_support(pool: Pool, k: int, cost: np.ndarray) -> np.ndarray | None:
     res = linprog(cost, A_eq=pool.aug.T, b_eq=b_eq, bounds=(0, None), method="highs-ds")
     if res.status != 0:
         return None
-    chosen = [int(c) for c in np.argsort(-res.x, kind="stable")[:k] if res.x[c] > 0]
+    chosen: list[int] = []
+    for c in np.argsort(-res.x, kind="stable")[:k]:  # the support, pins kept apart
+        if res.x[c] > 0 and (not chosen or pool.clear_of(int(c), chosen)):
+            chosen.append(int(c))
     while len(chosen) < k:
         Q, _ = np.linalg.qr(pool.aug[chosen].T)  # orthonormal basis of the span so far
         resid = pool.aug - (pool.aug @ Q) @ Q.T
@@ -494,19 +506,27 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     order = np.argsort(-snap(qs), kind="stable")
     optima: list[tuple[float, np.ndarray, tuple[float, ...]]] = []
     seen: list[frozenset[int]] = []
+    polished: set[frozenset[int]] = set()
     for r in order:
         if len(optima) >= polish or qs[r] <= FC_EPS:
             break
         key = frozenset(ends[r].tolist())
         # distinct: at least two contacts differ from every optimum kept (a
         # one-contact neighbour is usually the same basin after refinement)
-        if any(len(key - other) < 3 for other in seen):
+        if any(len(key - other) < 3 for other in seen) or not pool.spaced(ends[r]):
             continue
         seen.append(key)
         hist = _climb_history(logs[owner[r, 0]], int(owner[r, 1]))
         idx, q, _ = best_improvement(pool, ends[r], max_iter, hist)
+        done = frozenset(idx.tolist())
+        if done in polished:  # two climbs polished to the same grasp: refine it once
+            continue
+        polished.add(done)
         optima.append((q, idx, tuple(hist)))
     if not optima:  # no start reached force closure: fall back to the paper's grasp
+        if not pool.spaced(idx0):
+            raise SolverError("no force-closure grasp found whose pins keep the spacing (try "
+                              "more candidates or a smaller pin spacing)")
         hist = [q_init]
         idx, q, _ = best_improvement(pool, idx0, max_iter, hist)
         optima.append((q, idx, tuple(hist)))

@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from .candidates import Candidates
-from .errors import NoForceClosure
+from .errors import NoForceClosure, SolverError
 from .fixture import finish
 from .mechanics import fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
@@ -156,6 +156,14 @@ def assemble(problem: Problem, chosen: Candidates, found: SearchResult,
         raise NoForceClosure(f"internal check failed: closed-form Q1 {q_closed} != Qhull {q_hull}")
     q_inf = qinf(Wk)
     centres = chosen.pin_centers(options.pin_diameter)
+    gaps = np.linalg.norm(centres[:, None] - centres[None], axis=2)
+    i, j = np.triu_indices(len(centres), 1)
+    bad = np.nonzero(gaps[i, j] < problem.pin_dist * (1.0 - 1e-9))[0]
+    if len(bad):  # every stage keeps the spacing: this is a defect, never a result
+        a, b = int(i[bad[0]]), int(j[bad[0]])
+        raise SolverError(f"internal check failed: pins {a + 1} and {b + 1} are "
+                          f"{gaps[a, b]:.3g} mm apart, closer than the spacing of "
+                          f"{problem.pin_dist:.3g} mm")
     locators = tuple(
         Locator(id=f"L{i + 1}", link=int(chosen.link[i]) + 1,
                 point=(float(chosen.points[i, 0]), float(chosen.points[i, 1])),

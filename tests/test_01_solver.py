@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
-from fixturegen import NoForceClosure, solve
+from fixturegen import NoForceClosure, SolveOptions, solve
 from fixturegen.candidates import sample_candidates
 from fixturegen.testing import bar_chain, disc_on_hinge, plate_with_hole, random_chain
 
@@ -154,3 +154,46 @@ def test_quality_invariant_under_similarity(name, angle, scale, mirror, dx, dy):
     # the continuous refinement is an iterative solver stopped at a tolerance:
     # a moved copy agrees to its convergence, not to the last bit
     assert moved.quality_final == pytest.approx(_BASE[name], rel=1e-4, abs=1e-12)
+
+
+_KEEPOUT = (((-5.0, -5.0), (15.0, -5.0), (15.0, 15.0), (-5.0, 15.0)),)
+
+
+@pytest.mark.parametrize("part, options", [
+    # an LP-vertex start and a degenerate-simplex redraw once put two pins in
+    # one place, and no climb moves a contact it did not move in
+    (random_chain(7, np.random.default_rng(102)),
+     SolveOptions(candidates=600, tolerances=False, refine=False, pin_diameter=12.0,
+                  min_pin_gap=3.0, pin_clearance=0.5, seed=2)),
+    (random_chain(8, np.random.default_rng(6)),
+     SolveOptions(candidates=2000, tolerances=False, keepouts=_KEEPOUT, pin_diameter=12.0,
+                  pin_clearance=2.0, seed=6)),
+], ids=["wide-gap", "big-pins-keepout"])
+def test_pins_keep_their_spacing_whatever_the_start(part, options):
+    from fixturegen.errors import SolverError
+
+    try:
+        result = solve(part, options)
+    except SolverError as exc:  # big pins: perhaps no spaced grasp is force closure
+        assert "pin spacing" in str(exc)
+        assert options.keepouts  # the wide-gap case does solve
+        return
+    pc = np.array([lc.pin_center for lc in result.locators])
+    d = np.linalg.norm(pc[:, None] - pc[None], axis=2)[np.triu_indices(len(pc), 1)]
+    assert result.force_closure
+    assert d.min() >= options.pin_diameter + options.min_pin_gap - 1e-9
+
+
+def test_the_optima_handed_to_the_refinement_are_distinct(monkeypatch):
+    import fixturegen.solver as solver_module
+
+    seen = []
+    real = solver_module.refine
+
+    def spy(problem, found, top=8, **kw):
+        seen.extend(frozenset(map(int, idx)) for idx, _, _ in found.optima[:top])
+        return real(problem, found, top=top, **kw)
+
+    monkeypatch.setattr(solver_module, "refine", spy)
+    solve(random_chain(8, np.random.default_rng(6)), SolveOptions(tolerances=False, candidates=800))
+    assert seen and len(seen) == len(set(seen))
