@@ -147,9 +147,9 @@ def initial_grasp(pool: Pool, k: int, rng: np.random.Generator, max_steps: int =
             B = inverse(pool.aug[idx])
             if B is None:  # a degenerate simplex: one contact moved at random, pins apart
                 j = int(rng.integers(k))
-                c = int(rng.integers(len(pool)))
-                if pool.clear_of(c, np.delete(idx, j)):
-                    idx[j] = c
+                cand = int(rng.integers(len(pool)))
+                if pool.clear_of(cand, np.delete(idx, j)):
+                    idx[j] = cand
                 continue
             lam = snap(B[:, m])  # structural zeros (origin on a facet) stay zero
             g = np.linalg.norm(B[:, :m], axis=1)
