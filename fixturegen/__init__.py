@@ -11,7 +11,7 @@ reads it from here): asking the installed metadata costs importlib.metadata.
 
 from __future__ import annotations
 
-from importlib import import_module
+from ._lazy import lazy_names
 
 __version__ = "0.1.0"
 
@@ -27,9 +27,4 @@ _PUBLIC = {
 __all__ = ["__version__", *_PUBLIC]
 
 
-def __getattr__(name: str):
-    if name in _PUBLIC:
-        value = getattr(import_module(f".{_PUBLIC[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'fixturegen' has no attribute {name!r}")
+__getattr__ = lazy_names(__name__, _PUBLIC)

@@ -25,8 +25,9 @@ the config schema.
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import TYPE_CHECKING
+
+from .._lazy import lazy_names
 
 if TYPE_CHECKING:
     from .executors import EXECUTORS, Executor, Resources, default_memory_mb
@@ -55,9 +56,4 @@ __all__ = ["Job", "Outcome", "Row", "BatchReport", "plan", "run_batch", "run_par
            "Work", "Done", "default_memory_mb", "limit_memory", "warm_up"]
 
 
-def __getattr__(name: str):
-    if name in _PUBLIC:
-        value = getattr(import_module(f".{_PUBLIC[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'fixturegen.batch' has no attribute {name!r}")
+__getattr__ = lazy_names(__name__, _PUBLIC)

@@ -19,8 +19,9 @@ or :mod:`.inputs` does not pay for pydantic, YAML and the schema.
 
 from __future__ import annotations
 
-from importlib import import_module
 from typing import TYPE_CHECKING
+
+from .._lazy import lazy_names
 
 if TYPE_CHECKING:
     from .docs import schema_rows, schema_table
@@ -55,9 +56,4 @@ __all__ = ["PartSettings", "DEFAULT_FORMATS", "default_part_settings", "settings
            "NAMING_FIELDS", "check_naming", "plain_name", "schema_rows", "schema_table"]
 
 
-def __getattr__(name: str):
-    if name in _PUBLIC:
-        value = getattr(import_module(f".{_PUBLIC[name]}", __name__), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'fixturegen.config' has no attribute {name!r}")
+__getattr__ = lazy_names(__name__, _PUBLIC)
