@@ -10,12 +10,15 @@ that would overlap the part.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from . import limits
+from .errors import SolverError
 from .model import Part
 from .options import SolveOptions
 
@@ -177,6 +180,12 @@ def sample_candidates(part: Part, options: SolveOptions) -> tuple[Candidates, Ca
     (the solver puts them in its canonical order, see ``canonical.py``)."""
     spacing = default_spacing(part, options)
     filt = CandidateFilter(part, options, spacing)
+    count = sum(max(1, math.ceil(piece.length / spacing - 1e-9))
+                for i, j in filt.allowed_loops for piece in part.links[i].loops[j].pieces)
+    if count > limits.MAX_CANDIDATES:
+        raise SolverError(f"{count:,} candidate contacts at a spacing of {spacing:.3g} mm, more "
+                          f"than {limits.MAX_CANDIDATES:,} (limit MAX_CANDIDATES): use a larger "
+                          f"solver.spacing or fewer solver.candidates")
     chunks = []
     for i, lk in enumerate(part.links):
         for j, loop in enumerate(lk.loops):

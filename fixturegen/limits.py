@@ -8,7 +8,7 @@ embedding program (or a test) can change them.
 from __future__ import annotations
 
 __all__ = ["MAX_DRAWING_BYTES", "MAX_ENTITIES", "MAX_CURVE_SAMPLES", "PART_SECONDS", "MAX_TIMEOUT",
-           "MIN_MEMORY_MB", "MAX_ALIAS_VALUES", "MAX_TEMPLATE_PAGES"]
+           "MIN_MEMORY_MB", "MAX_ALIAS_VALUES", "MAX_TEMPLATE_PAGES", "MAX_CANDIDATES"]
 
 #: Size of one drawing file (a 50 MB DXF imports in well under 2 GB).
 MAX_DRAWING_BYTES = 100_000_000
@@ -28,6 +28,10 @@ MAX_ALIAS_VALUES = 10_000
 #: A4 pages of one 1:1 plate template (60 pages tile a plate of about 1.5 x 1.4 m;
 #: a larger plate gets a one-page note instead of a stack of paper).
 MAX_TEMPLATE_PAGES = 60
+#: Candidate contacts of one part (the default is about 2,000; the solve's
+#: memory and time grow with the count, and one compiled call on millions of
+#: them cannot be interrupted by a timeout).
+MAX_CANDIDATES = 200_000
 
 
 # (not a limit itself, so not in __all__, which lists the limits)

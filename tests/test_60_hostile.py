@@ -625,3 +625,26 @@ def test_a_budget_longer_than_the_time_limit_is_refused_before_the_part_runs(tmp
     status, _, err = cli(capsys, "run", cfg)
     assert status == 2 and "budget_s of 20 s" in err and "timeout of 10 s" in err
     assert not list(tmp_path.glob("*.json")) and time.perf_counter() - t0 < 30
+
+
+def test_a_tiny_spacing_is_refused_before_sampling(tmp_path, capsys):
+    """A spacing of a micrometre would sample 630,798 candidates and run for a
+    minute in compiled code a timeout cannot stop: refused in about a second."""
+    path = write_config(tmp_path, "inputs: []\nsolver: {spacing: 0.001}\n", name="tiny.yaml")
+    started = time.perf_counter()
+    status, _, err = cli(capsys, "solve", SAMPLES / "chain3.dxf", "--config", path,
+                         "--out", tmp_path)
+    assert status == 1 and len(err.strip().splitlines()) == 1
+    assert "candidate contacts" in err and "limit MAX_CANDIDATES" in err
+    assert "chain3.dxf" in err
+    assert time.perf_counter() - started < 30  # sampling them would take a minute
+    assert not list(tmp_path.glob("chain3.*"))
+    # the default sits far below the limit, and a part just over it is refused
+    part = load_part(SAMPLES / "chain3.dxf")
+    from fixturegen import SolveOptions, solve
+    from fixturegen.errors import SolverError
+
+    assert solve(part, SolveOptions(tolerances=False, restarts=2, starts=2, kicks=0,
+                                    refine=False)).candidates < limits.MAX_CANDIDATES / 50
+    with pytest.raises(SolverError, match="MAX_CANDIDATES"):
+        solve(part, SolveOptions(candidates=2 * limits.MAX_CANDIDATES))
