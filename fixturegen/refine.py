@@ -298,10 +298,7 @@ def refine(problem: Problem, found: SearchResult, top: int = 8,
             continue  # far below the best discrete optimum: refinement rarely closes it
         history = list(hist)
         chosen, q, _ = grid_refine(problem, cand.take(idx), q, history)
-        chosen, q2, _ = epigraph_refine(problem, chosen, rounds=_SCREEN_ROUNDS)
-        if q2 > q:
-            q = q2
-            history.append(q)
+        chosen, q = _climb(problem, chosen, q, history, rounds=_SCREEN_ROUNDS)
         screened.append((q, chosen, history))
     # the best few climb on: a round re-centres every contact's reach, and
     # the optimum of a basin is often many reaches away (measured: truck
@@ -310,11 +307,8 @@ def refine(problem: Problem, found: SearchResult, top: int = 8,
     best = None
     for i in order[:finish]:
         q, chosen, history = screened[i]
-        chosen, q2, _ = epigraph_refine(problem, chosen, rounds=_FINISH_ROUNDS,
-                                        stall=REFINE_FINISH_STALL_REL)
-        if q2 > q:
-            q = q2
-            history = history + [q]
+        chosen, q = _climb(problem, chosen, q, history, rounds=_FINISH_ROUNDS,
+                           stall=REFINE_FINISH_STALL_REL)
         if best is None or q > best[0] * (1.0 + BETTER_REL):
             best = (q, chosen, history)
     assert best is not None
@@ -345,14 +339,20 @@ def _relocate(problem: Problem, chosen: Candidates, q: float,
     if not q_new > q * (1.0 + BETTER_REL):
         del history[mark:]
         return None
-    current, q = both.take(np.sort(sel)), q_new
-    current, q, _ = grid_refine(problem, current, q, history)
-    current, q2, _ = epigraph_refine(problem, current, rounds=_FINISH_ROUNDS,
-                                     stall=REFINE_FINISH_STALL_REL)
+    current, q, _ = grid_refine(problem, both.take(np.sort(sel)), q_new, history)
+    return _climb(problem, current, q, history, rounds=_FINISH_ROUNDS,
+                  stall=REFINE_FINISH_STALL_REL)
+
+
+def _climb(problem: Problem, chosen: Candidates, q: float, history: list[float],
+           **how) -> tuple[Candidates, float]:
+    """:func:`epigraph_refine` from ``chosen`` (of Q1 ``q``), its gain appended
+    to ``history``."""
+    chosen, q2, _ = epigraph_refine(problem, chosen, **how)
     if q2 > q:
-        q = q2
-        history.append(q)
-    return current, q
+        history.append(q2)
+        return chosen, q2
+    return chosen, q
 
 
 def grid_refine(problem: Problem, chosen: Candidates, q: float,

@@ -14,6 +14,7 @@ import numpy as np
 from .candidates import Candidates
 from .errors import NoForceClosure, SolverError
 from .fixture import finish
+from .kernels import pins_close
 from .mechanics import fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
 from .options import SolveOptions
@@ -85,11 +86,15 @@ def search(problem: Problem, pool: Pool, t0: float) -> tuple[Candidates, SearchR
 
 
 def _default_round(problem: Problem, pool: Pool, seed: int) -> tuple[Candidates, SearchResult]:
-    """The default search with ``seed``: what a solve without a budget runs."""
+    """The default search with ``seed`` and, with ``refine``, the continuous
+    refinement: what a solve without a budget runs."""
     options, k = problem.options, problem.k
-    return _search_refined(problem, pool, seed, starts=options.starts,
-                           restarts=options.restarts, kicks=options.kicks,
-                           polish=8 if k <= 13 else 2, rounds=_ils_rounds(k))
+    polish = 8 if k <= 13 else 2
+    found = default_search(pool, k, seed, options.restarts, options.max_iterations,
+                           options.kicks, options.starts, polish=polish, rounds=_ils_rounds(k))
+    if options.refine:
+        return refine(problem, found, top=polish)
+    return problem.candidates.take(found.indices), found
 
 
 def _ils_rounds(k: int) -> int:
@@ -99,17 +104,6 @@ def _ils_rounds(k: int) -> int:
     (more rounds measured no better on fewer links, and too slow on longer
     chains)."""
     return 4 if 10 <= k <= 13 else 2
-
-
-def _search_refined(problem: Problem, pool: Pool, seed: int, *, starts: int, restarts: int,
-                    kicks: int, polish: int, rounds: int = 2) -> tuple[Candidates, SearchResult]:
-    """The default search and, with ``refine``, the continuous refinement."""
-    options = problem.options
-    found = default_search(pool, problem.k, seed, restarts, options.max_iterations, kicks, starts,
-                           polish=polish, rounds=rounds)
-    if options.refine:
-        return refine(problem, found, top=polish)
-    return problem.candidates.take(found.indices), found
 
 
 def _anytime(problem: Problem, pool: Pool, t0: float) -> tuple[Candidates, SearchResult]:
@@ -156,14 +150,12 @@ def assemble(problem: Problem, chosen: Candidates, found: SearchResult,
         raise NoForceClosure(f"internal check failed: closed-form Q1 {q_closed} != Qhull {q_hull}")
     q_inf = qinf(Wk)
     centres = chosen.pin_centers(options.pin_diameter)
-    gaps = np.linalg.norm(centres[:, None] - centres[None], axis=2)
-    i, j = np.triu_indices(len(centres), 1)
-    bad = np.nonzero(gaps[i, j] < problem.pin_dist * (1.0 - 1e-9))[0]
-    if len(bad):  # every stage keeps the spacing: this is a defect, never a result
-        a, b = int(i[bad[0]]), int(j[bad[0]])
+    close = np.argwhere(np.triu(pins_close(centres, centres, problem.pin_dist), 1))
+    if len(close):  # every stage keeps the spacing by this test: a defect, never a result
+        a, b = (int(x) for x in close[0])
         raise SolverError(f"internal check failed: pins {a + 1} and {b + 1} are "
-                          f"{gaps[a, b]:.3g} mm apart, closer than the spacing of "
-                          f"{problem.pin_dist:.3g} mm")
+                          f"{np.linalg.norm(centres[a] - centres[b]):.3g} mm apart, closer "
+                          f"than the spacing of {problem.pin_dist:.3g} mm")
     locators = tuple(
         Locator(id=f"L{i + 1}", link=int(chosen.link[i]) + 1,
                 point=(float(chosen.points[i, 0]), float(chosen.points[i, 1])),
