@@ -89,7 +89,7 @@ class SolveOptions(Options):
     restarts: int = option(32, ge=1, doc="grasps that climb to the end (best one kept)")
     starts: int = option(256, ge=1, doc="random starts, halved every 3 steps down to restarts")
     kicks: int = option(32, ge=0, doc="perturbed copies of the best grasps climbed again, "
-                                      "per round")
+                                      "per round (three times as many for 7 to 10 links)")
     candidates: int = option(2000, ge=10, doc="target number of candidate contacts")
     spacing: float | None = option(None, gt=0, doc="candidate spacing along the outline, mm "
                                                    "(null: outline length / candidates)")

@@ -90,20 +90,27 @@ def _default_round(problem: Problem, pool: Pool, seed: int) -> tuple[Candidates,
     refinement: what a solve without a budget runs."""
     options, k = problem.options, problem.k
     polish = 8 if k <= 13 else 2
+    rounds, kicks = _ils(k, options.kicks)
     found = default_search(pool, k, seed, options.restarts, options.max_iterations,
-                           options.kicks, options.starts, polish=polish, rounds=_ils_rounds(k))
+                           kicks, options.starts, polish=polish, rounds=rounds)
     if options.refine:
         return refine(problem, found, top=polish)
     return problem.candidates.take(found.indices), found
 
 
-def _ils_rounds(k: int) -> int:
-    """Rounds of iterated local search: four for 7 to 10 links, where two
-    leave the best basin unfound on some seeds (measured over 5 seeds: an
-    8-link part 0.77 -> 0.90 of the best known on average), two elsewhere
-    (more rounds measured no better on fewer links, and too slow on longer
-    chains)."""
-    return 4 if 10 <= k <= 13 else 2
+def _ils(k: int, kicks: int) -> tuple[int, int]:
+    """Rounds of iterated local search and kicks per round for k contacts.
+
+    7 to 10 links get four rounds of three times the kicks: there the climbs
+    from random starts end far below the optimum and the kicked copies do most
+    of the climbing (measured over 16 seeds on an 8-link part: 0.75 of the
+    best known on average with four rounds of 32 kicks, 0.84 with four of 96,
+    for about 0.15 s more). Elsewhere two rounds of ``kicks``: more rounds or
+    kicks measured no better on fewer links, and too slow on longer chains.
+    """
+    if 10 <= k <= 13:
+        return 4, 3 * kicks
+    return 2, kicks
 
 
 def _anytime(problem: Problem, pool: Pool, t0: float) -> tuple[Candidates, SearchResult]:
