@@ -108,9 +108,18 @@ class SearchResult:
     optima: tuple[tuple[np.ndarray, float, tuple[float, ...]], ...] = ()
 
 
-def _random_grasp(pool: Pool, k: int, rng: np.random.Generator) -> np.ndarray | None:
-    """k distinct candidates drawn at random that respect the pin spacing."""
+def _random_grasp(pool: Pool, k: int, rng: np.random.Generator,
+                  cover: bool = False) -> np.ndarray | None:
+    """k distinct candidates drawn at random that respect the pin spacing;
+    with ``cover``, the first draw of every link comes first (when k allows),
+    so that every link is touched."""
     order = rng.permutation(len(pool))
+    if cover and pool.link is not None:
+        _, first_of = np.unique(pool.link[order], return_index=True)
+        if 1 < len(first_of) <= k:
+            first = np.zeros(len(order), bool)
+            first[first_of] = True
+            order = np.concatenate([order[first], order[~first]])
     chosen: list[int] = []
     for c in order:
         if not chosen or pool.clear_of(c, chosen):
@@ -406,6 +415,21 @@ def _batched_ascent(pool: Pool, idx: np.ndarray, max_iter: int, width: int,
     return idx, q
 
 
+def _distinct_best(ends: np.ndarray, qs: np.ndarray, count: int) -> np.ndarray:
+    """Rows of the ``count`` best force-closure grasps of ``ends`` that differ
+    from every better one in at least two contacts."""
+    rows: list[int] = []
+    seen: list[frozenset[int]] = []
+    for r in np.argsort(-snap(qs), kind="stable"):
+        if len(rows) >= count or qs[r] <= FC_EPS:
+            break
+        key = frozenset(ends[r].tolist())
+        if all(len(key - other) >= 2 for other in seen):
+            seen.append(key)
+            rows.append(int(r))
+    return np.array(rows, int)
+
+
 def _climb_history(log: list[tuple[np.ndarray, np.ndarray]], r: int) -> list[float]:
     """Q1 (0 while not force closure) of grasp r at its start and after each
     step it took in a logged :func:`_batched_ascent`."""
@@ -462,7 +486,8 @@ def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, n
 
 def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                    kicks: int = 0, n_starts: int = 0,
-                   width: int = 64, polish: int = 8, rounds: int = 2) -> SearchResult:
+                   width: int = 64, polish: int = 8, rounds: int = 2,
+                   wide: int = 256, wide_count: int = 48) -> SearchResult:
     """Many starts climbed together, the best few polished exactly (the solver
     then refines the winner off the candidate grid).
 
@@ -475,7 +500,7 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     q_init = _quality_of(pool, idx0)
     starts = [idx0]
     for r in range(1, max(n_starts, restarts)):
-        g = _random_grasp(pool, k, np.random.default_rng([seed, r]))
+        g = _random_grasp(pool, k, np.random.default_rng([seed, r]), cover=True)
         if g is not None:
             starts.append(g)
     # successive halving: every 3 steps the worse half stops, until `restarts`
@@ -503,6 +528,16 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
         ends, qs = np.concatenate([ends, c_ends]), np.concatenate([qs, c_qs])
         owner = np.concatenate([owner, np.column_stack(
             [np.full(len(c_ends), rnd + 1), np.arange(len(c_ends))])])
+    # the best distinct ends climb on with a wider screen: with many
+    # contacts the narrow screen stops far below a local optimum, and which
+    # end is best shows only after climbing (measured over 16 seeds: 4 to
+    # 8 links 0.95-0.98 -> 0.98-0.99 of the best known on average)
+    wide_rows = _distinct_best(ends, qs, wide_count)
+    wide_log: list[tuple[np.ndarray, np.ndarray]] = []
+    if len(wide_rows) and wide > width:
+        ends[wide_rows], qs[wide_rows] = _batched_ascent(pool, ends[wide_rows], max_iter, wide,
+                                                         log=wide_log)
+    widened = {int(r): i for i, r in enumerate(wide_rows)}
     order = np.argsort(-snap(qs), kind="stable")
     optima: list[tuple[float, np.ndarray, tuple[float, ...]]] = []
     seen: list[frozenset[int]] = []
@@ -517,6 +552,8 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
             continue
         seen.append(key)
         hist = _climb_history(logs[owner[r, 0]], int(owner[r, 1]))
+        if int(r) in widened:
+            hist += _climb_history(wide_log, widened[int(r)])[1:]
         idx, q, _ = best_improvement(pool, ends[r], max_iter, hist)
         done = frozenset(idx.tolist())
         if done in polished:  # two climbs polished to the same grasp: refine it once

@@ -197,3 +197,53 @@ def test_the_optima_handed_to_the_refinement_are_distinct(monkeypatch):
     monkeypatch.setattr(solver_module, "refine", spy)
     solve(random_chain(8, np.random.default_rng(6)), SolveOptions(tolerances=False, candidates=800))
     assert seen and len(seen) == len(set(seen))
+
+
+def _pool_of(part, options=SolveOptions(tolerances=False, candidates=800)):
+    from fixturegen.problem import Problem
+
+    problem = Problem.of(part, options)
+    return problem, problem.pool(problem.candidates)
+
+
+def test_random_starts_touch_every_link_and_keep_the_spacing():
+    from fixturegen.search import _random_grasp
+
+    problem, pool = _pool_of(bar_chain(8))
+    k = problem.k
+    covered = uniform = 0
+    for r in range(40):
+        g = _random_grasp(pool, k, np.random.default_rng([0, r]), cover=True)
+        assert g is not None and len(set(g.tolist())) == k and pool.spaced(g)
+        covered += len(set(pool.link[g].tolist())) == 8
+        u = _random_grasp(pool, k, np.random.default_rng([0, r]))
+        uniform += len(set(pool.link[u].tolist())) == 8
+    # 11 uniform draws over 8 similar links leave one untouched most of the
+    # time; a covering draw misses a link only when the pin spacing refuses
+    # that link's first draw (next to a hinge)
+    assert covered >= 36 and uniform < 20
+
+
+def test_the_wide_climb_only_raises_the_ends_and_logs_their_path(monkeypatch):
+    import fixturegen.search as search_module
+
+    problem, pool = _pool_of(random_chain(6, np.random.default_rng(2)))
+    calls = []
+    real = search_module._batched_ascent
+
+    def spy(pool_, idx, max_iter, width, **kw):
+        ends, qs = real(pool_, idx, max_iter, width, **kw)
+        if width == 256:
+            before = np.array([search_module._quality_of(pool_, g) for g in idx])
+            calls.append((before, qs, kw.get("log")))
+        return ends, qs
+
+    monkeypatch.setattr(search_module, "_batched_ascent", spy)
+    found = search_module.default_search(pool, problem.k, 0, 32, 500, 32, 256)
+    assert len(calls) == 1
+    before, after, log = calls[0]
+    assert len(before) == 48 and np.all(after >= before - 1e-12) and np.any(after > before)
+    # every optimum's history rises and ends at its Q1
+    for idx, q, hist in found.optima:
+        assert np.all(np.diff(hist) >= 0) and hist[-1] == pytest.approx(q, rel=1e-9)
+    assert found.optima[0][1] == pytest.approx(search_module._quality_of(pool, found.indices))

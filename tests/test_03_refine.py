@@ -114,14 +114,21 @@ def test_scaled_copies_get_the_same_locators(factor):
 
 
 def _touching_optimum():
-    """The best discrete optimum of a 4-link bar chain after the pattern
-    search: two of its pin pairs touch (centres exactly the spacing apart)."""
+    """A discrete optimum of a 4-link bar chain after the pattern search whose
+    pins touch (two centres exactly the spacing apart): the best such one of
+    the first seeds."""
     problem, pool = _setup(bar_chain(4), SolveOptions(tolerances=False))
     opts = problem.options
-    found = default_search(pool, problem.k, 0, opts.restarts, opts.max_iterations, opts.kicks,
-                           opts.starts)
-    idx, q, _ = found.optima[0]
-    return problem, grid_refine(problem, problem.candidates.take(idx), q, [])[0]
+    for seed in range(4):
+        found = default_search(pool, problem.k, seed, opts.restarts, opts.max_iterations,
+                               opts.kicks, opts.starts)
+        for idx, q, _ in found.optima:
+            start = grid_refine(problem, problem.candidates.take(idx), q, [])[0]
+            c = start.pin_centers(opts.pin_diameter)
+            d = np.linalg.norm(c[:, None] - c[None], axis=2)[np.triu_indices(len(c), 1)]
+            if d.min() < problem.pin_dist * 1.001:
+                return problem, start
+    raise AssertionError("no optimum with touching pins")
 
 
 def test_spacing_rows_are_the_first_order_pin_distance():
