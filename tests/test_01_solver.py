@@ -199,10 +199,10 @@ def test_the_optima_handed_to_the_refinement_are_distinct(monkeypatch):
     assert seen and len(seen) == len(set(seen))
 
 
-def _pool_of(part, options=SolveOptions(tolerances=False, candidates=800)):
+def _pool_of(part):
     from fixturegen.problem import Problem
 
-    problem = Problem.of(part, options)
+    problem = Problem.of(part, SolveOptions(tolerances=False, candidates=800))
     return problem, problem.pool(problem.candidates)
 
 
@@ -244,6 +244,6 @@ def test_the_wide_climb_only_raises_the_ends_and_logs_their_path(monkeypatch):
     before, after, log = calls[0]
     assert len(before) == 48 and np.all(after >= before - 1e-12) and np.any(after > before)
     # every optimum's history rises and ends at its Q1
-    for idx, q, hist in found.optima:
+    for _, q, hist in found.optima:
         assert np.all(np.diff(hist) >= 0) and hist[-1] == pytest.approx(q, rel=1e-9)
     assert found.optima[0][1] == pytest.approx(search_module._quality_of(pool, found.indices))
