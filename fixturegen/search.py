@@ -455,7 +455,6 @@ def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, n
     R, k = idx.shape
     m = k - 1
     rows = np.arange(R)
-    P = min(width, len(pool))
     B, ok = batched_inverse(pool.aug[idx])  # (R, k, k)
     lam, G = snap(B[:, :, m]), B[:, :, :m]
     gn = np.sqrt(np.einsum("rii->ri", np.einsum("rim,rjm->rij", G, G)))
@@ -467,6 +466,9 @@ def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, n
     u = -G[rows, f] / np.where(gn[rows, f] > 0, gn[rows, f], 1.0)[:, None]
     qf = np.where(np.isfinite(q), q, 0.0)
     excess = snap(pool.aug[:, :m] @ u.T - qf[None, :])  # (N, R)
+    # near an optimum few candidates lie beyond: score no more than the most
+    # any grasp has (the same swaps, for less work)
+    P = int(np.clip((excess > 0).sum(axis=0).max(), 1, min(width, len(pool))))
     top = np.sort(np.argpartition(-excess, P - 1, axis=0)[:P].T, axis=1)  # (R, P)
     valid = np.take_along_axis(excess.T, top, axis=1) > 0
     Y = np.einsum("rpc,rkc->rpk", pool.aug[top], B)  # Y[r, p, i] = B_i . a_p
