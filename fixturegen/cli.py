@@ -135,14 +135,21 @@ def _each(settings, args):
 
 def _time_limit(args) -> float | None:
     """Seconds ``solve``/``check`` may spend: --timeout, else the config's, else
-    :data:`fixturegen.limits.PART_SECONDS` (0 or less: bad usage)."""
+    :data:`fixturegen.limits.PART_SECONDS` (0 or less, or past
+    :data:`fixturegen.limits.MAX_TIMEOUT` but finite: bad usage, as in a config;
+    the alarm clock cannot be set that far)."""
 
     from . import limits
 
     if args.timeout is not None:
         if not (args.timeout > 0) or math.isnan(args.timeout):
             raise _Usage(f"--timeout must be > 0 seconds (got {args.timeout:g})")
-        return None if math.isinf(args.timeout) else args.timeout
+        if math.isinf(args.timeout):
+            return None
+        if args.timeout > limits.MAX_TIMEOUT:
+            raise _Usage(f"--timeout must be at most {limits.MAX_TIMEOUT:g} s, or inf for "
+                         f"no limit (got {args.timeout:g})")
+        return args.timeout
     if args.config is not None:
         from .config import load_config
 
@@ -171,6 +178,18 @@ def _deadline(seconds: float | None, what: str):
         signal.signal(signal.SIGALRM, old)
 
 
+def _drawing_file(part: Path) -> None:
+    """Bad usage unless ``part`` is a regular file: a folder or a device
+    (/dev/zero reads forever) is named for what it is."""
+    if part.is_file():
+        return
+    if part.is_dir():
+        raise _Usage(f"{part}: is a folder, not a drawing")
+    if part.exists():
+        raise _Usage(f"{part}: not a regular file (a device, a pipe or a socket)")
+    raise _Usage(f"{part}: no such file")
+
+
 def _cmd_solve(args, out) -> int:
     import dataclasses
 
@@ -178,8 +197,7 @@ def _cmd_solve(args, out) -> int:
     from .config import settings_hash
 
     part: Path = args.part
-    if not part.is_file():
-        raise _Usage(f"{part}: no such file")
+    _drawing_file(part)
     settings, formats = _settings(args.config, part)
     settings = _each(settings, args)
     if args.seed is not None:
@@ -214,8 +232,13 @@ def _cmd_solve(args, out) -> int:
         raise _Usage(f"{part}: cannot read ({exc.strerror})") from None
     except ImportFailure as exc:
         raise ImportFailure(exc.detail, source=str(part)) from None
-    with _deadline(limit, str(part)):
-        outcome = run_part(dataclasses.replace(job, data=data))
+    from .errors import PartTimeout
+
+    try:
+        with _deadline(limit, str(part)):
+            outcome = run_part(dataclasses.replace(job, data=data))
+    except PartTimeout as exc:  # the alarm rang just outside the part's own handler
+        raise PartTimeout(f"{part}: {exc}") from None
     if not outcome.ok:
         if args.debug and outcome.trace:
             print(outcome.trace.rstrip(), file=sys.stderr)
@@ -240,8 +263,7 @@ def _cmd_check(args, out) -> int:
     from .plugins import importer_for
 
     part_path: Path = args.part
-    if not part_path.is_file():
-        raise _Usage(f"{part_path}: no such file")
+    _drawing_file(part_path)
     settings, _ = _settings(args.config, part_path)
     settings = _each(settings, args)
     limit = _time_limit(args)

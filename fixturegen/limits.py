@@ -8,7 +8,8 @@ embedding program (or a test) can change them.
 from __future__ import annotations
 
 __all__ = ["MAX_DRAWING_BYTES", "MAX_ENTITIES", "MAX_CURVE_SAMPLES", "PART_SECONDS", "MAX_TIMEOUT",
-           "MIN_MEMORY_MB", "MAX_ALIAS_VALUES", "MAX_TEMPLATE_PAGES", "MAX_CANDIDATES"]
+           "MIN_MEMORY_MB", "MAX_ALIAS_VALUES", "MAX_TEMPLATE_PAGES", "MAX_CANDIDATES",
+           "MAX_COORDINATE", "MAX_CONFIG_BYTES", "MAX_YAML_DEPTH"]
 
 #: Size of one drawing file (a 50 MB DXF imports in well under 2 GB).
 MAX_DRAWING_BYTES = 100_000_000
@@ -17,6 +18,10 @@ MAX_ENTITIES = 200_000
 #: Samples of one ELLIPSE or SPLINE (its flattening error and tangent turn need
 #: far fewer on any real curve).
 MAX_CURVE_SAMPLES = 100_000
+#: Largest coordinate of a drawing, mm, after units and block transforms (float
+#: spacing there is 1e-4 mm; beyond it a part's own digits are lost, and squares
+#: of 1e300 overflow). Entities past it are skipped with a warning.
+MAX_COORDINATE = 1e12
 #: Seconds ``solve`` and ``check`` spend on one drawing by default (``--timeout``).
 PART_SECONDS = 300.0
 #: Largest finite ``timeout`` of a run config, seconds (``.inf`` or null: no limit).
@@ -25,6 +30,11 @@ MAX_TIMEOUT = 1_000_000.0
 MIN_MEMORY_MB = 512
 #: YAML values that aliases of a config may add (an alias bomb adds billions).
 MAX_ALIAS_VALUES = 10_000
+#: Size of a config file (about 400,000 input lines; YAML reads ~1 MB/s).
+MAX_CONFIG_BYTES = 10_000_000
+#: Nesting of a config's values (a real config nests 6 deep; ~300 levels
+#: exhaust the stack of every walk of the tree).
+MAX_YAML_DEPTH = 50
 #: A4 pages of one 1:1 plate template (60 pages tile a plate of about 1.5 x 1.4 m;
 #: a larger plate gets a one-page note instead of a stack of paper).
 MAX_TEMPLATE_PAGES = 60

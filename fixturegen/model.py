@@ -30,6 +30,16 @@ __all__ = [
 ]
 
 
+def ring_signed_area(ring: np.ndarray) -> float:
+    """Shoelace area of a closed ring ``(N, 2)`` (first vertex not repeated),
+    positive counter-clockwise. Taken about the first vertex: products of raw
+    coordinates far from the origin (survey coordinates, 1e9 mm) cancel to
+    noise and would flip the orientation of a small loop."""
+    d = ring - ring[0]
+    x, y = d[:, 0], d[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
 def left_normal(t: np.ndarray) -> np.ndarray:
     """Tangents ``(N, 2)`` turned +90 degrees: the normal into the material."""
     return np.stack([-t[..., 1], t[..., 0]], axis=-1)
@@ -350,9 +360,7 @@ class Loop:
         return np.concatenate(parts, axis=0)
 
     def signed_area(self, tol: float | None = None) -> float:
-        ring = self.flatten(tol if tol is not None else self.length * 1e-6)
-        x, y = ring[:, 0], ring[:, 1]
-        return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+        return ring_signed_area(self.flatten(tol if tol is not None else self.length * 1e-6))
 
     def reversed(self) -> Loop:
         return Loop(tuple(p.reversed() for p in reversed(self.pieces)))

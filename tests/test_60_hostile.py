@@ -648,3 +648,157 @@ def test_a_tiny_spacing_is_refused_before_sampling(tmp_path, capsys):
                                     refine=False)).candidates < limits.MAX_CANDIDATES / 50
     with pytest.raises(SolverError, match="MAX_CANDIDATES"):
         solve(part, SolveOptions(candidates=2 * limits.MAX_CANDIDATES))
+
+
+# ---------------------------------------------------------------- 18 coordinates
+
+def _hinged_pair(path: Path, offset: float = 0.0, extra=None) -> Path:
+    """Two overlapping bars joined by a hinge POINT, shifted by ``offset`` mm;
+    ``extra(msp)`` adds entities."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    o = offset
+    msp.add_lwpolyline([(o, o), (o + 12, o), (o + 12, o + 10), (o, o + 10)], close=True,
+                       dxfattribs={"layer": "LINK-1"})
+    msp.add_lwpolyline([(o + 8, o), (o + 30, o), (o + 30, o + 10), (o + 8, o + 10)],
+                       close=True, dxfattribs={"layer": "LINK-2"})
+    msp.add_circle((o + 20, o + 5), 2, dxfattribs={"layer": "LINK-2"})
+    msp.add_point((o + 10, o + 5), dxfattribs={"layer": "HINGE"})
+    if extra is not None:
+        extra(msp)
+    doc.saveas(path)
+    return path
+
+
+@pytest.mark.parametrize("offset", [1e9, 1e11])
+def test_a_drawing_far_from_the_origin_imports_as_it_does_at_the_origin(tmp_path, offset):
+    """Survey coordinates (1e9 mm): the shoelace on raw coordinates cancelled to
+    noise and a plain rectangle 'crossed itself'."""
+    near = load_part(_hinged_pair(tmp_path / "near.dxf"), ImportSettings())
+    far = load_part(_hinged_pair(tmp_path / "far.dxf", offset), ImportSettings())
+    for a, b in zip(near.links, far.links, strict=True):
+        assert b.area == pytest.approx(a.area, rel=1e-6)
+        assert np.allclose(b.centroid - offset, a.centroid, atol=1e-3)
+        assert b.outer.signed_area() > 0 and all(h.signed_area() < 0 for h in b.holes)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_a_non_finite_entity_is_skipped_with_a_warning(tmp_path, bad):
+    """A NaN LINE vanished without a word (NaN fails every length test); a NaN
+    hinge POINT stopped the import with 'cannot import (ValueError: ...)'."""
+    def extra(msp):
+        msp.add_line((bad, 0), (1, 1), dxfattribs={"layer": "LINK-1"})
+        msp.add_point((bad, 3), dxfattribs={"layer": "HINGE"})
+
+    part = load_part(_hinged_pair(tmp_path / "nan.dxf", extra=extra), ImportSettings())
+    assert len(part.links) == 2 and len(part.hinges) == 1
+    text = " ".join(part.warnings)
+    assert "LINE #" in text and "POINT #" in text and "not a finite number" in text
+
+
+def test_an_import_that_fails_names_the_entity_it_could_not_read(tmp_path, capsys):
+    def extra(msp):  # LINK-1 again, a bulge of inf: unreadable, so the hinge is in one link
+        msp.add_lwpolyline([(500, 0, 0, 0, math.inf), (512, 0, 0, 0, 0), (512, 10, 0, 0, 0)],
+                           format="xyseb", close=True, dxfattribs={"layer": "LINK-3"})
+        msp.add_point((505, 5), dxfattribs={"layer": "HINGE"})
+        msp.add_lwpolyline([(503, 0), (530, 0), (530, 10), (503, 10)], close=True,
+                           dxfattribs={"layer": "LINK-4"})
+
+    dxf = _hinged_pair(tmp_path / "bulge.dxf", extra=extra)
+    status, _, err = cli(capsys, "check", dxf)
+    assert status == 1 and len(err.strip().splitlines()) == 1
+    assert "lies only in link LINK-4" in err
+    assert "1 entity could not be read, first: LWPOLYLINE #" in err
+    assert "on layer LINK-3" in err and "not a finite number" in err
+
+
+def test_coordinates_past_the_limit_are_refused_by_name(tmp_path, capsys):
+    """1e300 overflowed ('cannot import (OverflowError: ...)'); 1e17 lost every
+    digit of the part and gave wrong areas and a false 'no force-closure'."""
+    for offset in (1e17, 1e300):
+        dxf = _hinged_pair(tmp_path / "huge.dxf", offset)
+        status, _, err = cli(capsys, "check", dxf)
+        assert status == 1 and len(err.strip().splitlines()) == 1
+        assert "no closed outline" in err and "limit MAX_COORDINATE" in err, err
+
+
+# ---------------------------------------------------------------- 19 config files
+
+def test_a_config_that_never_ends_is_refused(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(limits, "MAX_CONFIG_BYTES", 1000)
+    path = write_config(tmp_path, "inputs: [a.dxf]\n" + "# padding\n" * 200)
+    status, _, err = cli(capsys, "run", path)
+    assert status == 2 and "larger than 0.001 MB (limit MAX_CONFIG_BYTES)" in err
+    if Path("/dev/zero").exists():  # read forever, growing, before the limit
+        t0 = time.perf_counter()
+        status, _, err = cli(capsys, "solve", SAMPLES / "pliers.dxf", "--config", "/dev/zero",
+                             "--out", tmp_path)
+        assert status == 2 and "MAX_CONFIG_BYTES" in err and time.perf_counter() - t0 < 10
+
+
+@pytest.mark.parametrize("value", ["[" * 5000 + "]" * 5000, "{a: " * 3000 + "1" + "}" * 3000])
+def test_deeply_nested_yaml_is_a_config_error(tmp_path, capsys, value):
+    """It was 'internal error: RecursionError', exit 1."""
+    path = write_config(tmp_path, f"inputs: [a.dxf]\nsolver: {value}\n")
+    status, _, err = cli(capsys, "run", path)
+    assert status == 2 and len(err.strip().splitlines()) == 1
+    assert err.startswith(f"{path}:2: YAML: values nested more than "
+                          f"{limits.MAX_YAML_DEPTH} levels deep")
+
+
+@pytest.mark.parametrize("digits", ["9" * 5000, "0x" + "f" * 5000])
+def test_an_integer_too_long_to_read_is_a_config_error(tmp_path, capsys, digits):
+    """It was 'internal error: ValueError: Exceeds the limit (4300 digits)', exit 1
+    (a hex one only when the settings were hashed)."""
+    path = write_config(tmp_path, f"inputs: [{SAMPLES}/pliers.dxf]\n"
+                                  f"solver: {{seed: {digits}}}\n")
+    status, _, err = cli(capsys, "run", path)
+    assert status == 2 and len(err.strip().splitlines()) == 1
+    assert err.startswith(f"{path}:2: YAML: an integer of ") and "is too long" in err
+
+
+# ---------------------------------------------------------------- 20 command line
+
+@pytest.mark.parametrize("cmd", ["solve", "check"])
+def test_a_timeout_past_the_clock_is_bad_usage(tmp_path, capsys, cmd):
+    """--timeout 1e300 was 'internal error: OverflowError' (setitimer)."""
+    status, _, err = cli(capsys, cmd, SAMPLES / "pliers.dxf", "--timeout", "1e300")
+    assert status == 2 and err.strip() == (f"--timeout must be at most {limits.MAX_TIMEOUT:g} s,"
+                                           " or inf for no limit (got 1e+300)")
+
+
+def test_a_timeout_that_rings_at_once_still_names_the_drawing(tmp_path, capsys):
+    status, _, err = cli(capsys, "solve", SAMPLES / "pliers.dxf", "--out", tmp_path,
+                         "--timeout", "1e-300")
+    assert status == 1 and err.strip() == f"{SAMPLES / 'pliers.dxf'}: timed out after 1e-300 s"
+
+
+@pytest.mark.parametrize("cmd", ["solve", "check"])
+def test_a_folder_or_a_device_is_not_a_drawing(tmp_path, capsys, cmd):
+    (tmp_path / "part.dxf").mkdir()
+    status, _, err = cli(capsys, cmd, tmp_path / "part.dxf")
+    assert status == 2 and err.strip() == f"{tmp_path / 'part.dxf'}: is a folder, not a drawing"
+    if Path("/dev/zero").exists():
+        status, _, err = cli(capsys, cmd, "/dev/zero")
+        assert status == 2 and "/dev/zero: not a regular file" in err
+
+
+def test_progress_counts_drawings_and_names_the_parts_of_a_sheet(tmp_path):
+    import io
+
+    def extra(msp):
+        msp.add_lwpolyline([(100, 0), (112, 0), (112, 10), (100, 10)], close=True,
+                           dxfattribs={"layer": "LINK-3"})
+        msp.add_lwpolyline([(108, 0), (130, 0), (130, 10), (108, 10)], close=True,
+                           dxfattribs={"layer": "LINK-4"})
+        msp.add_point((110, 5), dxfattribs={"layer": "HINGE"})
+
+    _hinged_pair(tmp_path / "sheet.dxf", extra=extra)
+    cfg = parse_config("inputs: [sheet.dxf]\nparts: each\n" + FAST + QUICK, base_dir=tmp_path)
+    stream = io.StringIO()
+    report = run_batch(cfg, executor="serial", stream=stream)
+    assert [r.status for r in report.rows] == ["ok", "ok"]
+    lines = stream.getvalue().splitlines()
+    assert lines[0].startswith("[1/1] ok     sheet.dxf part 1  Q1 "), lines  # was [1/1], [2/1]
+    assert lines[1].startswith("[1/1] ok     sheet.dxf part 2  Q1 "), lines

@@ -28,17 +28,24 @@ class Progress:
         else:
             print(text, file=self.stream, flush=True)
 
-    def part(self, row: Row) -> None:
-        self.count += 1
+    def part(self, row: Row, last: bool = True) -> None:
+        """One row; the count is of drawings (``total``), so the rows of a sheet
+        (``parts: each``) share its number and name their part, and ``last``
+        says the drawing is done."""
+        n = self.count + 1
+        what = row.source if row.part is None else f"{row.source} part {row.part}"
         if row.status == "ok":
-            text = (f"[{self.count}/{self.total}] ok     {row.source}  Q1 {row.quality:.4g}"
+            text = (f"[{n}/{self.total}] ok     {what}  Q1 {row.quality:.4g}"
                     f"  ({row.seconds:.2f} s{', resumed' if row.resumed else ''})")
         else:
-            text = f"[{self.count}/{self.total}] FAILED {row.source}: {row.error}"
+            text = f"[{n}/{self.total}] FAILED {what}: {row.error}"
+        if last:
+            self.count = n
         if self.bar is not None:
             if row.status != "ok" or self.verbose:
                 self.bar.write(text, file=self.stream)
-            self.bar.update(1)
+            if last:
+                self.bar.update(1)
         elif not self.quiet:
             print(text, file=self.stream, flush=True)
 

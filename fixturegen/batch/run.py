@@ -110,11 +110,12 @@ def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: boo
         if job.scratch:  # a killed worker cannot remove its own
             shutil.rmtree(job.scratch, ignore_errors=True)
         got = []
-        for sub in out.parts or (out,):  # a sheet (parts: each): one row per part
+        subs = out.parts or (out,)
+        for k, sub in enumerate(subs):  # a sheet (parts: each): one row per part
             row = _write_part(output, job if sub.part is None else job.sheet_part(sub.part),
                               sub, by_name)
             got.append(row)
-            progress.part(row)
+            progress.part(row, last=k == len(subs) - 1)
             if debug and row.trace:
                 progress.log(row.trace.rstrip())
         rows[job.index] = tuple(got)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import difflib
 import re
+import sys
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -175,6 +176,15 @@ class _Aliases(yaml.composer.ComposerError):
     """An alias that refers to itself or expands to too many values."""
 
 
+class _LongInt(yaml.constructor.ConstructorError):
+    """An integer Python cannot turn into a string (json, messages, hashes)."""
+
+
+class _TooDeep(yaml.composer.ComposerError):
+    """Values nested deeper than ``limits.MAX_YAML_DEPTH`` (every walk of the
+    tree, YAML's own included, would run out of stack)."""
+
+
 class _Loader(yaml.SafeLoader):
     """``yaml.SafeLoader`` (same tags, same objects) that
 
@@ -182,8 +192,10 @@ class _Loader(yaml.SafeLoader):
       aliases that add more than ``limits.MAX_ALIAS_VALUES`` values in all (an
       alias bomb: a few hundred bytes that expand to billions of values), while
       composing, before anything walks the expanded tree;
+    - refuses values nested deeper than ``limits.MAX_YAML_DEPTH``;
     - reads every float form YAML users write (``1e-05``, ``1E5``, ``.5``), not
-      only YAML 1.1's, which needs a dot.
+      only YAML 1.1's, which needs a dot;
+    - reports an integer too long for Python to read (4,300 digits) at its line.
     """
 
     def __init__(self, stream: str) -> None:
@@ -191,6 +203,17 @@ class _Loader(yaml.SafeLoader):
         self._sizes: dict[int, int] = {}  # id(node) -> values in it, aliases expanded
         self._open: set[str] = set()  # anchors of the nodes being composed
         self._added = 0
+        self._depth = 0
+
+    def construct_yaml_int(self, node):
+        try:
+            value = super().construct_yaml_int(node)
+            str(value)  # hex, octal and binary forms are read, but could not be written
+        except ValueError:  # more digits than sys.get_int_max_str_digits()
+            raise _LongInt(None, None, f"an integer of {len(node.value):,} characters "
+                           f"is too long (more than {sys.get_int_max_str_digits():,} "
+                           "digits)", node.start_mark) from None
+        return value
 
     def compose_node(self, parent, index):
         if self.check_event(yaml.AliasEvent):
@@ -207,12 +230,17 @@ class _Loader(yaml.SafeLoader):
                                            "bomb?)", event.start_mark)
             return super().compose_node(parent, index)
         event = self.peek_event()
+        if self._depth >= limits.MAX_YAML_DEPTH:
+            raise _TooDeep(None, None, f"values nested more than {limits.MAX_YAML_DEPTH} "
+                                       "levels deep", event.start_mark)
         anchor = getattr(event, "anchor", None)
         if anchor is not None:
             self._open.add(anchor)
+        self._depth += 1
         try:
             node = super().compose_node(parent, index)
         finally:
+            self._depth -= 1
             if anchor is not None:
                 self._open.discard(anchor)
         if isinstance(node, yaml.SequenceNode):
@@ -226,6 +254,7 @@ class _Loader(yaml.SafeLoader):
         return node
 
 
+_Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
 _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(r"""^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+
@@ -242,7 +271,7 @@ def read_yaml(text: str, name: str) -> tuple[Any, dict[tuple, int], list]:
             data = loader.construct_document(node) if node is not None else None
         finally:
             loader.dispose()
-    except _Aliases as exc:
+    except (_Aliases, _TooDeep, _LongInt) as exc:
         line = exc.problem_mark.line + 1 if exc.problem_mark else 1
         raise ConfigError(f"{name}:{line}: YAML: {exc.problem}") from None
     except yaml.constructor.ConstructorError as exc:

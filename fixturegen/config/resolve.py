@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .. import limits
 from ..declare import hints_of, spec_of
 from ..errors import ConfigError
 from ..options import ImportSettings, PlateOptions, SolveOptions
@@ -209,7 +210,13 @@ def load_config(path: str | os.PathLike, *, require_inputs: bool = True) -> RunC
     path = Path(path)
     name = str(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as fh:  # bounded: /dev/zero or a huge file never ends
+            data = fh.read(limits.MAX_CONFIG_BYTES + 1)
+        if len(data) > limits.MAX_CONFIG_BYTES:
+            raise ConfigError(f"{name}: the config is larger than "
+                              f"{limits.MAX_CONFIG_BYTES / 1e6:g} MB (limit "
+                              "MAX_CONFIG_BYTES); is it a config file?")
+        text = data.decode("utf-8")
     except FileNotFoundError:
         raise ConfigError(f"{name}: no such config file") from None
     except (OSError, UnicodeDecodeError) as exc:

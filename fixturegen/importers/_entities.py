@@ -148,6 +148,22 @@ _DASHED_NAME = re.compile(
     r"CENT|HIDDEN|DASH|PHANTOM|DOT|DIVIDE|BORDER|ACAD_ISO0[2-9]|ACAD_ISO1")
 
 
+def _real(*values) -> None:
+    """Refuse an entity whose numbers are not finite, or whose coordinates (mm)
+    lie beyond ``limits.MAX_COORDINATE``: NaN compares false with every length
+    test and would vanish without a word, and products of huge coordinates
+    overflow or lose every digit of the part. Raised as ValueError, so the
+    entity is skipped with a warning like any other unreadable one."""
+    for v in values:
+        a = np.asarray(v, dtype=float)
+        if not np.isfinite(a).all():
+            raise ValueError("a coordinate is not a finite number")
+        big = float(np.abs(a).max(initial=0.0))
+        if big > limits.MAX_COORDINATE:
+            raise ValueError(f"a coordinate of {big:.3g} mm, beyond "
+                             f"{limits.MAX_COORDINATE:.0e} mm (limit MAX_COORDINATE)")
+
+
 def _xy(v) -> np.ndarray:
     return np.array((v[0], v[1]), dtype=float)
 
@@ -293,6 +309,7 @@ def _bulge_pieces(pts: np.ndarray, bulges: np.ndarray, closed: bool, sign: float
             continue
         c = _xy(bulge_center(p, q, b))
         r = float(np.hypot(*(p - c)))
+        _real(c, r)
         out.append(Arc(c, r, math.atan2(p[1] - c[1], p[0] - c[0]), 4.0 * math.atan(b)))
     return out
 
@@ -421,8 +438,9 @@ class Reader:
         if attribs:
             self.ignore("ATTRIB (annotation)", e, layer, path, attribs)
         if self.roles.of(layer) == "hinge":
-            oid = self._origin(e, layer, path)
-            self.out.marks.append((_xy(e.ocs().to_wcs(e.dxf.insert)) * self.s, oid))
+            at = _xy(e.ocs().to_wcs(e.dxf.insert)) * self.s
+            _real(at)
+            self.out.marks.append((at, self._origin(e, layer, path)))
         if depth >= _MAX_DEPTH:
             self.out.problems.append(f"INSERT #{handle}: blocks nested deeper than "
                                      f"{_MAX_DEPTH} (a reference cycle?) not expanded")
@@ -459,6 +477,7 @@ class Reader:
         if abs(a[2] - b[2]) > 1e-9 * max(1.0, abs(a[2]), abs(b[2])):
             return self._skip("3D LINE not parallel to XY")
         p, q = _xy(a) * self.s, _xy(b) * self.s
+        _real(p, q)
         if np.hypot(*(q - p)) > self.min_len:
             self._open(layer, [Segment(p, q)], self._origin(e, layer, path))
 
@@ -468,6 +487,7 @@ class Reader:
             return self._skip("ARC not parallel to XY")
         c = _xy(e.ocs().to_wcs(e.dxf.center)) * self.s
         r = float(e.dxf.radius) * self.s
+        _real(c, r, (e.dxf.start_angle, e.dxf.end_angle))
         sweep = math.radians((e.dxf.end_angle - e.dxf.start_angle) % 360.0)
         if r <= self.min_len or sweep * r <= self.min_len:
             return
@@ -478,23 +498,28 @@ class Reader:
     def _circle(self, e, layer, path, role):
         sign = _flat(e.dxf.extrusion)
         c = _xy(e.ocs().to_wcs(e.dxf.center)) * self.s
+        _real(c)
         if role == "hinge":
             self.out.marks.append((c, self._origin(e, layer, path)))
             return
         if not sign:
             return self._skip("CIRCLE not parallel to XY")
         r = float(e.dxf.radius) * self.s
+        _real(r)
         if r > self.min_len:
             self._loop(layer, [Arc(c, r, 0.0, _TAU * sign)], self._origin(e, layer, path))
 
     def _point(self, e, layer, path, role):
-        self.out.marks.append((_xy(e.dxf.location) * self.s, self._origin(e, layer, path)))
+        at = _xy(e.dxf.location) * self.s
+        _real(at)
+        self.out.marks.append((at, self._origin(e, layer, path)))
 
     def _ellipse(self, e, layer, path, role):
         if not _flat(e.dxf.extrusion):
             return self._skip("ELLIPSE not parallel to XY")
         ce = e.construction_tool()
         ce.transform(_scale_matrix(self.s))
+        _real(ce.center, ce.major_axis, (ce.ratio, ce.start_param, ce.end_param))
         sign = _flat(ce.extrusion)
         piece, full = _ellipse_pieces(ce, self.rel, sign)
         if piece is None:
@@ -506,6 +531,7 @@ class Reader:
 
     def _spline(self, e, layer, path, role):
         bs = e.construction_tool().transform(_scale_matrix(self.s))
+        _real(bs.control_points, bs.knots(), bs.weights())
         curve = make_curve(*sample_bspline(bs, self.rel))
         if curve is not None and curve.length > self.min_len:
             self._open(layer, [curve], self._origin(e, layer, path))
@@ -521,6 +547,7 @@ class Reader:
         ocs = e.ocs()
         pts = np.array([_xy(v) for v in ocs.points_to_wcs(
             [(x, y, elev) for x, y in xyb[:, :2]])]) * self.s
+        _real(pts, xyb[:, 2])
         self._poly(layer, path, e, pts, xyb[:, 2], bool(e.closed), sign)
 
     def _polyline(self, e, layer, path, role):
@@ -537,9 +564,11 @@ class Reader:
             pts = np.array([_xy(ocs.to_wcs((v.dxf.location[0], v.dxf.location[1], elev)))
                             for v in verts]) * self.s
             bulges = np.array([float(v.dxf.get("bulge", 0.0) or 0.0) for v in verts])
+            _real(pts, bulges)
             self._poly(layer, path, e, pts, bulges, bool(e.is_closed), sign)
         elif e.is_3d_polyline:
             pts = np.array([_xy(v.dxf.location) for v in e.vertices]) * self.s
+            _real(pts)
             if len(pts) >= 2:
                 self._poly(layer, path, e, pts, np.zeros(len(pts)), bool(e.is_closed), 1.0)
         else:

@@ -29,7 +29,7 @@ from ..errors import (
     SelfIntersection,
     ZeroArea,
 )
-from ..model import Arc, Curve, Hinge, Link, Part, Segment
+from ..model import Arc, Curve, Hinge, Link, Part, Segment, ring_signed_area
 from . import ImportSettings
 from ._chain import (
     LinkInfo,
@@ -94,6 +94,7 @@ class Outlines:
     extent: float = 0.0  # diagonal of the drawing's geometry, mm
     ignored: dict[str, int] = field(default_factory=dict)  # reason -> entities
     ignored_items: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    skipped: tuple[str, ...] = ()  # entities that could not be read, why
 
     @property
     def count(self) -> int:
@@ -135,8 +136,7 @@ def _validate(raw: RawLoop, origins) -> tuple[RawLoop | None, Issue | None]:
     """Keep a loop with area that does not cross itself; micro-crossings at
     joints (within the join tolerance) are repaired, not refused."""
     ring = raw.ring
-    x, y = ring[:, 0], ring[:, 1]
-    signed = 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    signed = ring_signed_area(ring)
     who = ", ".join(str(origins[o]) for o in sorted(raw.origins)[:3])
     if len(raw.origins) > 3:
         who += f" and {len(raw.origins) - 3} more"
@@ -301,7 +301,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
                     tuple(sorted(got.layers)), loops, tuple(outlines), tuple(gaps),
                     tuple(issues), marks, tuple(got.origins),
                     {k: v for k, v in layer_roles.items() if v}, tuple(warnings),
-                    join_tol, extent, ignored, items)
+                    join_tol, extent, ignored, items, tuple(got.problems))
 
 
 def read_outlines(path, settings: ImportSettings | None = None) -> Outlines:
@@ -379,6 +379,16 @@ def _no_links(out: Outlines, settings: ImportSettings, link_layers, name: str) -
     return NoLinks(f"no closed outline on layers {shown}{why}", source=name)
 
 
+def _skipped(out: Outlines) -> str:
+    """The entities that could not be read, for an error that may be their
+    consequence (a check that fails prints no warnings)."""
+    n = len(out.skipped)
+    if not n:
+        return ""
+    return (f"; {n} entit{'y' if n == 1 else 'ies'} could not be read, first: "
+            f"{out.skipped[0]}")
+
+
 def _leftovers(out: Outlines, link_layers: set[str]) -> list[str]:
     """What a drawing read with ``links: "*"`` leaves over, as warnings."""
     w = []
@@ -402,8 +412,20 @@ def _build(path: Path, settings: ImportSettings
     """The parts of a drawing (one, or every hinge-joined group with
     ``parts: each``) and, for a sheet, the groups that are not parts."""
     t0 = time.perf_counter()
-    name = path.name
     out = _read(path, settings)
+    try:
+        return _parts(out, path, settings, t0)
+    except ImportFailure as exc:
+        note = _skipped(out)
+        if not note or not exc.detail or note in exc.detail:
+            raise
+        raise type(exc)(exc.detail + note, source=exc.source) from exc
+
+
+def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
+           ) -> tuple[list[tuple[Part, ImportReport]], list[str]]:
+    """:func:`_build` after the drawing is read."""
+    name = path.name
     each = settings.parts == "each"
     lenient = settings.links.strip() == "*"
     link_layers = sorted(k for k, v in out.roles.items() if v == "link")
