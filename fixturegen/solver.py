@@ -47,9 +47,9 @@ def certify(problem: Problem) -> Pool:
     can be force closure; otherwise :class:`NoForceClosure` says why not."""
     cand, k = problem.candidates, problem.k
     if len(cand) < k:
-        raise NoForceClosure(f"no force-closure grasp exists: only {len(cand)} usable candidate "
-                             f"contacts for {k} locators (pins, keep-outs or reach exclude the "
-                             f"rest)")
+        raise NoForceClosure(f"no force-closure grasp exists among the candidates: only "
+                             f"{len(cand)} usable candidate contacts for {k} locators (the "
+                             f"candidate spacing, pins, keep-outs or reach exclude the rest)")
     pool = problem.pool(cand)
     cert = fc_certificate(pool.aug[:, :-1])
     if cert is not None:

@@ -303,3 +303,33 @@ def test_corpus_tests_fail_in_ci_and_skip_elsewhere_without_the_corpus(tmp_path)
     r = subprocess.run(cmd, cwd=here, env={**env, "CI": "true"}, capture_output=True,
                        text=True, timeout=300)
     assert r.returncode == 1 and "failed" in r.stdout and "skipped" not in r.stdout
+
+
+def test_a_sheet_resumes_only_when_all_its_parts_are_done(sheet, tmp_path):
+    """``--resume`` keeps a sheet (``parts: each``) whose parts all exist with the
+    same drawing and settings; one part missing runs the whole sheet again."""
+    import shutil
+
+    from fixturegen.batch import run_batch
+    from fixturegen.config import parse_config
+
+    shutil.copy(sheet, tmp_path / "sheet.dxf")
+    text = ('inputs: ["sheet.dxf"]\noutput: out\nlayers: {links: "*"}\nhinge_source: holes\n'
+            "parts: each\n"
+            "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, tolerances: false}\n"
+            "report: {summary_pdf: false}\nexecutor: {kind: serial}\n")
+    cfg = parse_config(text, base_dir=tmp_path, path=tmp_path / "run.yaml")
+    first = run_batch(cfg, quiet=True)
+    out = tmp_path / "out"
+    assert [json.loads((out / f"sheet-{k}.result.json").read_text())["sheet_parts"]
+            for k in range(1, 5)] == [4, 4, 4, 4]
+    again = run_batch(cfg, quiet=True, resume=True)
+    assert (again.resumed, again.ran) == (1, 0)
+    assert [(r.part, r.status, r.resumed) for r in again.rows] == [
+        (k, "ok", True) for k in range(1, 5)]
+    assert [r.quality for r in again.rows] == [r.quality for r in first.rows]
+    (out / "sheet-3.fixture.dxf").unlink()
+    third = run_batch(cfg, quiet=True, resume=True)
+    assert (third.resumed, third.ran) == (0, 1)
+    assert [r.resumed for r in third.rows] == [False] * 4
+    assert (out / "sheet-3.fixture.dxf").is_file()

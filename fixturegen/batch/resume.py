@@ -8,6 +8,7 @@ report there is nothing to compare, so resume is refused before any part runs.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 from typing import Any
@@ -27,10 +28,34 @@ def check_resumable(config: RunConfig) -> None:
                           "run without --resume / resume: true")
 
 
-def resumable(job: Job, output: Path, suffixes: dict[str, str]) -> Row | None:
-    """The row of a part already done with the same drawing and settings, else None."""
+def resumable(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, ...] | None:
+    """The rows of a drawing already done with the same drawing and settings
+    (one, or one per part of a sheet read with ``parts: each``), else None.
+
+    A sheet resumes only when every one of its parts is done: each part's
+    ``result.json`` says how many the sheet has (``sheet_parts``)."""
     if "json" not in suffixes:
         return None
+    if job.settings.import_settings.parts != "each":
+        one = _done(job, output, suffixes)
+        return None if one is None else (one[0],)
+    first = _done(job.sheet_part(1), output, suffixes)
+    count = first[1] if first is not None else None
+    if count is None:
+        return None
+    rows = []
+    for k in range(1, count + 1):
+        got = first if k == 1 else _done(job.sheet_part(k), output, suffixes)
+        if got is None or got[1] != count:
+            return None
+        rows.append(dataclasses.replace(got[0], part=k))
+    return tuple(rows)
+
+
+def _done(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, int | None] | None:
+    """The row of the outputs ``{job.stem}.*`` when they were made from the same
+    drawing and settings, with the sheet's part count if they are a sheet
+    part's; else None."""
     result_name = job.stem + suffixes["json"]
     try:
         doc = json.loads((output / result_name).read_text(encoding="utf-8"))
@@ -41,12 +66,15 @@ def resumable(job: Job, output: Path, suffixes: dict[str, str]) -> Row | None:
         names = [job.stem + s for s in suffixes.values()]
         if not all((output / n).is_file() and (output / n).stat().st_size > 0 for n in names):
             return None
-        return Row(source=job.source, status="ok", result=result_name,
-                   quality=doc["quality"]["final"], seconds=float(doc.get("part_seconds", 0.0)),
-                   error=None, links=len(doc["links"]),
-                   quality_initial=doc["quality"]["initial"], outputs=tuple(names),
-                   input_sha256=doc["input_sha256"], config_hash=job.config_hash, resumed=True,
-                   **_clamp_of(doc))
+        count = doc.get("sheet_parts")
+        row = Row(source=job.source, status="ok", result=result_name,
+                  quality=doc["quality"]["final"], seconds=float(doc.get("part_seconds", 0.0)),
+                  error=None, links=len(doc["links"]),
+                  quality_initial=doc["quality"]["initial"], outputs=tuple(names),
+                  input_sha256=doc["input_sha256"], config_hash=job.config_hash, resumed=True,
+                  **_clamp_of(doc))
+        ok_count = isinstance(count, int) and not isinstance(count, bool) and count >= 1
+        return row, count if ok_count else None
     except (OSError, ValueError, KeyError, TypeError):
         return None
 

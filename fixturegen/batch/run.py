@@ -97,10 +97,11 @@ def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: boo
     rows: dict[int, tuple[Row, ...]] = {}
     todo = []
     for job in jobs:
-        row = resumable(job, output, by_name) if resume else None
-        if row is not None:
-            rows[job.index] = (row,)
-            progress.part(row)
+        done_rows = resumable(job, output, by_name) if resume else None
+        if done_rows is not None:
+            rows[job.index] = done_rows
+            for k, row in enumerate(done_rows):
+                progress.part(row, last=k == len(done_rows) - 1)
         else:
             todo.append(job)
     by_index = {j.index: j for j in jobs}

@@ -126,7 +126,7 @@ def _pipeline(job: Job, data: bytes, sha: str, scratch: Path, t0: float) -> Outc
                     _solve_and_report(job.sheet_part(k), sheet_part, src, scratch / str(k),
                                       sha, t0), part=k))
             return Outcome(index=job.index, ok=True, seconds=time.perf_counter() - t0,
-                           input_sha256=sha, parts=tuple(subs))
+                           input_sha256=sha, parts=tuple(_of_sheet(s, len(subs)) for s in subs))
         part = load_part(src, job.settings.import_settings)
         return _solve_and_report(job, part, src, scratch, sha, t0)
     except MemoryError:
@@ -162,6 +162,18 @@ def _check_links(job: Job, n_links: int) -> None:
             which = ", ".join(map(str, missing))
             raise ConfigError(f"solver.allowed_links: no link {which} (the part has "
                               f"{n_links} link{'s' if n_links != 1 else ''})")
+
+
+def _of_sheet(sub: Outcome, count: int) -> Outcome:
+    """A sheet part's outcome, its ``result.json`` told how many parts the
+    sheet has (``sheet_parts``): resume needs to know that all are done."""
+    if not sub.ok or not sub.files or not sub.files[-1][0].endswith(".json"):
+        return sub
+    name, content = sub.files[-1]
+    doc = json.loads(content)
+    doc["sheet_parts"] = count
+    return dataclasses.replace(
+        sub, files=sub.files[:-1] + ((name, (json.dumps(doc, indent=2) + "\n").encode()),))
 
 
 def _stamp(doc_bytes: bytes, job: Job, sha: str, seconds: float) -> bytes:
