@@ -44,8 +44,10 @@ from fixturegen.solver import certify  # noqa: E402
 
 CACHE = Path(__file__).resolve().parent / "reference_q1.json"
 #: version of the reference method; a cached entry of an older one is searched
-#: again and kept only where the new search beats it (best known never falls)
-METHOD = 2
+#: again and kept only where the new search beats it (best known never falls).
+#: 3: the default search's starts touch every link and its best ends climb on
+#: with a wider screen, so the heavy search has both too
+METHOD = 3
 
 
 def _heavy(part, opts: SolveOptions, rounds: int) -> tuple[float, list]:
