@@ -114,8 +114,11 @@ def _random_grasp(pool: Pool, k: int, rng: np.random.Generator,
     with ``cover``, the first draw of every link comes first (when k allows),
     so that every link is touched."""
     order = rng.permutation(len(pool))
-    if cover and pool.link is not None:
-        _, first_of = np.unique(pool.link[order], return_index=True)
+    if cover and pool.link is not None and len(order):
+        links = pool.link[order]
+        first_of = np.full(int(links.max()) + 1, len(order))
+        np.minimum.at(first_of, links, np.arange(len(order)))  # O(N), unlike a sort
+        first_of = first_of[first_of < len(order)]
         if 1 < len(first_of) <= k:
             first = np.zeros(len(order), bool)
             first[first_of] = True
