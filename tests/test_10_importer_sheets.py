@@ -333,3 +333,37 @@ def test_a_sheet_resumes_only_when_all_its_parts_are_done(sheet, tmp_path):
     assert (third.resumed, third.ran) == (0, 1)
     assert [r.resumed for r in third.rows] == [False] * 4
     assert (out / "sheet-3.fixture.dxf").is_file()
+
+
+def test_a_sheet_that_loses_parts_or_fails_keeps_no_stale_part_outputs(sheet, tmp_path):
+    """A sheet drawn again with fewer parts leaves no outputs of the parts it
+    lost, and a sheet that no longer reads none of its parts: nothing stale
+    looks finished (another input's files are left alone)."""
+    import shutil
+
+    from fixturegen.batch import run_batch
+    from fixturegen.config import parse_config
+
+    shutil.copy(sheet, tmp_path / "sheet.dxf")
+    text = ('inputs: ["sheet.dxf"]\noutput: out\nlayers: {links: "*"}\nhinge_source: holes\n'
+            "parts: each\nreport: {formats: [json, dxf], summary_pdf: false}\n"
+            "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, tolerances: false}\n"
+            "executor: {kind: serial}\n")
+    cfg = parse_config(text, base_dir=tmp_path, path=tmp_path / "run.yaml")
+    run_batch(cfg, quiet=True)
+    out = tmp_path / "out"
+    (out / "sheet-9.result.json").write_text('{"source": "other.dxf"}')  # not a sheet part
+    doc = ezdxf.new("R2000", setup=True)
+    doc.header["$INSUNITS"] = 4
+    _bar(doc.modelspace(), (0, 300), (100, 300))
+    _bar(doc.modelspace(), (300, 310), (400, 310))
+    doc.saveas(tmp_path / "sheet.dxf")
+    two = run_batch(cfg, quiet=True, resume=True)
+    assert [(r.part, r.status) for r in two.rows] == [(1, "ok"), (2, "ok")]
+    assert sorted(p.name for p in out.glob("sheet-*")) == [
+        "sheet-1.fixture.dxf", "sheet-1.result.json", "sheet-2.fixture.dxf",
+        "sheet-2.result.json", "sheet-9.result.json"]
+    (tmp_path / "sheet.dxf").write_text("not a drawing")
+    broken = run_batch(cfg, quiet=True, resume=True)
+    assert [r.status for r in broken.rows] == ["failed"]
+    assert sorted(p.name for p in out.glob("sheet-*")) == ["sheet-9.result.json"]

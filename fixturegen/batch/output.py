@@ -8,6 +8,7 @@ part's outputs of an earlier run removed so nothing stale looks finished.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -80,4 +81,29 @@ def remove_stale(output: Path, job: Job, suffixes: dict[str, str]) -> None:
     for name in names:
         with contextlib.suppress(FileNotFoundError, IsADirectoryError):
             (output / name).unlink()
+
+
+def remove_stale_sheet_parts(output: Path, job: Job, suffixes: dict[str, str],
+                             count: int) -> None:
+    """A sheet (``parts: each``) keeps no outputs of an earlier run's parts past
+    its ``count`` parts (all of them when it failed as a whole): a drawing that
+    lost a part, or no longer reads, leaves no ``{stem}-{k}.*`` that looks
+    finished. Only parts whose ``result.json`` says it is part k of a sheet
+    are removed (the file names alone may be another run's)."""
+    json_suffix = suffixes.get("json")
+    if not json_suffix or not output.is_dir():
+        return
+    head = job.stem + "-"
+    for entry in output.iterdir():
+        name = entry.name
+        k = name[len(head):-len(json_suffix)]
+        if not (name.startswith(head) and name.endswith(json_suffix) and k.isdigit()
+                and k.isascii() and int(k) > count):
+            continue
+        try:
+            doc = json.loads(entry.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            continue
+        if isinstance(doc, dict) and doc.get("part") == int(k):
+            remove_stale(output, job.sheet_part(int(k)), suffixes)
 

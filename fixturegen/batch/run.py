@@ -23,7 +23,13 @@ from ..config import RunConfig, printable
 from ..plugins import output_suffixes as suffixes
 from .executors import EXECUTORS, Resources
 from .jobs import Job, Outcome, Work, failed, plan
-from .output import check_output_folder, output_lock, remove_stale, sweep_temporaries
+from .output import (
+    check_output_folder,
+    output_lock,
+    remove_stale,
+    remove_stale_sheet_parts,
+    sweep_temporaries,
+)
 from .progress import Progress
 from .resume import check_resumable, resumable
 from .summary import Row, row_of, summary_csv, summary_json, summary_pdf
@@ -119,6 +125,8 @@ def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: boo
             progress.part(row, last=k == len(subs) - 1)
             if debug and row.trace:
                 progress.log(row.trace.rstrip())
+        if job.settings.import_settings.parts == "each":
+            remove_stale_sheet_parts(output, job, by_name, len(out.parts))
         rows[job.index] = tuple(got)
 
     try:
