@@ -756,6 +756,32 @@ def test_an_integer_too_long_to_read_is_a_config_error(tmp_path, capsys, digits)
     status, _, err = cli(capsys, "run", path)
     assert status == 2 and len(err.strip().splitlines()) == 1
     assert err.startswith(f"{path}:2: YAML: an integer of ") and "is too long" in err
+    # 5,002 hex characters are more than 4,300 decimal digits, not more characters
+    assert f"(more than {sys.get_int_max_str_digits():,} decimal digits)" in err
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no named pipes")
+def test_a_named_pipe_or_a_folder_as_config_is_refused_at_once(tmp_path, capsys):
+    """A named pipe nothing writes to blocked the run forever in open(); a
+    folder was 'cannot read config ([Errno 21] ...)'."""
+    import threading
+
+    pipe = tmp_path / "run.yaml"
+    os.mkfifo(pipe)
+    got = []
+    reader = threading.Thread(target=lambda: got.append(cli(capsys, "run", pipe)), daemon=True)
+    reader.start()
+    reader.join(10)
+    blocked = reader.is_alive()
+    if blocked:  # let the blocked open return (end of file), so the test ends
+        os.close(os.open(pipe, os.O_WRONLY | os.O_NONBLOCK))
+        reader.join(10)
+    assert not blocked
+    status, _, err = got[0]
+    assert status == 2 and err.strip() == (f"{pipe}: a named pipe that nothing writes to, "
+                                           "not a config file")
+    status, _, err = cli(capsys, "solve", SAMPLES / "pliers.dxf", "--config", tmp_path)
+    assert status == 2 and err.strip() == f"{tmp_path}: is a folder, not a config file"
 
 
 # ---------------------------------------------------------------- 20 command line

@@ -212,7 +212,7 @@ class _Loader(yaml.SafeLoader):
         except ValueError:  # more digits than sys.get_int_max_str_digits()
             raise _LongInt(None, None, f"an integer of {len(node.value):,} characters "
                            f"is too long (more than {sys.get_int_max_str_digits():,} "
-                           "digits)", node.start_mark) from None
+                           "decimal digits)", node.start_mark) from None
         return value
 
     def compose_node(self, parent, index):

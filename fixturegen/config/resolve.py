@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import stat
 import typing
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -205,13 +206,33 @@ def _resolve(base_part: dict, overrides, path: Path, base_dir: Path) -> PartSett
         raise ConfigError(f"settings for {path.name}: {exc.errors()[0]['msg']}") from None
 
 
+def _open_config(path: Path):
+    """The config file for reading. A named pipe is opened without waiting: a
+    plain ``open`` blocks until some program writes to it, forever if none
+    does (one that is writing, as ``--config /dev/stdin`` does, is read as usual;
+    with no writer the config reads as empty)."""
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    try:
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+
+
 def load_config(path: str | os.PathLike, *, require_inputs: bool = True) -> RunConfig:
     """Read and validate a config file (paths inside are relative to it)."""
     path = Path(path)
     name = str(path)
+    if path.is_dir():
+        raise ConfigError(f"{name}: is a folder, not a config file")
     try:
-        with open(path, "rb") as fh:  # bounded: /dev/zero or a huge file never ends
+        with _open_config(path) as fh:  # bounded: /dev/zero or a huge file never ends
             data = fh.read(limits.MAX_CONFIG_BYTES + 1)
+        if not data and stat.S_ISFIFO(path.stat().st_mode):
+            raise ConfigError(f"{name}: a named pipe that nothing writes to, not a "
+                              "config file")
         if len(data) > limits.MAX_CONFIG_BYTES:
             raise ConfigError(f"{name}: the config is larger than "
                               f"{limits.MAX_CONFIG_BYTES / 1e6:g} MB (limit "
