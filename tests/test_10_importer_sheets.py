@@ -367,3 +367,30 @@ def test_a_sheet_that_loses_parts_or_fails_keeps_no_stale_part_outputs(sheet, tm
     broken = run_batch(cfg, quiet=True, resume=True)
     assert [r.status for r in broken.rows] == ["failed"]
     assert sorted(p.name for p in out.glob("sheet-*")) == ["sheet-9.result.json"]
+
+
+def test_a_sheet_without_the_json_report_leaves_other_json_files_alone(sheet, tmp_path,
+                                                                      monkeypatch):
+    """Only the json report carries ``sheet_parts``: another reporter's ``.json``
+    file came last without it and was rewritten (a JSON list failed the sheet)."""
+    import fixturegen.plugins as plugins
+    from fixturegen.batch import run_part
+    from fixturegen.batch.jobs import plan
+    from fixturegen.config import parse_config
+
+    class GeoJson:
+        name, suffix = "geo", ".geo.json"
+
+        def write(self, result, path, ctx):
+            path.write_text('[1, 2]')
+
+    real = plugins.reporters
+    monkeypatch.setattr(plugins, "reporters", lambda names=None: real(names) + [GeoJson()])
+    text = ('inputs: ["sheet.dxf"]\noutput: out\nlayers: {links: "*"}\nhinge_source: holes\n'
+            "parts: each\nreport: {formats: [dxf], summary_pdf: false}\n"
+            "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, tolerances: false}\n")
+    cfg = parse_config(text, base_dir=sheet.parent, path=tmp_path / "run.yaml")
+    out = run_part(plan(cfg)[0])
+    assert out.ok and len(out.parts) == 4 and all(p.ok for p in out.parts)
+    assert [p.files[-1] for p in out.parts] == [(f"sheet-{k}.geo.json", b"[1, 2]")
+                                                for k in range(1, 5)]

@@ -126,7 +126,8 @@ def _pipeline(job: Job, data: bytes, sha: str, scratch: Path, t0: float) -> Outc
                     _solve_and_report(job.sheet_part(k), sheet_part, src, scratch / str(k),
                                       sha, t0), part=k))
             return Outcome(index=job.index, ok=True, seconds=time.perf_counter() - t0,
-                           input_sha256=sha, parts=tuple(_of_sheet(s, len(subs)) for s in subs))
+                           input_sha256=sha,
+                           parts=tuple(_of_sheet(job, s, len(subs)) for s in subs))
         part = load_part(src, job.settings.import_settings)
         return _solve_and_report(job, part, src, scratch, sha, t0)
     except MemoryError:
@@ -164,10 +165,12 @@ def _check_links(job: Job, n_links: int) -> None:
                               f"{n_links} link{'s' if n_links != 1 else ''})")
 
 
-def _of_sheet(sub: Outcome, count: int) -> Outcome:
+def _of_sheet(job: Job, sub: Outcome, count: int) -> Outcome:
     """A sheet part's outcome, its ``result.json`` told how many parts the
-    sheet has (``sheet_parts``): resume needs to know that all are done."""
-    if not sub.ok or not sub.files or not sub.files[-1][0].endswith(".json"):
+    sheet has (``sheet_parts``): resume needs to know that all are done.
+    Without the json report there is nothing to tell (another reporter's
+    ``.json`` file, last then, is not ours to rewrite)."""
+    if not sub.ok or "json" not in job.formats or not sub.files:
         return sub
     name, content = sub.files[-1]
     doc = json.loads(content)
