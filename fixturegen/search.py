@@ -551,8 +551,8 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
         if len(optima) >= polish or qs[r] <= FC_EPS:
             break
         key = frozenset(ends[r].tolist())
-        # distinct: at least two contacts differ from every optimum kept (a
-        # one-contact neighbour is usually the same basin after refinement)
+        # distinct: at least three contacts differ from every optimum kept (a
+        # near neighbour is usually the same basin after refinement)
         if any(len(key - other) < 3 for other in seen) or not pool.spaced(ends[r]):
             continue
         seen.append(key)
