@@ -112,7 +112,7 @@ def _random_grasp(pool: Pool, k: int, rng: np.random.Generator,
                   cover: bool = False) -> np.ndarray | None:
     """k distinct candidates drawn at random that respect the pin spacing;
     with ``cover``, the first draw of every link comes first (when k allows),
-    so that every link is touched."""
+    so that every link is touched unless the spacing refuses its first draw."""
     order = rng.permutation(len(pool))
     if cover and pool.link is not None and len(order):
         links = pool.link[order]
