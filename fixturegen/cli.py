@@ -112,15 +112,17 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _settings(config: Path | None, part: Path):
-    """The part's settings from a config (with its overrides), or the defaults."""
+    """The part's settings from a config (with its overrides), or the defaults,
+    the report formats and the config's timeout (the defaults': None). The
+    config is read once: a pipe (``--config <(...)``) cannot be read twice."""
     if config is None:
         from .config import DEFAULT_FORMATS, default_part_settings
 
-        return default_part_settings(), DEFAULT_FORMATS
+        return default_part_settings(), DEFAULT_FORMATS, None
     from .config import load_config
 
     cfg = load_config(config, require_inputs=False)
-    return cfg.settings_for(part), cfg.formats
+    return cfg.settings_for(part), cfg.formats, cfg
 
 
 def _each(settings, args):
@@ -133,8 +135,9 @@ def _each(settings, args):
         settings.import_settings, parts="each"))
 
 
-def _time_limit(args) -> float | None:
-    """Seconds ``solve``/``check`` may spend: --timeout, else the config's, else
+def _time_limit(args, cfg) -> float | None:
+    """Seconds ``solve``/``check`` may spend: --timeout, else the config's
+    (``cfg``, the loaded config or None), else
     :data:`fixturegen.limits.PART_SECONDS` (0 or less, or past
     :data:`fixturegen.limits.MAX_TIMEOUT` but finite: bad usage, as in a config;
     the alarm clock cannot be set that far)."""
@@ -150,10 +153,8 @@ def _time_limit(args) -> float | None:
             raise _Usage(f"--timeout must be at most {limits.MAX_TIMEOUT:g} s, or inf for "
                          f"no limit (got {args.timeout:g})")
         return args.timeout
-    if args.config is not None:
-        from .config import load_config
-
-        return load_config(args.config, require_inputs=False).timeout
+    if cfg is not None:
+        return cfg.timeout
     return limits.PART_SECONDS
 
 
@@ -198,7 +199,7 @@ def _cmd_solve(args, out) -> int:
 
     part: Path = args.part
     _drawing_file(part)
-    settings, formats = _settings(args.config, part)
+    settings, formats, cfg = _settings(args.config, part)
     settings = _each(settings, args)
     if args.seed is not None:
         if args.seed < 0:
@@ -214,7 +215,7 @@ def _cmd_solve(args, out) -> int:
     from .atomic import write_bytes
     from .batch import check_output_folder
 
-    limit = _time_limit(args)
+    limit = _time_limit(args, cfg)
     budget = settings.solve_options.budget_s
     if not budget_fits(budget, limit):
         raise _Usage(f"a search budget of {budget:g} s does not fit the time limit of "
@@ -264,9 +265,9 @@ def _cmd_check(args, out) -> int:
 
     part_path: Path = args.part
     _drawing_file(part_path)
-    settings, _ = _settings(args.config, part_path)
+    settings, _, cfg = _settings(args.config, part_path)
     settings = _each(settings, args)
-    limit = _time_limit(args)
+    limit = _time_limit(args, cfg)
     from . import limits
 
     size = part_path.stat().st_size
