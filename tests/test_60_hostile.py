@@ -816,6 +816,29 @@ def test_a_config_from_a_pipe_is_read_once_and_wholly_applied(tmp_path):
     assert r.returncode == 1 and "timed out after 1e-06 s" in r.stderr, r.stderr
 
 
+@pytest.mark.parametrize("where", ["reader", "entity"])
+def test_a_timeout_inside_the_importer_is_not_taken_for_a_bad_drawing(monkeypatch, where):
+    """The alarm of --timeout (or of a serial run's timeout) can ring anywhere:
+    inside the DXF reader it was taken for a damaged file and the drawing read
+    again with ezdxf.recover; inside an entity it was a skipped entity; either
+    way the import went on past its time, or failed as an import error."""
+    import fixturegen.importers._entities as entities
+    import fixturegen.importers._read as read
+    from fixturegen.errors import PartTimeout
+    from fixturegen.importers import load_part
+
+    def ring(*args, **kwargs):
+        raise PartTimeout("timed out after 1 s")
+
+    if where == "reader":
+        monkeypatch.setattr(read.ezdxf, "readfile", ring)
+    else:
+        monkeypatch.setattr(entities.Reader, "_line", ring)
+        monkeypatch.setattr(entities.Reader, "_lwpolyline", ring)
+    with pytest.raises(PartTimeout, match="timed out after 1 s"):
+        load_part(SAMPLES / "pliers.dxf")
+
+
 # ---------------------------------------------------------------- 20 command line
 
 @pytest.mark.parametrize("cmd", ["solve", "check"])

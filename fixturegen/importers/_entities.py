@@ -19,7 +19,7 @@ import numpy as np
 from ezdxf.math import BSpline, bulge_center
 
 from .. import limits
-from ..errors import LimitExceeded
+from ..errors import LimitExceeded, PartTimeout
 from ..model import Arc, Curve, Loop, Segment
 
 DrawnPiece = Segment | Arc | Curve  # a piece as read from the drawing (model.Piece: any piece)
@@ -425,6 +425,8 @@ class Reader:
                     handle = e.dxf.get("handle") or "?"
                     raise LimitExceeded(f"{exc.detail.split(' ', 1)[0]} #{handle} on layer "
                                         f"{layer} {exc.detail.split(' ', 1)[1]}") from None
+                raise
+            except PartTimeout:  # the part's time is up, not a bad entity
                 raise
             except Exception as exc:  # noqa: BLE001 - one bad entity must not stop the rest
                 handle = e.dxf.get("handle") or "?"

@@ -20,7 +20,7 @@ import ezdxf.units
 from ezdxf import recover
 from ezdxf.document import Drawing
 
-from ..errors import ImportFailure, NotADrawing
+from ..errors import ImportFailure, NotADrawing, PartTimeout
 
 _DWG = re.compile(rb"^AC1\d{3}")
 _BINARY = b"AutoCAD Binary DXF"
@@ -131,10 +131,14 @@ def open_document(path: Path) -> tuple[Drawing, bytes, list[str]]:
     with quiet_ezdxf():
         try:
             return ezdxf.readfile(path), data, notes
+        except PartTimeout:  # the part's time is up: not a reader failure
+            raise
         except Exception as exc:  # noqa: BLE001 - any reader failure means: try recover
             errors.append(f"{type(exc).__name__}: {exc}")
         try:
             doc, auditor = recover.readfile(path)
+        except PartTimeout:
+            raise
         except Exception as exc:  # noqa: BLE001
             errors.append(f"{type(exc).__name__}: {exc}")
             raise NotADrawing(f"unreadable DXF ({errors[-1][:120]})", source=name) from exc

@@ -26,6 +26,7 @@ from ..errors import (
     ImportFailure,
     NoLinks,
     OpenOutline,
+    PartTimeout,
     SelfIntersection,
     ZeroArea,
 )
@@ -317,7 +318,7 @@ def _guard(path: Path, fn):
     try:
         with quiet_ezdxf():
             return fn()
-    except ImportFailure:
+    except (ImportFailure, PartTimeout):  # a timeout is the part's, not the drawing's
         raise
     except FixturegenError as exc:
         raise ImportFailure(str(exc), source=path.name) from exc
@@ -469,6 +470,8 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
                     area):
                 why = ZeroArea(f"link {nm} on layer {o.layer} has no material area",
                                source=name)
+        except PartTimeout:
+            raise
         except FixturegenError as exc:
             why = ZeroArea(f"link {nm} on layer {o.layer}: {exc}", source=name)
         if why is not None:
