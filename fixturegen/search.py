@@ -493,12 +493,15 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
                    kicks: int = 0, n_starts: int = 0,
                    width: int = 64, polish: int = 8, rounds: int = 2,
                    wide: int = 256, wide_count: int = 48) -> SearchResult:
-    """Many starts climbed together, the best few polished exactly (the solver
-    then refines the winner off the candidate grid).
+    """Many starts climbed together, kicked copies of the best climbed again,
+    the ``wide_count`` best distinct ends climbed on with a ``wide`` screen,
+    and the best few polished exactly (the solver then refines them off the
+    candidate grid).
 
     Start 0 is the paper's initial grasp from the same random stream as
     ``paper``, so both report the same ``quality_initial``; the other starts
-    are random grasps that climb through infeasibility on the signed quality.
+    are random grasps that touch every link and climb through infeasibility
+    on the signed quality.
     """
     rng = np.random.default_rng([seed, 0])
     idx0, init_steps = initial_grasp(pool, k, rng)
