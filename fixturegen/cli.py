@@ -112,9 +112,10 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _settings(config: Path | None, part: Path):
-    """The part's settings from a config (with its overrides), or the defaults,
-    the report formats and the config's timeout (the defaults': None). The
-    config is read once: a pipe (``--config <(...)``) cannot be read twice."""
+    """The part's settings from a config (with its overrides), or the defaults;
+    the report formats; and the loaded config (None without one), whose
+    timeout :func:`_time_limit` reads. The config is read once: a pipe
+    (``--config <(...)``) cannot be read twice."""
     if config is None:
         from .config import DEFAULT_FORMATS, default_part_settings
 

@@ -243,26 +243,39 @@ def test_cli_check_and_solve_each(sheet, tmp_path):
         assert (out / f"sheet-{k}.report.pdf").stat().st_size > 0
 
 
+_QUICK_SHEET = ('layers: {links: "*"}\nhinge_source: holes\n'
+                "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, tolerances: false}\n")
+
+
+def _sheet_config(sheet, folder, extra: str, inputs: str = '["sheet.dxf"]', copy: bool = True):
+    """A quick run config over ``inputs`` in ``folder`` (the sheet copied there
+    unless ``copy`` is false, when the config reads it where it is), outputs in
+    ``out/``, plus ``extra`` lines."""
+    import shutil
+
+    from fixturegen.config import parse_config
+
+    if copy:
+        shutil.copy(sheet, folder / "sheet.dxf")
+    text = f"inputs: {inputs}\noutput: out\n" + _QUICK_SHEET + extra
+    return parse_config(text, base_dir=folder if copy else sheet.parent,
+                        path=folder / "run.yaml")
+
+
 def test_batch_sheet_override_gives_one_row_and_outputs_per_part(sheet, tmp_path):
     """``parts: each`` as a per-input override: the sheet gives one summary row
     per part (``part`` k, outputs ``sheet-k.*``), the other input one row."""
     import csv
-    import shutil
 
     from fixturegen.batch import run_batch
-    from fixturegen.config import parse_config
 
-    shutil.copy(sheet, tmp_path / "sheet.dxf")
     one = tmp_path / "single.dxf"
     doc = ezdxf.new("R2000")
     doc.header["$INSUNITS"] = 4
     _bar(doc.modelspace(), (0, 0), (60, 20), layer="LINK-A")
     doc.saveas(one)
-    text = ('inputs: ["*.dxf"]\noutput: out\nlayers: {links: "*"}\nhinge_source: holes\n'
-            "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, tolerances: false}\n"
-            "report: {summary_pdf: false}\nexecutor: {kind: serial}\n"
-            'overrides:\n  - {match: "sheet.dxf", parts: each}\n')
-    cfg = parse_config(text, base_dir=tmp_path, path=tmp_path / "run.yaml")
+    cfg = _sheet_config(sheet, tmp_path, "report: {summary_pdf: false}\nexecutor: {kind: serial}\n"
+                        'overrides:\n  - {match: "sheet.dxf", parts: each}\n', inputs='["*.dxf"]')
     report = run_batch(cfg, quiet=True)
     rows = [(r.source, r.part, r.status, r.links) for r in report.rows]
     assert rows == [("sheet.dxf", 1, "ok", 2), ("sheet.dxf", 2, "ok", 1),
@@ -308,17 +321,10 @@ def test_corpus_tests_fail_in_ci_and_skip_elsewhere_without_the_corpus(tmp_path)
 def test_a_sheet_resumes_only_when_all_its_parts_are_done(sheet, tmp_path):
     """``--resume`` keeps a sheet (``parts: each``) whose parts all exist with the
     same drawing and settings; one part missing runs the whole sheet again."""
-    import shutil
-
     from fixturegen.batch import run_batch
-    from fixturegen.config import parse_config
 
-    shutil.copy(sheet, tmp_path / "sheet.dxf")
-    text = ('inputs: ["sheet.dxf"]\noutput: out\nlayers: {links: "*"}\nhinge_source: holes\n'
-            "parts: each\n"
-            "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, tolerances: false}\n"
-            "report: {summary_pdf: false}\nexecutor: {kind: serial}\n")
-    cfg = parse_config(text, base_dir=tmp_path, path=tmp_path / "run.yaml")
+    cfg = _sheet_config(sheet, tmp_path, "parts: each\nreport: {summary_pdf: false}\n"
+                        "executor: {kind: serial}\n")
     first = run_batch(cfg, quiet=True)
     out = tmp_path / "out"
     assert [json.loads((out / f"sheet-{k}.result.json").read_text())["sheet_parts"]
@@ -339,17 +345,11 @@ def test_a_sheet_that_loses_parts_or_fails_keeps_no_stale_part_outputs(sheet, tm
     """A sheet drawn again with fewer parts leaves no outputs of the parts it
     lost, and a sheet that no longer reads none of its parts: nothing stale
     looks finished (another input's files are left alone)."""
-    import shutil
-
     from fixturegen.batch import run_batch
-    from fixturegen.config import parse_config
 
-    shutil.copy(sheet, tmp_path / "sheet.dxf")
-    text = ('inputs: ["sheet.dxf"]\noutput: out\nlayers: {links: "*"}\nhinge_source: holes\n'
-            "parts: each\nreport: {formats: [json, dxf], summary_pdf: false}\n"
-            "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, tolerances: false}\n"
-            "executor: {kind: serial}\n")
-    cfg = parse_config(text, base_dir=tmp_path, path=tmp_path / "run.yaml")
+    cfg = _sheet_config(sheet, tmp_path, "parts: each\n"
+                        "report: {formats: [json, dxf], summary_pdf: false}\n"
+                        "executor: {kind: serial}\n")
     run_batch(cfg, quiet=True)
     out = tmp_path / "out"
     (out / "sheet-9.result.json").write_text('{"source": "other.dxf"}')  # not a sheet part
@@ -376,7 +376,6 @@ def test_a_sheet_without_the_json_report_leaves_other_json_files_alone(sheet, tm
     import fixturegen.plugins as plugins
     from fixturegen.batch import run_part
     from fixturegen.batch.jobs import plan
-    from fixturegen.config import parse_config
 
     class GeoJson:
         name, suffix = "geo", ".geo.json"
@@ -386,10 +385,8 @@ def test_a_sheet_without_the_json_report_leaves_other_json_files_alone(sheet, tm
 
     real = plugins.reporters
     monkeypatch.setattr(plugins, "reporters", lambda names=None: real(names) + [GeoJson()])
-    text = ('inputs: ["sheet.dxf"]\noutput: out\nlayers: {links: "*"}\nhinge_source: holes\n'
-            "parts: each\nreport: {formats: [dxf], summary_pdf: false}\n"
-            "solver: {restarts: 1, starts: 4, kicks: 0, candidates: 60, tolerances: false}\n")
-    cfg = parse_config(text, base_dir=sheet.parent, path=tmp_path / "run.yaml")
+    cfg = _sheet_config(sheet, tmp_path,
+                        "parts: each\nreport: {formats: [dxf], summary_pdf: false}\n", copy=False)
     out = run_part(plan(cfg)[0])
     assert out.ok and len(out.parts) == 4 and all(p.ok for p in out.parts)
     assert [p.files[-1] for p in out.parts] == [(f"sheet-{k}.geo.json", b"[1, 2]")

@@ -785,34 +785,31 @@ def test_a_named_pipe_or_a_folder_as_config_is_refused_at_once(tmp_path, capsys)
     assert status == 2 and err.strip() == f"{tmp_path}: is a folder, not a config file"
 
 
+def _solve_with_piped_config(drawing: str, config: bytes, out: Path):
+    """``fixturegen solve`` with ``--config /dev/fd/N``, N a pipe holding ``config``."""
+    r_fd, w_fd = os.pipe()
+    os.write(w_fd, config)
+    os.close(w_fd)
+    try:
+        return subprocess.run([sys.executable, "-m", "fixturegen", "solve",
+                               str(SAMPLES / drawing), "--out", str(out),
+                               "--config", f"/dev/fd/{r_fd}"],
+                              pass_fds=(r_fd,), capture_output=True, text=True, timeout=120)
+    finally:
+        os.close(r_fd)
+
+
 def test_a_config_from_a_pipe_is_read_once_and_wholly_applied(tmp_path):
     """``solve --config <(...)``: the config came through a pipe, which can be
     read only once; a second read for the timeout found it empty and refused
     it as a pipe nothing writes to."""
-    r_fd, w_fd = os.pipe()
-    os.write(w_fd, b"solver: {seed: 7, tolerances: false}\n")
-    os.close(w_fd)
-    try:
-        r = subprocess.run([sys.executable, "-m", "fixturegen", "solve",
-                            str(SAMPLES / "pliers.dxf"), "--out", str(tmp_path),
-                            "--config", f"/dev/fd/{r_fd}"],
-                           pass_fds=(r_fd,), capture_output=True, text=True, timeout=120)
-    finally:
-        os.close(r_fd)
+    r = _solve_with_piped_config("pliers.dxf", b"solver: {seed: 7, tolerances: false}\n",
+                                 tmp_path)
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "pliers.result.json").read_text())
     assert doc["search"]["seed"] == 7
-
-    r_fd, w_fd = os.pipe()
-    os.write(w_fd, b"timeout: 1.0e-6\n")  # the config's timeout applies too
-    os.close(w_fd)
-    try:
-        r = subprocess.run([sys.executable, "-m", "fixturegen", "solve",
-                            str(SAMPLES / "chain5.dxf"), "--out", str(tmp_path),
-                            "--config", f"/dev/fd/{r_fd}"],
-                           pass_fds=(r_fd,), capture_output=True, text=True, timeout=120)
-    finally:
-        os.close(r_fd)
+    # the config's timeout applies too
+    r = _solve_with_piped_config("chain5.dxf", b"timeout: 1.0e-6\n", tmp_path)
     assert r.returncode == 1 and "timed out after 1e-06 s" in r.stderr, r.stderr
 
 

@@ -173,18 +173,20 @@ def _of_sheet(job: Job, sub: Outcome, count: int) -> Outcome:
     if not sub.ok or "json" not in job.formats or not sub.files:
         return sub
     name, content = sub.files[-1]
-    doc = json.loads(content)
-    doc["sheet_parts"] = count
     return dataclasses.replace(
-        sub, files=sub.files[:-1] + ((name, (json.dumps(doc, indent=2) + "\n").encode()),))
+        sub, files=sub.files[:-1] + ((name, _with_keys(content, sheet_parts=count)),))
 
 
 def _stamp(doc_bytes: bytes, job: Job, sha: str, seconds: float) -> bytes:
     """Add the resume keys to the JSON reporter's document."""
+    return _with_keys(doc_bytes, input_sha256=sha, config_hash=job.config_hash,
+                      part_seconds=round(seconds, 4))
+
+
+def _with_keys(doc_bytes: bytes, **keys) -> bytes:
+    """The JSON reporter's document with ``keys`` added, written as it writes it."""
     doc = json.loads(doc_bytes)
-    doc["input_sha256"] = sha
-    doc["config_hash"] = job.config_hash
-    doc["part_seconds"] = round(seconds, 4)
+    doc.update(keys)
     return (json.dumps(doc, indent=2) + "\n").encode("utf-8")
 
 
