@@ -10,6 +10,7 @@ that would overlap the part.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -22,7 +23,7 @@ from .errors import SolverError
 from .model import Part
 from .options import SolveOptions
 
-__all__ = ["Candidates", "CandidateFilter", "sample_candidates"]
+__all__ = ["Candidates", "CandidateFilter", "sample_candidates", "shifted"]
 
 
 def _ro(a) -> np.ndarray:
@@ -68,11 +69,22 @@ class Candidates:
 
 class CandidateFilter:
     """Decides which contacts are usable; shared by the global sampling and by
-    the local refinement of the search so both obey the same rules."""
+    the local refinement of the search so both obey the same rules.
 
-    def __init__(self, part: Part, options: SolveOptions, spacing: float) -> None:
+    ``room`` (mm) erodes the rules along the outline: with room, a contact is
+    usable only when every rule also holds everywhere within ``room`` of it
+    on its loop, so a grasp made of such contacts can slide that far either
+    way (the tolerance intervals and the plate's hole zones need it). The
+    search and the refinement use the eroded rules; the tolerance intervals
+    use the rules themselves (:meth:`without_room`), so their certified
+    stretches run on past the room.
+    """
+
+    def __init__(self, part: Part, options: SolveOptions, spacing: float,
+                 room: float = 0.0) -> None:
         self.part = part
         self.options = options
+        self.room = float(room)
         size = part.size
         self.corner_clear = (options.corner_clearance if options.corner_clearance is not None
                              else 0.005 * size)
@@ -102,12 +114,93 @@ class CandidateFilter:
         self.flat_tol = max(lk.flatten_tol for lk in part.links)
         self.spacing = spacing
 
+    def with_room(self, room: float) -> CandidateFilter:
+        """The same rules eroded by ``room`` mm along the outline."""
+        other = copy.copy(self)
+        other.room = float(room)
+        return other
+
+    def without_room(self) -> CandidateFilter:
+        return self if self.room == 0.0 else self.with_room(0.0)
+
     def mask(self, c: Candidates) -> np.ndarray:
+        """Boolean ``(N,)``: which candidates every rule allows, within
+        ``room`` of them too."""
+        ok = self.base_mask(c)
+        if self.room <= 0.0 or not ok.any():
+            return ok
+        q = max(2, math.ceil(self.room / self.spacing))
+        sel = np.nonzero(ok)[0]
+        for off in self.room * np.linspace(-1.0, 1.0, 2 * q + 1):
+            if off == 0.0 or not len(sel):
+                continue
+            good = self.base_mask(shifted(self.part, c.take(sel), off))
+            sel = sel[good]
+        out = np.zeros(len(c), bool)
+        out[sel] = True
+        return out
+
+    def room_of(self, c: Candidates, reach: float, steps: int = 48) -> np.ndarray:
+        """``(N, 2)`` mm: how far each contact can slide back and forth along
+        its loop (up to ``reach``) before a rule first fails (sampled every
+        ``reach / steps``, the last good sample counted)."""
+        out = np.full((len(c), 2), float(reach))
+        if not len(c):
+            return out
+        for side, sign in enumerate((-1.0, 1.0)):
+            live = np.arange(len(c))
+            for t in range(1, steps + 1):
+                d = reach * t / steps
+                good = self.base_mask(shifted(self.part, c.take(live), sign * d))
+                bad = live[~good]
+                out[bad, side] = reach * (t - 1) / steps
+                live = live[good]
+                if not len(live):
+                    break
+        return out
+
+    def base_mask(self, c: Candidates) -> np.ndarray:
         """Boolean ``(N,)``: which candidates every rule allows."""
+        ok = np.ones(len(c), bool)
+        for _name, rule in self._rules():
+            ok &= rule(c, ok)
+        return ok
+
+    def why(self, c: Candidates) -> list[str]:
+        """Per candidate the first rule that refuses it ("" when none does)."""
+        out = [""] * len(c)
+        ok = np.ones(len(c), bool)
+        for name, rule in self._rules():
+            now = rule(c, ok)
+            for i in np.nonzero(ok & ~now)[0]:
+                out[int(i)] = name
+            ok &= now
+        return out
+
+    def _rules(self):
+        """The rules in order, each ``(name, f(c, ok) -> mask)`` (``ok`` the
+        candidates still in, so an expensive rule can skip the others)."""
+        rules = [("a loop that may not be touched", self._loop_allowed),
+                 ("corner clearance", self._clear_of_corners)]
+        opt = self.options
+        r = 0.5 * opt.pin_diameter
+        if self.keepout is not None:
+            rules.append(("keep-out", lambda c, ok: ~shapely.dwithin(
+                self.keepout, shapely.points(c.pin_centers(opt.pin_diameter)), r)))
+        if self.reachable is not None:
+            rules.append(("reach", lambda c, ok: shapely.covers(self.reachable,
+                                                                shapely.points(c.points))))
+        if opt.check_pins and r > 0:
+            rules.append(("pin fit and clearance", lambda c, ok: self._pins_fit(c)))
+        return rules
+
+    def _loop_allowed(self, c: Candidates, ok: np.ndarray) -> np.ndarray:
         width = 1 + max((j for _, j in self.allowed_loops), default=0)
         keys = np.array([i * width + j for i, j in self.allowed_loops], dtype=np.int64)
-        ok = np.isin(c.link.astype(np.int64) * width + c.loop, keys)
-        ok &= c.loop < width
+        return np.isin(c.link.astype(np.int64) * width + c.loop, keys) & (c.loop < width)
+
+    def _clear_of_corners(self, c: Candidates, ok: np.ndarray) -> np.ndarray:
+        out = np.ones(len(c), bool)
         for key, corners in self.corners.items():
             if len(corners) == 0:
                 continue
@@ -117,24 +210,15 @@ class CandidateFilter:
             L = self.part.links[key[0]].loops[key[1]].length
             d = np.abs(c.s[sel, None] - corners[None, :])
             d = np.minimum(d, L - d).min(axis=1)
-            ok[sel] &= d >= self.corner_clear
-        opt = self.options
-        r = 0.5 * opt.pin_diameter
-        if self.keepout is not None:
-            centres = shapely.points(c.pin_centers(opt.pin_diameter))
-            ok &= ~shapely.dwithin(self.keepout, centres, r)
-        if self.reachable is not None:
-            ok &= shapely.covers(self.reachable, shapely.points(c.points))
-        if opt.check_pins and r > 0:
-            ok &= self._pins_fit(c)
-        return ok
+            out[sel] = d >= self.corner_clear
+        return out
 
     def _pins_fit(self, c: Candidates) -> np.ndarray:
         """A pin tangent at the contact (grown by the clearance) must not cut
         into its own link, and must keep the clearance from every other link."""
         opt = self.options
         r = 0.5 * opt.pin_diameter
-        rc = r + opt.pin_clearance
+        rc = r + (opt.pin_clearance or 0.0)
         slack = 2.0 * self.flat_tol + 1e-9 * self.part.size
         ok = np.ones(len(c), bool)
         own_centres = shapely.points(c.points - rc * c.normals)
@@ -158,6 +242,21 @@ class CandidateFilter:
         return cand.take(np.nonzero(self.mask(cand))[0])
 
 
+def shifted(part: Part, c: Candidates, ds: float) -> Candidates:
+    """The contacts ``c`` moved ``ds`` mm along their loops (one call per loop)."""
+    pts = np.empty((len(c), 2))
+    nrm = np.empty((len(c), 2))
+    s = np.empty(len(c))
+    keys = c.link.astype(np.int64) * 100003 + c.loop
+    for key in np.unique(keys):
+        sel = np.nonzero(keys == key)[0]
+        lp = part.links[int(c.link[sel[0]])].loops[int(c.loop[sel[0]])]
+        ss = np.mod(c.s[sel] + ds, lp.length)
+        pts[sel], nrm[sel] = lp.normals(ss)
+        s[sel] = ss
+    return Candidates(pts, nrm, c.link, c.loop, s)
+
+
 def default_spacing(part: Part, options: SolveOptions) -> float:
     """Spacing giving about ``options.candidates`` samples over all outlines."""
     if options.spacing is not None:
@@ -175,11 +274,12 @@ def _sample_loop(loop, spacing: float) -> np.ndarray:
     return np.concatenate(out)
 
 
-def sample_candidates(part: Part, options: SolveOptions) -> tuple[Candidates, CandidateFilter]:
+def sample_candidates(part: Part, options: SolveOptions, room: float = 0.0
+                      ) -> tuple[Candidates, CandidateFilter]:
     """All usable candidate contacts of a part, loop by loop in outline order
     (the solver puts them in its canonical order, see ``canonical.py``)."""
     spacing = default_spacing(part, options)
-    filt = CandidateFilter(part, options, spacing)
+    filt = CandidateFilter(part, options, spacing, room)
     count = sum(max(1, math.ceil(piece.length / spacing - 1e-9))
                 for i, j in filt.allowed_loops for piece in part.links[i].loops[j].pieces)
     if count > limits.MAX_CANDIDATES:

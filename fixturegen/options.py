@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 from .declare import Options, SimplePolygon, option
 
-__all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PlateOptions"]
+__all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PlateOptions",
+           "PartOptions"]
 
 STRATEGIES = ("default", "paper")
 UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um")
@@ -106,7 +107,9 @@ class SolveOptions(Options):
     max_iterations: int = option(500, ge=1, doc="cap on improvement steps per start")
     refine: bool = option(True, doc="continuous refinement of contacts")
     pin_diameter: float = option(6.0, ge=0, doc="locator pin diameter, mm")
-    pin_clearance: float = option(0.0, ge=0, doc="gap a pin keeps from the other links, mm")
+    pin_clearance: float | None = option(
+        None, ge=0, doc="gap a pin keeps from the other links beyond part.profile_tolerance, mm "
+                        "(null: the profile tolerance again, as the part may seat that far over)")
     check_pins: bool = option(True, doc="drop contacts whose pin would overlap the part")
     allowed_links: tuple[int, ...] | None = option(
         None, ge=1, min_items=1, doc="1-based links locators may touch (null: all)")
@@ -119,6 +122,9 @@ class SolveOptions(Options):
     tolerance_alpha: float = option(0.5, gt=0, lt=1, doc="intervals keep Q1 >= alpha * Q1_opt")
     load: LoadSpec | None = option(None, doc="external load {force, moment, hinge_moments} "
                                              "(null: worst case only)")
+    alternatives: int = option(3, ge=0, le=20, doc="ranked alternative designs reported besides "
+                                                   "the chosen one (each differs in at least "
+                                                   "two contacts)")
 
 
 @dataclass(frozen=True)
@@ -148,4 +154,24 @@ class PlateOptions(Options):
                                              "error (fit play + pin radius deviation), mm")
     min_tolerance: float = option(0.01, ge=0, doc="warn when a hole position tolerance is "
                                                   "below this, mm")
+    position_zone_required: float = option(
+        0.05, ge=0, le=10, doc="diameter of the ISO 1101 position zone the shop holds on a pin "
+                               "hole, mm (0: no requirement); the grasp is chosen to leave it")
+    min_web: float = option(2.0, ge=0, le=100, doc="least plate material between two holes, "
+                                                   "and between a pin hole and the clamp's holes, mm")
+    pad_room: float = option(1.0, ge=0, le=100, doc="least gap between the clamp's pad and any "
+                                                    "pin, mm")
+    tradeoff_zones: tuple[float, ...] = option(
+        (0.0, 0.02, 0.05, 0.1, 0.2), ge=0, le=10, min_items=1,
+        doc="zone diameters (mm) of the Q1 price table (the required zone is added)")
     pin: str = option("ISO 8734 - 6 m6 x 20", doc="dowel pin designation (bill of materials)")
+
+
+@dataclass(frozen=True)
+class PartOptions(Options):
+    """What the shop knows about the part itself (YAML ``part:``)."""
+
+    profile_tolerance: float = option(
+        0.1, ge=0, le=10, doc="how far the real outline may lie from the drawn one, mm "
+                              "(0.1: laser or waterjet cut)")
+    thickness: float = option(3.0, gt=0, le=1000, doc="part thickness, mm (pin lengths)")

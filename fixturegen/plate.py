@@ -40,7 +40,8 @@ from .options import PlateOptions
 from .result import Result
 
 __all__ = ["PlateOptions", "Hole", "Clamp", "ClampCandidate", "Plate", "compute_plate",
-           "with_plate", "preload", "rotation_matrix", "position_tolerances"]
+           "with_plate", "preload", "rotation_matrix", "position_tolerances", "hole_zones",
+           "zone_radii", "sensitivity"]
 
 _SECOND_ORDER = 0.5  # share of each interval the first-order analysis may use
 _H = 1e-3            # mm: finite-difference step along the outline at a contact
@@ -56,6 +57,8 @@ class Hole:
     diameter: float
     fit: str
     position_tolerance: float | None
+    position_zone: float | None = None  # ISO 1101 zone diameter, 2 x position_tolerance
+    limited_by: str | None = None  # the locator whose interval bounds this hole's zone
 
 
 @dataclass(frozen=True)
@@ -101,6 +104,15 @@ class Plate:
     options: PlateOptions
     candidates: tuple[ClampCandidate, ...] = ()
     warnings: tuple[str, ...] = field(default=())
+    position_zone_required: float = 0.0
+
+    @property
+    def min_zone(self) -> float | None:
+        """The smallest hole zone (diameter, mm); None without tolerances."""
+        zones = [h.position_zone for h in self.holes]
+        if not zones or any(z is None for z in zones):
+            return None
+        return float(min(zones))  # type: ignore[type-var]
 
     def to_plate(self, p) -> np.ndarray:
         """Drawing points ``(..., 2)`` in plate coordinates."""
@@ -128,10 +140,14 @@ class Plate:
             "origin": pt(self.origin), "rotation_deg": r(self.rotation_deg, 9),
             "size": pt(self.size), "thickness": r(self.thickness),
             "material": self.options.material, "margin": r(self.options.margin),
+            "position_zone_required": r(self.position_zone_required, 3),
             "holes": [{"id": h.id, "locator": h.locator, "center": pt(h.center),
                        "diameter": r(h.diameter), "fit": h.fit,
                        "position_tolerance": None if h.position_tolerance is None
-                       else r(h.position_tolerance, 3)} for h in self.holes],
+                       else r(h.position_tolerance, 3),
+                       "position_zone": None if h.position_zone is None
+                       else r(h.position_zone, 3),
+                       "limited_by": h.limited_by} for h in self.holes],
             "clamp": clamp,
             "clamp_candidates": [{"locator": c.locator, "fits": c.fits,
                                   "preload": None if c.preload is None else r(c.preload),
@@ -210,8 +226,10 @@ def _obstacles(result: Result) -> list[tuple[str, Any]]:
     return out
 
 
-def _clamp_fits(result: Result, i: int, env: np.ndarray, obstacles) -> str | None:
-    """None when the envelope is clear, else what it hits."""
+def _clamp_fits(result: Result, i: int, env: np.ndarray, obstacles, pad_room: float = 0.0
+                ) -> str | None:
+    """None when the envelope is clear, else what it hits: the body may touch
+    the part, but keeps ``pad_room`` from every other pin so the pad can move."""
     body = Polygon(env).buffer(-1e-6)  # touching is allowed, overlapping is not
     for name, geom in obstacles:
         if body.intersects(geom):
@@ -219,8 +237,11 @@ def _clamp_fits(result: Result, i: int, env: np.ndarray, obstacles) -> str | Non
     for j, lc in enumerate(result.locators):
         if j != i and lc.pin_center is not None:
             r = 0.5 * (lc.pin_diameter or result.options.pin_diameter)
-            if body.intersects(ShapelyPoint(lc.pin_center).buffer(r, quad_segs=32)):
+            pin = ShapelyPoint(lc.pin_center).buffer(r, quad_segs=32)
+            if body.intersects(pin):
                 return f"pin {lc.id}"
+            if pad_room > 0 and Polygon(env).distance(pin) < pad_room - 1e-9:
+                return f"pin {lc.id} (closer than plate.pad_room {pad_room:g} mm)"
     return None
 
 
@@ -255,7 +276,16 @@ def _contact_frames(result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]
 
 def position_tolerances(result: Result, clamp: int | None, fit_play: float = 0.0
                         ) -> list[float] | None:
-    """Radius (mm) per fixed locator within which its hole centre may lie.
+    """Radius (mm) per fixed locator within which its hole centre may lie
+    (see :func:`hole_zones`); None without certified intervals."""
+    zones = hole_zones(result, clamp, fit_play)
+    return None if zones is None else zones[0]
+
+
+def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0
+               ) -> tuple[list[float], list[int]] | None:
+    """Per fixed locator: the radius (mm) within which its hole centre may lie,
+    and the locator (index) whose interval bounds it.
 
     Moving fixed pin j by ``d_j`` moves the part (it stays on all fixed pins:
     ``W_F dq = (n_j . d_j)``) and so slides every contact i along its outline
@@ -268,32 +298,51 @@ def position_tolerances(result: Result, clamp: int | None, fit_play: float = 0.0
     """
     if any(lc.tolerance_mm is None for lc in result.locators):
         return None
-    k = len(result.locators)
-    fixed = [i for i in range(k) if i != clamp]
     W = result.wrenches()
     N = np.array([lc.normal for lc in result.locators])
     T, Wt, ratio = _contact_frames(result)
+    budget = _SECOND_ORDER * np.array([min(lc.tolerance_mm)  # type: ignore[arg-type]
+                                       for lc in result.locators])
+    return zone_radii(W, N, T, Wt, ratio, budget, clamp, fit_play)
+
+
+def sensitivity(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
+                ratio: np.ndarray, clamp: int) -> np.ndarray | None:
+    """``(k, m)``: how far (mm) contact i slides per mm that fixed pin j moves
+    (first order, worst direction; see :func:`hole_zones`), None when the
+    fixed wrenches are singular."""
+    k = len(W)
+    fixed = [i for i in range(k) if i != clamp]
+    try:
+        Winv = np.linalg.inv(W[fixed])  # dq = Winv @ (n_j . d_j)
+    except np.linalg.LinAlgError:
+        return None
+    # G[i, col] = -(wt_i . Winv[:, col]) n_j  (+ t_i when i is pin j)
+    coef = -(Wt @ Winv)  # (k, m)
+    G = coef[:, :, None] * N[fixed][None, :, :]
+    for col, j in enumerate(fixed):
+        G[j, col] += T[j]
+    return np.linalg.norm(G, axis=2) / np.maximum(ratio, 1e-9)[:, None]
+
+
+def zone_radii(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
+               ratio: np.ndarray, budget: np.ndarray, clamp: int | None, fit_play: float
+               ) -> tuple[list[float], list[int]]:
+    """The LP of :func:`hole_zones` on arrays: radii (rounded down to 0.001 mm,
+    the play taken off) and, per hole, the contact that bounds it."""
+    k = len(W)
     if clamp is None:
         # all pins fixed: the part is held by any m of them; the motion of the
         # rigid fixture is not defined by a pin error, so each contact is bounded
         # by its own pin alone (a pin moving tangentially slides its contact)
-        budget = np.array([min(lc.tolerance_mm) for lc in result.locators])  # type: ignore[arg-type]
-        e = _SECOND_ORDER * budget * np.maximum(ratio, 1e-9)
-        return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e]
-    WF = W[fixed]
-    try:
-        Winv = np.linalg.inv(WF)  # dq = Winv @ (n_j . d_j)
-    except np.linalg.LinAlgError:
-        return [0.0] * len(fixed)
-    A = np.zeros((k, len(fixed)))
-    for i in range(k):
-        for col, j in enumerate(fixed):
-            g = -(Wt[i] @ Winv[:, col]) * N[j]  # d(ds_i) / d(d_j), times ratio
-            if i == j:
-                g = g + T[i]
-            A[i, col] = np.linalg.norm(g) / max(ratio[i], 1e-9)
-    budget = _SECOND_ORDER * np.array([min(lc.tolerance_mm) for lc in result.locators])  # type: ignore[arg-type]
+        e = budget * np.maximum(ratio, 1e-9)
+        return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e], \
+            list(range(k))
+    fixed = [i for i in range(k) if i != clamp]
     nf = len(fixed)
+    A = sensitivity(W, N, T, Wt, ratio, clamp)
+    if A is None:
+        return [0.0] * nf, list(fixed)
     # variables e_1..e_nf, tau: maximise tau (+ a little of sum e) s.t. A e <= budget, e >= tau
     cost = np.concatenate([-1e-3 * np.ones(nf), [-1.0]])
     A_ub = np.vstack([np.hstack([A, np.zeros((k, 1))]),
@@ -301,7 +350,15 @@ def position_tolerances(result: Result, clamp: int | None, fit_play: float = 0.0
     b_ub = np.concatenate([budget, np.zeros(nf)])
     res = linprog(cost, A_ub=A_ub, b_ub=b_ub, bounds=[(0, None)] * (nf + 1), method="highs")
     e = res.x[:nf] if res.status == 0 else np.zeros(nf)
-    return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e]
+    # the contact that bounds hole col: among the rows the LP fills, the one
+    # this hole's motion takes the largest share of
+    used = A * e[None, :]
+    tight = (used.sum(axis=1) >= budget - 1e-9 - 1e-6 * np.abs(budget)) | (budget <= 0)
+    share = np.where(tight[:, None], used / np.maximum(budget, 1e-12)[:, None], -1.0)
+    share = np.where(tight[:, None] & (budget[:, None] <= 0), A, share)
+    limits = [int(np.argmax(share[:, col])) if tight.any() else int(np.argmax(A[:, col]))
+              for col in range(nf)]
+    return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e], limits
 
 
 def _bounds(R: np.ndarray, pts: np.ndarray, discs: np.ndarray, radii: np.ndarray):
@@ -344,6 +401,21 @@ def _rotation(opts: PlateOptions, pts: np.ndarray, discs: np.ndarray, radii: np.
     return best
 
 
+def _choose_clamp(result: Result, ok: list[int], solved: dict, opts: PlateOptions) -> int:
+    """The clamp among the locators with room for it: of those whose holes all
+    keep the required zone, the one with the smallest preload; when none
+    does, the one that leaves the largest smallest zone."""
+    def zone(i: int) -> float:
+        z = hole_zones(result, i, opts.fit_play)
+        return math.inf if z is None else 2.0 * min(z[0], default=math.inf)
+
+    zones = {i: zone(i) for i in ok}
+    meets = [i for i in ok if zones[i] >= opts.position_zone_required - 1e-9]
+    if meets:
+        return min(meets, key=lambda i: (solved[i][0], i))
+    return min(ok, key=lambda i: (-zones[i], solved[i][0], i))
+
+
 def compute_plate(result: Result, opts: PlateOptions | None = None) -> Plate | None:
     """The plate of a solved grasp (None when the grasp is not force closure)."""
     opts = opts or PlateOptions()
@@ -366,7 +438,7 @@ def compute_plate(result: Result, opts: PlateOptions | None = None) -> Plate | N
     for i, lc in enumerate(locs):
         pc = np.asarray(lc.pin_center if lc.pin_center is not None else lc.point, float)
         envs[i] = _envelope(pc, np.asarray(lc.normal, float), length, width)
-        blocked = _clamp_fits(result, i, envs[i], obstacles)
+        blocked = _clamp_fits(result, i, envs[i], obstacles, opts.pad_room)
         sol = preload(W, i, load)
         if sol is not None:
             solved[i] = sol
@@ -378,7 +450,7 @@ def compute_plate(result: Result, opts: PlateOptions | None = None) -> Plate | N
     elif opts.clamp == "auto":
         ok = [i for i, c in enumerate(cands) if c.fits and i in solved]
         if ok:
-            clamp = min(ok, key=lambda i: (solved[i][0], i))
+            clamp = _choose_clamp(result, ok, solved, opts)
         else:
             clamp = None
             warnings.append(f"no locator has room for a {length:g} x {width:g} mm clamp body "
@@ -414,20 +486,26 @@ def compute_plate(result: Result, opts: PlateOptions | None = None) -> Plate | N
     def to_plate(p) -> np.ndarray:
         return (np.asarray(p, float) - origin) @ R.T
 
-    tols = position_tolerances(result, clamp, opts.fit_play)
+    zones = hole_zones(result, clamp, opts.fit_play)
+    tols, limits = (None, None) if zones is None else zones
     fixed = [i for i in range(k) if i != clamp]
     holes = []
     for n_hole, i in enumerate(fixed):
         lc = locs[i]
         c = to_plate(discs[i])
         t = None if tols is None else tols[n_hole]
+        by = None if limits is None else locs[limits[n_hole]].id
         holes.append(Hole(f"H{n_hole + 1}", lc.id, (float(c[0]), float(c[1])),
-                          float(2 * radii[i]), opts.fit, t))
-        if t is not None and t < opts.min_tolerance:
-            minus, plus = lc.tolerance_mm or (0.0, 0.0)
-            warnings.append(f"hole H{n_hole + 1} ({lc.id}): position tolerance {t:.3f} mm is "
-                            f"below plate.min_tolerance {opts.min_tolerance:g} mm (certified "
-                            f"contact interval -{minus:g}/+{plus:g} mm)")
+                          float(2 * radii[i]), opts.fit, t,
+                          None if t is None else round(2.0 * t, 3), by))
+        if t is not None and (t < opts.min_tolerance
+                              or 2.0 * t < opts.position_zone_required - 1e-9):
+            lim = locs[limits[n_hole]] if limits is not None else lc
+            minus, plus = lim.tolerance_mm or (0.0, 0.0)
+            warnings.append(f"hole H{n_hole + 1} ({lc.id}): position zone {2 * t:.3f} mm is "
+                            f"below the required {opts.position_zone_required:g} mm "
+                            f"(plate.position_zone_required), limited by {lim.id}, whose "
+                            f"certified interval is -{minus:g}/+{plus:g} mm")
     if tols is None:
         warnings.append("no certified locator tolerances (solver.tolerances is off): hole "
                         "position tolerances are not given")
@@ -454,7 +532,8 @@ def compute_plate(result: Result, opts: PlateOptions | None = None) -> Plate | N
     return Plate(origin=(float(origin[0]), float(origin[1])), rotation_deg=float(rot),
                  size=(float(size[0]), float(size[1])), thickness=float(opts.thickness),
                  holes=tuple(holes), clamp=clamp_out, options=opts, candidates=tuple(cands),
-                 warnings=tuple(warnings))
+                 warnings=tuple(warnings),
+                 position_zone_required=float(opts.position_zone_required))
 
 
 def with_plate(result: Result, opts: PlateOptions | None = None) -> Result:

@@ -44,7 +44,9 @@ class Problem:
     c, rho, overrides : the frame (:func:`frame`); canon : the canonical frame
     the search computes in; candidates : the usable contacts, in the
     canonical order; filt : the rules that admitted them (the refinement and
-    the tolerances obey the same).
+    the tolerances obey the same); room : mm each contact of the search must
+    be free to slide either way under every rule, and each pair of pins to
+    spare (0 for the unconstrained search; see :mod:`fixturegen.buildable`).
     """
 
     part: Part
@@ -55,16 +57,18 @@ class Problem:
     canon: CanonicalFrame
     candidates: Candidates
     filt: CandidateFilter
+    room: float = 0.0
 
     @classmethod
-    def of(cls, part: Part, options: SolveOptions) -> Problem:
+    def of(cls, part: Part, options: SolveOptions, room: float = 0.0) -> Problem:
         """Frame the part and sample its candidates (the first two steps)."""
         c, rho, overrides = frame(part, options)
-        cand, filt = sample_candidates(part, options)
+        cand, filt = sample_candidates(part, options, room)
         canon = CanonicalFrame.of(cand.points, cand.link, c, rho) if len(cand) else \
             CanonicalFrame(np.asarray(c, float), float(rho), np.eye(2))
         cand = cand.take(canon.order(cand.points, cand.link))
-        return cls(part, options, np.asarray(c, float), float(rho), overrides, canon, cand, filt)
+        return cls(part, options, np.asarray(c, float), float(rho), overrides, canon, cand, filt,
+                   float(room))
 
     @property
     def k(self) -> int:
@@ -73,8 +77,19 @@ class Problem:
 
     @property
     def pin_dist(self) -> float:
-        """Smallest allowed distance between two pin centres."""
+        """Smallest allowed distance between two pin centres in the search:
+        the rule, plus the room of both pins."""
+        return self.rule_pin_dist + 2.0 * self.room
+
+    @property
+    def rule_pin_dist(self) -> float:
+        """Smallest allowed distance between two pin centres (the rule)."""
         return self.options.pin_diameter + self.options.min_pin_gap
+
+    @property
+    def rules(self) -> CandidateFilter:
+        """The rules themselves, without the room (tolerance intervals)."""
+        return self.filt.without_room()
 
     @property
     def sense(self) -> float:

@@ -55,6 +55,41 @@ class LoadCheck:
 
 
 @dataclass(frozen=True)
+class Buildable:
+    """Whether the design can be built to the shop's process, and if not why:
+    each reason names the rule and the contact that limit the part."""
+
+    ok: bool
+    reasons: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Alternative:
+    """Another design of the same part, ranked below the chosen one."""
+
+    locators: tuple[Locator, ...]
+    q1: float
+    min_zone: float | None
+    clamp: str | None
+    preload: float | None
+    buildable: bool
+
+
+def locator_json(lc: Locator) -> dict[str, Any]:
+    """One locator as ``result.json`` writes it."""
+    d: dict[str, Any] = {"id": lc.id, "link": lc.link, "point": _pt(lc.point, 9),
+                         "normal": _pt(lc.normal, 12)}
+    if lc.pin_center is not None:
+        d["pin_diameter"] = _r(lc.pin_diameter or 0.0)
+        d["pin_center"] = _pt(lc.pin_center)
+    if lc.tolerance_mm is not None:
+        d["tolerance_mm"] = [_r(lc.tolerance_mm[0], 3), _r(lc.tolerance_mm[1], 3)]
+    if lc.force is not None:
+        d["force"] = _r(lc.force)
+    return d
+
+
+@dataclass(frozen=True)
 class Result:
     """A solved part: the grasp, its quality and how the search went."""
 
@@ -78,6 +113,9 @@ class Result:
     tolerance_alpha: float | None = None
     load_check: LoadCheck | None = None
     plate: Plate | None = None
+    buildable: Buildable | None = None
+    tradeoff: tuple[tuple[float, float], ...] = ()  # (zone diameter mm, best Q1 leaving it)
+    alternatives: tuple[Alternative, ...] = ()
 
     @property
     def seed(self) -> int:
@@ -105,18 +143,7 @@ class Result:
     def to_json(self) -> dict[str, Any]:
         """The ``result.json`` document of docs/result-json.md (plus extensions)."""
         part = self.part
-        locs = []
-        for lc in self.locators:
-            d: dict[str, Any] = {"id": lc.id, "link": lc.link, "point": _pt(lc.point, 9),
-                                 "normal": _pt(lc.normal, 12)}
-            if lc.pin_center is not None:
-                d["pin_diameter"] = _r(lc.pin_diameter or 0.0)
-                d["pin_center"] = _pt(lc.pin_center)
-            if lc.tolerance_mm is not None:
-                d["tolerance_mm"] = [_r(lc.tolerance_mm[0], 3), _r(lc.tolerance_mm[1], 3)]
-            if lc.force is not None:
-                d["force"] = _r(lc.force)
-            locs.append(d)
+        locs = [locator_json(lc) for lc in self.locators]
         doc: dict[str, Any] = {
             "schema": SCHEMA,
             "source": part.source or part.name,
@@ -154,6 +181,16 @@ class Result:
                                  "max_locator": chk.max_locator, "worst_case": chk.worst_case}
         if self.plate is not None:
             doc["plate"] = self.plate.to_json()
+        if self.buildable is not None:
+            doc["buildable"] = {"ok": self.buildable.ok, "reasons": list(self.buildable.reasons)}
+        if self.tradeoff:
+            doc["tradeoff"] = [{"zone": _r(z, 3), "q1": _r(q, 9)} for z, q in self.tradeoff]
+        if self.buildable is not None:
+            doc["alternatives"] = [
+                {"locators": [locator_json(lc) for lc in a.locators], "q1": _r(a.q1, 9),
+                 "min_zone": None if a.min_zone is None else _r(a.min_zone, 3),
+                 "clamp": a.clamp, "preload": None if a.preload is None else _r(a.preload),
+                 "buildable": a.buildable} for a in self.alternatives]
         if part.warnings:
             doc["warnings"] = list(part.warnings)
             doc["import"] = {"warnings": list(part.warnings)}

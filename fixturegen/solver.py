@@ -17,29 +17,149 @@ from .fixture import finish
 from .kernels import pins_close
 from .mechanics import fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
-from .options import SolveOptions
+from .buildable import ROOM_TRIES, Process, check, first_room, meets, next_room, tradeoff_rows
+from .options import PartOptions, PlateOptions, SolveOptions
+from .plate import with_plate
 from .problem import Problem, frame
 from .refine import refine
-from .result import Locator, Result
+from .result import Alternative, Locator, Result
 from .search import Pool, SearchResult, default_search, initial_grasp, paper_search
 from .tolerances import BETTER_REL, FC_EPS, QHULL_AGREE_REL
 
 __all__ = ["solve", "frame", "certify", "search", "assemble"]
 
 
-def solve(part: Part, options: SolveOptions | None = None) -> Result:
-    """Find k = n + 3 frictionless locators with the largest Ferrari-Canny Q1.
+def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions | None = None,
+          part_options: PartOptions | None = None) -> Result:
+    """Find k = n + 3 frictionless locators with the largest Ferrari-Canny Q1
+    among the grasps that can be built to the process (``plate``,
+    ``part_options``), and the plate that holds them.
+
+    The search runs first on the rules alone; when its plate leaves a hole
+    below ``plate.position_zone_required`` it runs again with slide room
+    (:mod:`fixturegen.buildable`) until the certified zones meet it. The
+    result says whether they do (``buildable``), what other zones would
+    cost (``tradeoff``) and the next best designs (``alternatives``).
 
     Raises :class:`NoForceClosure` with an LP certificate when no grasp of the
     candidates can be force closure.
     """
-    options = options or SolveOptions()
+    options = _checked(options, SolveOptions, "options") or SolveOptions()
+    plate = _checked(plate, PlateOptions, "plate") or PlateOptions()
+    part_options = _checked(part_options, PartOptions, "part_options") or PartOptions()
     t0 = time.perf_counter()
-    problem = Problem.of(part, options)  # frame, sample, canonical order
+    process = Process.of(plate, part_options)
+    rules = process.rules(options)
+    problem = Problem.of(part, rules)  # frame, sample, canonical order
     pool = certify(problem)
+    first = _design(problem, pool, t0, plate)
+    designs = [first]
+    if options.strategy != "paper" and process.zone > 0 and first[0].plate is not None \
+            and not meets(first[0], process) and first[0].plate.min_zone is not None:
+        room = first_room(first[0], process)
+        for _ in range(ROOM_TRIES):
+            try:
+                roomy = Problem.of(part, rules, room)
+                designs.append(_design(roomy, certify(roomy), t0, plate))
+            except SolverError:
+                break  # the room leaves no force-closure grasp found: it only grows from here
+            if meets(designs[-1][0], process):
+                break
+            room = next_room(room, designs[-1][0], process)
+    result, found, chosen_problem = _pick(designs, process)
+    alts = _alternatives(chosen_problem, found, result, plate, options.alternatives)
+    certified = [(d[0].plate.min_zone if d[0].plate else None, d[0].quality_final)
+                 for d in designs] + [(a.min_zone, a.q1) for a in alts]
+    rows = tradeoff_rows(certified, list(plate.tradeoff_zones),
+                         (process.zone, result.quality_final))
+    return replace(result, buildable=check(result, process, rules), tradeoff=rows,
+                   alternatives=alts, seconds=time.perf_counter() - t0)
+
+
+def _checked(value, kind: type, name: str):
+    """``value`` when it is a ``kind`` or None; a TypeError naming it otherwise."""
+    if value is not None and not isinstance(value, kind):
+        raise TypeError(f"solve(): {name} must be a {kind.__name__} (or None), not "
+                        f"{type(value).__name__}; build one with {kind.__name__}(...)"
+                        f".with_changes(...)")
+    return value
+
+
+def _design(problem: Problem, pool: Pool, t0: float, plate: PlateOptions
+            ) -> tuple[Result, SearchResult, Problem]:
+    """Search, assemble, finish (tolerances, load check) and plate one problem."""
     chosen, found = search(problem, pool, t0)  # refinement included
-    result = assemble(problem, chosen, found, time.perf_counter() - t0)
-    return finish(result, problem)  # tolerances and the load check
+    result = finish(assemble(problem, chosen, found, time.perf_counter() - t0), problem)
+    return with_plate(result, plate), found, problem
+
+
+def _pick(designs: list[tuple[Result, SearchResult, Problem]], process: Process
+          ) -> tuple[Result, SearchResult, Problem]:
+    """The best Q1 among the designs that meet the zone; when none does, the
+    one that comes closest (the largest smallest zone), best Q1 on a tie."""
+    good = [d for d in designs if meets(d[0], process)]
+    if good:
+        return max(good, key=lambda d: d[0].quality_final)
+
+    def zone(d) -> float:
+        z = d[0].plate.min_zone if d[0].plate is not None else None
+        return -1.0 if z is None else z
+
+    return max(designs, key=lambda d: (zone(d), d[0].quality_final))
+
+
+def _alternatives(problem: Problem, found: SearchResult, result: Result, plate: PlateOptions,
+                  count: int) -> tuple[Alternative, ...]:
+    """The next best distinct designs of the chosen search (each differs from
+    the chosen one and from each other in at least two contacts), certified
+    like the chosen one: tolerances, plate, zones."""
+    if count <= 0 or not result.force_closure:
+        return ()
+    cand = problem.candidates
+    near = _NEAR_SPACINGS * problem.filt.spacing
+    taken = [_contact_keys(result.locators)]
+    out: list[Alternative] = []
+    for idx, _q, hist in found.optima:
+        if len(out) >= count:
+            break
+        chosen = cand.take(np.asarray(idx))
+        keys = np.column_stack([chosen.link, chosen.loop, chosen.s])
+        if any(_shared(keys, t, near) > len(keys) - 2 for t in taken):
+            continue
+        sr = SearchResult(np.asarray(idx), found.quality_initial, float(_q), tuple(hist),
+                          len(hist) - 1, 0)
+        try:
+            alt = with_plate(finish(assemble(problem, chosen, sr, 0.0), problem), plate)
+        except (NoForceClosure, SolverError):
+            continue
+        if not alt.force_closure:
+            continue
+        taken.append(_contact_keys(alt.locators))
+        p = alt.plate
+        out.append(Alternative(
+            locators=alt.locators, q1=alt.quality_final,
+            min_zone=None if p is None else p.min_zone,
+            clamp=None if p is None or p.clamp is None else p.clamp.locator,
+            preload=None if p is None or p.clamp is None else p.clamp.preload,
+            buildable=p is not None and p.min_zone is not None
+            and p.min_zone >= plate.position_zone_required - 1e-9))
+    return tuple(out)
+
+
+_NEAR_SPACINGS = 8.0  # contacts this many candidate spacings apart count as the same
+
+
+def _contact_keys(locators) -> np.ndarray:
+    return np.array([(lc.link - 1, lc.loop, lc.s) for lc in locators], float)
+
+
+def _shared(a: np.ndarray, b: np.ndarray, near: float) -> int:
+    """How many contacts of ``a`` have a contact of ``b`` on the same loop
+    within ``near`` mm (arclength, not wrapped: a seam only makes two
+    designs count as more distinct)."""
+    same = (a[:, None, 0] == b[None, :, 0]) & (a[:, None, 1] == b[None, :, 1]) \
+        & (np.abs(a[:, None, 2] - b[None, :, 2]) <= near)
+    return int(same.any(axis=1).sum())
 
 
 def certify(problem: Problem) -> Pool:
@@ -157,12 +277,12 @@ def assemble(problem: Problem, chosen: Candidates, found: SearchResult,
         raise NoForceClosure(f"internal check failed: closed-form Q1 {q_closed} != Qhull {q_hull}")
     q_inf = qinf(Wk)
     centres = chosen.pin_centers(options.pin_diameter)
-    close = np.argwhere(np.triu(pins_close(centres, centres, problem.pin_dist), 1))
+    close = np.argwhere(np.triu(pins_close(centres, centres, problem.rule_pin_dist), 1))
     if len(close):  # every stage keeps the spacing by this test: a defect, never a result
         a, b = (int(x) for x in close[0])
         raise SolverError(f"internal check failed: pins {a + 1} and {b + 1} are "
                           f"{np.linalg.norm(centres[a] - centres[b]):.3g} mm apart, closer "
-                          f"than the spacing of {problem.pin_dist:.3g} mm")
+                          f"than the spacing of {problem.rule_pin_dist:.3g} mm")
     locators = tuple(
         Locator(id=f"L{i + 1}", link=int(chosen.link[i]) + 1,
                 point=(float(chosen.points[i, 0]), float(chosen.points[i, 1])),

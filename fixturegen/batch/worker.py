@@ -194,14 +194,14 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
                       ) -> Outcome:
     """Solve one imported part and render its reports; never raises."""
     try:
-        from ..plate import with_plate
         from ..plugins import reporters
         from ..reporters import ReportContext
         from ..solver import solve
 
         t_part = time.perf_counter()
         _check_links(job, part.n)
-        result = with_plate(solve(part, job.settings.solve_options), job.settings.plate)
+        st = job.settings
+        result = solve(part, st.solve_options, st.plate, st.part)
         ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
         files: list[tuple[str, bytes]] = []
         json_file: tuple[str, bytes] | None = None

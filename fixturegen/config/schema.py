@@ -35,7 +35,7 @@ from pydantic import (
 
 from .. import limits
 from ..declare import SIMPLE_POLYGON, OptionSpec, hints_of, plain_polygon, spec_of
-from ..options import ImportSettings, PlateOptions, SolveOptions
+from ..options import ImportSettings, PartOptions, PlateOptions, SolveOptions
 from .settings import DEFAULT_FORMATS
 
 __all__ = ["PartFields", "RunSchema", "ReportSection", "Executor", "Override", "PART_KEYS",
@@ -108,7 +108,8 @@ def _lists(value: Any) -> Any:
 
 
 _MODELS: dict[type, type[BaseModel]] = {}
-_SECTION_NAMES = {SolveOptions: "SolverSection", PlateOptions: "PlateSection"}
+_SECTION_NAMES = {SolveOptions: "SolverSection", PlateOptions: "PlateSection",
+                  PartOptions: "PartSection"}
 
 
 def section_model(cls: type) -> type[BaseModel]:
@@ -123,7 +124,7 @@ def section_model(cls: type) -> type[BaseModel]:
 
 def _part_fields() -> type[BaseModel]:
     """What may differ from part to part: ImportSettings (its ``section`` fields
-    grouped, e.g. ``layers``), then ``solver`` and ``plate``."""
+    grouped, e.g. ``layers``), then ``solver``, ``plate`` and ``part``."""
     keys: dict[str, Any] = {}
     groups: dict[str, dict[str, Any]] = {}
     for f in dataclasses.fields(ImportSettings):
@@ -143,6 +144,9 @@ def _part_fields() -> type[BaseModel]:
     solver, plate = section_model(SolveOptions), section_model(PlateOptions)
     keys["solver"] = (solver, Field(solver(), description="search options"))
     keys["plate"] = (plate, Field(plate(), description="fixture plate (docs/plate.md)"))
+    part = section_model(PartOptions)
+    keys["part"] = (part, Field(part(), description="the part as made: profile tolerance, "
+                                                    "thickness"))
     return create_model("PartFields", __base__=_Model,  # type: ignore[call-overload]
                         __doc__="What may differ from part to part (the top level and each "
                                 "override).", **keys)

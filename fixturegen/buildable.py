@@ -1,0 +1,225 @@
+"""Buildable to tolerance: the shop's process as rules of the search, and the check.
+
+Q1 is a max-min, so an unconstrained optimum sits on its constraints: a pin at
+exactly the smallest gap, a contact at the end of the stretch where its pin
+fits. Such a contact cannot move one way, its tolerance interval is zero on
+that side, and every plate hole coupled to it through the clamp gets a zero
+position zone. A plate like that cannot be drilled.
+
+So the process inputs become rules of the search itself:
+
+- the rules every stage obeys (:meth:`Process.rules`): a pin keeps the
+  profile tolerance plus the clearance from every link it does not touch,
+  and two pins keep the web plus the required zone between their holes;
+- the room (:class:`~fixturegen.problem.Problem` ``room``): when the
+  unconstrained optimum leaves a hole below the required zone, the search
+  runs again on rules eroded by a slide room along the outline (every rule
+  must hold within the room of a contact) and with pins that far further
+  apart. The room is sized from the first-order sensitivity of the contacts
+  to the pins (:func:`~fixturegen.plate.sensitivity`) and grown until the
+  certified zones meet the requirement. One filter carries it, so the
+  discrete search, the exact polish and both refinements share it;
+- the check (:func:`check`): the certified zones of the chosen plate, the
+  clearance to other links and the webs, measured on the final design.
+
+Pure geometry: no DXF, PDF or YAML here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+import shapely
+
+from .options import PartOptions, PlateOptions, SolveOptions
+from .result import Buildable, Result
+
+__all__ = ["Process", "ROOM_TRIES", "check", "first_room", "meets", "next_room", "tradeoff_rows"]
+
+#: at most this many searches with room after the unconstrained one
+ROOM_TRIES = 3
+_CLEAR_EPS = 1e-6  # mm: measuring slack of the clearance check
+
+
+@dataclass(frozen=True)
+class Process:
+    """What the shop can hold: the inputs that decide whether a plate is buildable.
+
+    profile_tolerance : how far the real outline may lie from the drawn one;
+    zone : the position zone (diameter) the shop holds on a pin hole;
+    fit_play : pin displacement in its hole besides the position error;
+    min_web : least plate material between two holes; pad_room : least gap
+    between the clamp pad and any pin.
+    """
+
+    profile_tolerance: float = 0.1
+    zone: float = 0.05
+    fit_play: float = 0.01
+    min_web: float = 2.0
+    pad_room: float = 1.0
+
+    @classmethod
+    def of(cls, plate: PlateOptions | None, part: PartOptions | None) -> Process:
+        plate = plate or PlateOptions()
+        part = part or PartOptions()
+        return cls(part.profile_tolerance, plate.position_zone_required, plate.fit_play,
+                   plate.min_web, plate.pad_room)
+
+    def clearance(self, options: SolveOptions) -> float:
+        """Gap a pin keeps from every link it does not touch: the profile
+        tolerance (that link may bulge by it) plus the clearance, which by
+        default is the profile tolerance again (the part seats on its real
+        outline, which may lie that far inside the drawn one, so the whole
+        part can shift that much towards the pin)."""
+        extra = options.pin_clearance
+        return self.profile_tolerance + (self.profile_tolerance if extra is None else extra)
+
+    def pin_gap(self, options: SolveOptions) -> float:
+        """Gap between two pins: the web between their holes, plus the zone
+        each may be drilled off by (half of it per hole)."""
+        return max(options.min_pin_gap, self.min_web + self.zone)
+
+    def rules(self, options: SolveOptions) -> SolveOptions:
+        """The options every stage of the solve obeys (candidates, refinement,
+        tolerance intervals, the pin spacing), with the process folded in."""
+        return replace(options, pin_clearance=self.clearance(options),
+                       min_pin_gap=self.pin_gap(options))
+
+    @property
+    def hole_error(self) -> float:
+        """Radius (mm) a pin centre may be off: half the zone plus the play."""
+        return 0.5 * self.zone + self.fit_play
+
+
+def first_room(result: Result, process: Process) -> float:
+    """Slide room (mm) a search should keep so that the zones may meet the
+    requirement, from the design found without room.
+
+    A hole zone of radius e needs every contact i to have ``2 e sum_j A_ij``
+    of interval on each side (the LP of :func:`~fixturegen.plate.hole_zones`
+    uses half of each interval). The sensitivity A of the design at hand is
+    the guess: its median row, as the rows of the next design differ.
+    """
+    rows = _row_sums(result)
+    s = float(np.median(rows)) if rows is not None and len(rows) else 4.0
+    return max(2.0 * process.hole_error * max(s, 1.0), 2.0 * process.hole_error)
+
+
+def next_room(room: float, result: Result, process: Process) -> float:
+    """A larger room after a search whose design still left a hole short."""
+    plate = result.plate
+    got = plate.min_zone if plate is not None else None
+    if got is None or got <= 0:
+        return room * 2.5
+    return room * min(3.0, max(1.5, 1.15 * process.zone / got))
+
+
+def _row_sums(result: Result) -> np.ndarray | None:
+    from .plate import _contact_frames, sensitivity  # noqa: PLC0415 - plate imports result
+
+    plate = result.plate
+    if plate is None or plate.clamp is None:
+        return None
+    ids = [lc.id for lc in result.locators]
+    clamp = ids.index(plate.clamp.locator)
+    N = np.array([lc.normal for lc in result.locators])
+    T, Wt, ratio = _contact_frames(result)
+    A = sensitivity(result.wrenches(), N, T, Wt, ratio, clamp)
+    return None if A is None else A.sum(axis=1)
+
+
+def meets(result: Result, process: Process) -> bool:
+    """Do the certified hole zones of the design's plate meet the requirement?"""
+    plate = result.plate
+    if plate is None:
+        return False
+    z = plate.min_zone
+    return z is not None and z >= process.zone - 1e-9
+
+
+def check(result: Result, process: Process, rules: SolveOptions) -> Buildable:
+    """The final design measured against the process: certified hole zones,
+    pins clear of the links they do not touch, webs between holes, and a
+    clamp. Each reason names the rule and the contact that limit the part."""
+    reasons: list[str] = []
+    plate = result.plate
+    if not result.force_closure or plate is None:
+        return Buildable(False, ("no force-closure grasp: no plate",))
+    by_id = {lc.id: lc for lc in result.locators}
+    for h in plate.holes:
+        if h.position_zone is None:
+            reasons.append(f"{h.id} ({h.locator}): no certified position zone "
+                           "(solver.tolerances is off)")
+        elif h.position_zone < process.zone - 1e-9:
+            lim = by_id.get(h.limited_by or h.locator, by_id[h.locator])
+            minus, plus = lim.tolerance_mm or (0.0, 0.0)
+            reasons.append(f"{h.id} ({h.locator}): position zone {h.position_zone:.3f} mm < "
+                           f"required {process.zone:g} mm, limited by {lim.id} "
+                           f"(certified interval -{minus:.3f}/+{plus:.3f} mm)")
+    if plate.clamp is None:
+        reasons.append("no locator has room for the clamp: every locator is a fixed pin")
+    reasons += _clearances(result, process, rules)
+    reasons += _webs(result, process)
+    return Buildable(not reasons, tuple(reasons))
+
+
+def _clearances(result: Result, process: Process, rules: SolveOptions) -> list[str]:
+    need = process.profile_tolerance
+    out = []
+    polys = [lk.polygon for lk in result.part.links]
+    for lc in result.locators:
+        if lc.pin_center is None:
+            continue
+        r = 0.5 * (lc.pin_diameter or 0.0)
+        pin = shapely.Point(lc.pin_center)
+        for i, poly in enumerate(polys):
+            if i == lc.link - 1:
+                continue
+            gap = float(poly.distance(pin)) - r
+            if gap < need - _CLEAR_EPS:
+                out.append(f"{lc.id}: pin {gap:.3f} mm from link {i + 1}, less than "
+                           f"part.profile_tolerance {need:g} mm")
+    return out
+
+
+def _webs(result: Result, process: Process) -> list[str]:
+    out = []
+    locs = [lc for lc in result.locators if lc.pin_center is not None]
+    for a in range(len(locs)):
+        for b in range(a + 1, len(locs)):
+            la, lb = locs[a], locs[b]
+            d = math.dist(la.pin_center, lb.pin_center)  # type: ignore[arg-type]
+            web = d - 0.5 * ((la.pin_diameter or 0.0) + (lb.pin_diameter or 0.0)) - process.zone
+            if web < process.min_web - 1e-6:
+                out.append(f"{la.id}/{lb.id}: web {web:.3f} mm between their holes (a zone "
+                           f"{process.zone:g} mm off), less than plate.min_web "
+                           f"{process.min_web:g} mm")
+    return out
+
+
+def tradeoff_rows(designs: list[tuple[float | None, float]], zones: list[float],
+                  final: tuple[float, float]) -> tuple[tuple[float, float], ...]:
+    """``(zone, q1)`` rows: the best Q1 among the certified designs whose
+    smallest zone is at least ``zone`` (0 when none is), never rising with
+    the zone; the row at the required zone is the chosen design's Q1.
+
+    designs : (smallest zone or None, Q1) of every design certified on the
+    way; final : (required zone, Q1 of the chosen design).
+    """
+    req, q_final = final
+    rows = []
+    for z in sorted(set(zones) | {req}):
+        if abs(z - req) < 1e-12:
+            rows.append((z, q_final))
+            continue
+        qs = [q for mz, q in designs if (mz if mz is not None else 0.0) >= z - 1e-9]
+        if z <= req:
+            qs.append(q_final)  # the chosen design leaves at least the required zone
+        rows.append((z, max(qs, default=0.0)))
+    # never rising with the zone (a design that leaves more also leaves less)
+    out: list[tuple[float, float]] = []
+    for z, q in reversed(rows):
+        out.append((z, max(q, out[-1][1]) if out else q))
+    return tuple(reversed(out))
