@@ -157,12 +157,18 @@ def check(result: Result, process: Process, rules: SolveOptions) -> Buildable:
             minus, plus = lim.tolerance_mm or (0.0, 0.0)
             reasons.append(f"{h.id} ({h.locator}): position zone {h.position_zone:.3f} mm < "
                            f"required {process.zone:g} mm, limited by {lim.id} "
-                           f"(certified interval -{minus:.3f}/+{plus:.3f} mm)")
+                           f"(certified interval -{minus:.3f}/+{plus:.3f} mm{_ends(lim)})")
     if plate.clamp is None:
         reasons.append("no locator has room for the clamp: every locator is a fixed pin")
     reasons += _clearances(result, process, rules)
     reasons += _webs(result, process)
     return Buildable(not reasons, tuple(reasons))
+
+
+def _ends(lc) -> str:
+    if lc.interval_ends is None:
+        return ""
+    return f"; it ends at: {lc.interval_ends[0]} / {lc.interval_ends[1]}"
 
 
 def _clearances(result: Result, process: Process, rules: SolveOptions) -> list[str]:

@@ -157,8 +157,9 @@ class PlateOptions(Options):
     position_zone_required: float = option(
         0.05, ge=0, le=10, doc="diameter of the ISO 1101 position zone the shop holds on a pin "
                                "hole, mm (0: no requirement); the grasp is chosen to leave it")
-    min_web: float = option(2.0, ge=0, le=100, doc="least plate material between two holes, "
-                                                   "and between a pin hole and the clamp's holes, mm")
+    min_web: float = option(2.0, ge=0, le=100,
+                            doc="least plate material between two holes, and between a pin "
+                                "hole and the clamp's holes, mm")
     pad_room: float = option(1.0, ge=0, le=100, doc="least gap between the clamp's pad and any "
                                                     "pin, mm")
     tradeoff_zones: tuple[float, ...] = option(

@@ -401,6 +401,14 @@ def _rotation(opts: PlateOptions, pts: np.ndarray, discs: np.ndarray, radii: np.
     return best
 
 
+def _ends(lc) -> str:
+    """What ends a locator's interval on its shorter side, for the messages."""
+    if lc.interval_ends is None or lc.tolerance_mm is None:
+        return ""
+    side = 0 if lc.tolerance_mm[0] <= lc.tolerance_mm[1] else 1
+    return f" ({'-' if side == 0 else '+'} end: {lc.interval_ends[side]})"
+
+
 def _choose_clamp(result: Result, ok: list[int], solved: dict, opts: PlateOptions) -> int:
     """The clamp among the locators with room for it: of those whose holes all
     keep the required zone, the one with the smallest preload; when none
@@ -505,7 +513,7 @@ def compute_plate(result: Result, opts: PlateOptions | None = None) -> Plate | N
             warnings.append(f"hole H{n_hole + 1} ({lc.id}): position zone {2 * t:.3f} mm is "
                             f"below the required {opts.position_zone_required:g} mm "
                             f"(plate.position_zone_required), limited by {lim.id}, whose "
-                            f"certified interval is -{minus:g}/+{plus:g} mm")
+                            f"certified interval is -{minus:g}/+{plus:g} mm{_ends(lim)}")
     if tols is None:
         warnings.append("no certified locator tolerances (solver.tolerances is off): hole "
                         "position tolerances are not given")

@@ -41,6 +41,7 @@ class Locator:
     pin_center: tuple[float, float] | None = None
     tolerance_mm: tuple[float, float] | None = None
     force: float | None = None
+    interval_ends: tuple[str, str] | None = None  # what ends the interval back and forth
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,8 @@ def locator_json(lc: Locator) -> dict[str, Any]:
         d["pin_center"] = _pt(lc.pin_center)
     if lc.tolerance_mm is not None:
         d["tolerance_mm"] = [_r(lc.tolerance_mm[0], 3), _r(lc.tolerance_mm[1], 3)]
+    if lc.interval_ends is not None:
+        d["tolerance_ends"] = list(lc.interval_ends)
     if lc.force is not None:
         d["force"] = _r(lc.force)
     return d

@@ -11,13 +11,13 @@ from dataclasses import replace
 
 import numpy as np
 
+from .buildable import ROOM_TRIES, Process, check, first_room, meets, next_room, tradeoff_rows
 from .candidates import Candidates
 from .errors import NoForceClosure, SolverError
 from .fixture import finish
 from .kernels import pins_close
 from .mechanics import fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
-from .buildable import ROOM_TRIES, Process, check, first_room, meets, next_room, tradeoff_rows
 from .options import PartOptions, PlateOptions, SolveOptions
 from .plate import with_plate
 from .problem import Problem, frame

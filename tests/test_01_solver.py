@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
 from fixturegen import NoForceClosure, SolveOptions, solve
-from fixturegen.options import PartOptions
 from fixturegen.candidates import sample_candidates
+from fixturegen.options import PartOptions
 from fixturegen.testing import bar_chain, disc_on_hinge, plate_with_hole, random_chain
 
 PARTS = {

@@ -23,6 +23,7 @@ from shapely.ops import polylabel
 from ..atomic import atomic_path
 from ..result import Result
 from . import ReportContext
+from ._buildable_page import buildable_page
 from ._draw import (
     Scene,
     arrow,
@@ -68,6 +69,9 @@ class PdfReporter:
             story += [PageBreak()] + _second_page(result, context, doc.width)
             if result.plate is not None:
                 story += [PageBreak()] + plate_page(result, doc.width, doc.height)
+            extra = buildable_page(result, doc.width)
+            if extra:
+                story += [PageBreak()] + extra
             paint = footer_painter(_footer_text(result, context))
             doc.build(story, onFirstPage=paint, onLaterPages=paint)
 
