@@ -129,11 +129,13 @@ class CandidateFilter:
         ok = self.base_mask(c)
         if self.room <= 0.0 or not ok.any():
             return ok
-        q = max(2, math.ceil(self.room / self.spacing))
+        # the room steers the search only (the certified intervals decide), so
+        # four probes each way are enough: a rule that fails on a stretch shorter
+        # than half the room between them is caught by the certificate instead
         sel = np.nonzero(ok)[0]
-        for off in self.room * np.linspace(-1.0, 1.0, 2 * q + 1):
-            if off == 0.0 or not len(sel):
-                continue
+        for off in self.room * np.array([-1.0, 1.0, -0.5, 0.5]):
+            if not len(sel):
+                break
             good = self.base_mask(shifted(self.part, c.take(sel), off))
             sel = sel[good]
         out = np.zeros(len(c), bool)

@@ -258,6 +258,9 @@ def _cmd_solve(args, out) -> int:
             files = ", ".join(str(out_dir / n) for n, _ in sub.files)
             print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
                   f"{sub.links} links; wrote {files}", file=out)
+        if sub.ok and sub.buildable is False:
+            print(f"{label}: not buildable to the process: {'; '.join(sub.not_buildable)}",
+                  file=sys.stderr)
     return status
 
 

@@ -79,7 +79,9 @@ def _feasible_intervals(filt: CandidateFilter, cur: Candidates) -> np.ndarray:
     around each contact, sampled for all contacts in one filter pass."""
     u = np.linspace(-_REACH, _REACH, _SAMPLES)
     k = len(cur)
-    ok = filt.mask(_contacts(filt, cur, np.repeat(u[:, None], k, axis=1))).reshape(_SAMPLES, k)
+    rules = filt.without_room()  # the room is taken off the stretch below, in one pass
+    ok = rules.mask(_contacts(filt, cur, np.repeat(u[:, None], k, axis=1))).reshape(_SAMPLES, k)
+    room = filt.room / filt.spacing
     mid = _SAMPLES // 2
     ok[mid] = True  # the contacts themselves were admitted by the same filter
     out = np.empty((k, 2))
@@ -89,8 +91,8 @@ def _feasible_intervals(filt: CandidateFilter, cur: Candidates) -> np.ndarray:
         lo = below[-1] + 1 if len(below) else 0
         hi = above[0] - 1 if len(above) else _SAMPLES - 1
         # a stretch that ends before the reach ends at a rule: keep off that end
-        a = float(u[lo]) + (_EDGE if lo > 0 else 0.0)
-        b = float(u[hi]) - (_EDGE if hi < _SAMPLES - 1 else 0.0)
+        a = float(u[lo]) + (_EDGE + room if lo > 0 else 0.0)
+        b = float(u[hi]) - (_EDGE + room if hi < _SAMPLES - 1 else 0.0)
         out[i] = min(a, 0.0), max(b, 0.0)
     return out
 
@@ -366,12 +368,16 @@ def grid_refine(problem: Problem, chosen: Candidates, q: float,
     iterations = 0
     step = filt.spacing
     offsets = np.linspace(-1.0, 1.0, 17)
+    k = len(current)
     for _ in range(4):
-        local = [filt.at(int(current.link[i]), int(current.loop[i]),
-                         current.s[i] + step * offsets) for i in range(len(current))]
+        # every contact's fine grid in one filter pass, then contact by contact
+        grid = _contacts(filt, current, np.repeat(offsets[:, None] * step / filt.spacing, k,
+                                                  axis=1))
+        ok = filt.mask(grid).reshape(len(offsets), k)
+        order = np.concatenate([np.nonzero(ok[:, i])[0] * k + i for i in range(k)])
         # the current contacts first, the local ones in the canonical order
         # (a mirrored outline runs the other way)
-        tail = Candidates.concat(local)
+        tail = grid.take(order)
         pool_c = Candidates.concat([current, tail.take(problem.order(tail))])
         sel, q_new, it = best_improvement(problem.pool(pool_c), np.arange(len(current)),
                                           problem.options.max_iterations, history)

@@ -22,7 +22,7 @@ hinge_source: layer
 # ---------------------------------------------------------------- search
 solver:
   pin_diameter: 6.0      # the dowel pins' diameter, mm
-  pin_clearance: 0.5     # gap a pin keeps from every link it does not touch, mm
+  pin_clearance: 0.5     # gap a pin keeps from every link it does not touch, beyond part.profile_tolerance, mm
   min_pin_gap: 4.0       # room between two pins for drilling and reaming, mm
   tolerances: true       # certified locator tolerances (the hole tolerances come from them)
   # the load the fixture must hold while the part is worked on: force [fx, fy]

@@ -71,6 +71,8 @@ class Outcome:
     preload: float | None = None
     part: int | None = None  # k of ``{stem}-{k}`` for one part of a sheet (parts: each)
     parts: tuple[Outcome, ...] = ()  # a sheet read with parts: each: one per part
+    buildable: bool | None = None  # the design meets the process (docs/plate.md)
+    not_buildable: tuple[str, ...] = ()  # why not: rule and contact per reason
 
 
 Work = Callable[[Job], Outcome]

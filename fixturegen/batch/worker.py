@@ -224,7 +224,10 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
                        quality=float(result.quality_final), input_sha256=sha,
                        result=result if job.want_result else None,
                        clamp=clamp.locator if clamp else None,
-                       preload=round(clamp.preload, 6) if clamp else None)
+                       preload=round(clamp.preload, 6) if clamp else None,
+                       buildable=None if result.buildable is None else result.buildable.ok,
+                       not_buildable=() if result.buildable is None
+                       else result.buildable.reasons)
     except MemoryError:
         raise
     except FixturegenError as exc:

@@ -1,0 +1,65 @@
+"""Buildable to tolerance: what the process rules and the required hole zone cost.
+
+For every part of the solver benchmark set, the default solve (process
+defaults: profile tolerance 0.1 mm, zone 0.05 mm, web 2 mm) and a table of
+
+- Q1 of the zone-0 row (the rules alone, no zone required),
+- Q1 at the required zone (``quality.final``) and its ratio to the zone-0 row,
+- both as a share of the best known Q1 without any process rule
+  (benchmarks/reference_q1.json, the same 6 mm pins, no clearance or web),
+- the smallest certified hole zone, whether the part is buildable, how many
+  searches it took and the whole solve's seconds.
+
+    python benchmarks/bench_buildable.py [--seed N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from pathlib import Path
+
+from solver_parts import benchmark_parts
+
+from fixturegen import SolveOptions, solve
+
+HERE = Path(__file__).resolve().parent
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args()
+    ref = json.loads((HERE / "reference_q1.json").read_text())
+    print(f"{'part':14s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
+          f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s}")
+    ratios, best_ratios, secs, oks = [], [], [], 0
+    for part in benchmark_parts():
+        t = time.perf_counter()
+        r = solve(part, SolveOptions(seed=args.seed))
+        dt = time.perf_counter() - t
+        z0 = dict(r.tradeoff).get(0.0, float("nan"))
+        best = ref.get(part.name, {}).get("q1")
+        zone = r.plate.min_zone if r.plate is not None else None
+        ok = bool(r.buildable and r.buildable.ok)
+        oks += ok
+        ratios.append(r.quality_final / z0)
+        secs.append(dt)
+        if best:
+            best_ratios.append(r.quality_final / best)
+        print(f"{part.name:14s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
+              f"{r.quality_final / z0:7.3f} "
+              f"{(z0 / best if best else float('nan')):8.3f} "
+              f"{(r.quality_final / best if best else float('nan')):8.3f} "
+              f"{zone if zone is not None else float('nan'):8.3f} {'yes' if ok else 'no':>3s} "
+              f"{dt:6.2f}")
+    print(f"\nbuildable {oks}/{len(secs)}; Q1 at the requirement / zone-0 row: median "
+          f"{statistics.median(ratios):.3f}, worst {min(ratios):.3f}; / best known without "
+          f"rules: median {statistics.median(best_ratios):.3f}, worst {min(best_ratios):.3f}; "
+          f"solve seconds: median {statistics.median(secs):.2f}, slowest {max(secs):.2f}")
+
+
+if __name__ == "__main__":
+    main()
