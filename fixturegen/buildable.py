@@ -148,7 +148,7 @@ def check(result: Result, process: Process, rules: SolveOptions) -> Buildable:
     if not result.force_closure or plate is None:
         return Buildable(False, ("no force-closure grasp: no plate",))
     by_id = {lc.id: lc for lc in result.locators}
-    for h in plate.holes:
+    for h in plate.holes if process.zone > 0 else ():
         if h.position_zone is None:
             reasons.append(f"{h.id} ({h.locator}): no certified position zone "
                            "(solver.tolerances is off)")

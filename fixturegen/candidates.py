@@ -129,11 +129,8 @@ class CandidateFilter:
         ok = self.base_mask(c)
         if self.room <= 0.0 or not ok.any():
             return ok
-        # the room steers the search only (the certified intervals decide), so
-        # four probes each way are enough: a rule that fails on a stretch shorter
-        # than half the room between them is caught by the certificate instead
         sel = np.nonzero(ok)[0]
-        for off in self.room * np.array([-1.0, 1.0, -0.5, 0.5]):
+        for off in self._probes():
             if not len(sel):
                 break
             good = self.base_mask(shifted(self.part, c.take(sel), off))
@@ -141,6 +138,21 @@ class CandidateFilter:
         out = np.zeros(len(c), bool)
         out[sel] = True
         return out
+
+    def _probes(self) -> np.ndarray:
+        """Offsets (mm) at which the rules must hold too: every half spacing
+        (at most six steps a side) out to the room, and an eighth of a spacing
+        each way, so that no contact sits at the very edge of a rule and no
+        stretch where a rule fails (a concave joint, a corner's clearance: a
+        spacing or more long) hides between two probes; the steepest first."""
+        room, h = self.room, self.spacing
+        step = max(min(0.5 * room, 0.5 * h), room / 6.0)
+        out = [min(h / 8.0, room)]
+        out += [step * i for i in range(1, int(np.floor(room / step + 1e-9)) + 1)]
+        if out[-1] < room - 1e-12:
+            out.append(room)
+        side = np.array(sorted(set(out), reverse=True))
+        return np.ravel(np.column_stack([-side, side]))
 
     def room_of(self, c: Candidates, reach: float, steps: int = 48) -> np.ndarray:
         """``(N, 2)`` mm: how far each contact can slide back and forth along

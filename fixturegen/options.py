@@ -155,15 +155,15 @@ class PlateOptions(Options):
     min_tolerance: float = option(0.01, ge=0, doc="warn when a hole position tolerance is "
                                                   "below this, mm")
     position_zone_required: float = option(
-        0.05, ge=0, le=10, doc="diameter of the ISO 1101 position zone the shop holds on a pin "
+        0.05, ge=0, le=1e4, doc="diameter of the ISO 1101 position zone the shop holds on a pin "
                                "hole, mm (0: no requirement); the grasp is chosen to leave it")
-    min_web: float = option(2.0, ge=0, le=100,
+    min_web: float = option(2.0, ge=0, le=1e4,
                             doc="least plate material between two holes, and between a pin "
                                 "hole and the clamp's holes, mm")
-    pad_room: float = option(1.0, ge=0, le=100, doc="least gap between the clamp's pad and any "
+    pad_room: float = option(1.0, ge=0, le=1e4, doc="least gap between the clamp's pad and any "
                                                     "pin, mm")
     tradeoff_zones: tuple[float, ...] = option(
-        (0.0, 0.02, 0.05, 0.1, 0.2), ge=0, le=10, min_items=1,
+        (0.0, 0.02, 0.05, 0.1, 0.2), ge=0, le=1e4, min_items=1,
         doc="zone diameters (mm) of the Q1 price table (the required zone is added)")
     pin: str = option("ISO 8734 - 6 m6 x 20", doc="dowel pin designation (bill of materials)")
 
@@ -173,6 +173,6 @@ class PartOptions(Options):
     """What the shop knows about the part itself (YAML ``part:``)."""
 
     profile_tolerance: float = option(
-        0.1, ge=0, le=10, doc="how far the real outline may lie from the drawn one, mm "
+        0.1, ge=0, le=1e4, doc="how far the real outline may lie from the drawn one, mm "
                               "(0.1: laser or waterjet cut)")
     thickness: float = option(3.0, gt=0, le=1000, doc="part thickness, mm (pin lengths)")

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
+import shapely
 from scipy.optimize import linprog
 from shapely.geometry import Point as ShapelyPoint
 from shapely.geometry import Polygon
@@ -219,11 +220,24 @@ def _envelope(pc: np.ndarray, n: np.ndarray, length: float, width: float) -> np.
 
 def _obstacles(result: Result) -> list[tuple[str, Any]]:
     part = result.part
-    out: list[tuple[str, Any]] = [("part", unary_union([lk.polygon for lk in part.links]))]
+    out: list[tuple[str, Any]] = [("part", _union([lk.polygon for lk in part.links]))]
     keep = list(part.keepouts) + [Polygon(k) for k in result.options.keepouts]
     if keep:
-        out.append(("keep-out", unary_union(keep)))
+        out.append(("keep-out", _union(keep)))
     return out
+
+
+def _union(polys):
+    """Their union; links that overlap in near-coincident edges can make GEOS
+    give up on the exact one, and then the union of their valid forms (or,
+    failing that, the collection itself) serves for the overlap tests."""
+    try:
+        return unary_union(polys)
+    except shapely.errors.GEOSException:
+        try:
+            return unary_union([shapely.make_valid(p) for p in polys])
+        except shapely.errors.GEOSException:
+            return shapely.GeometryCollection(list(polys))
 
 
 def _clamp_fits(result: Result, i: int, env: np.ndarray, obstacles, pad_room: float = 0.0

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from fixturegen.importers import ImportSettings, load_part
 from fixturegen.model import Part
-from fixturegen.options import SolveOptions
+from fixturegen.options import PartOptions, PlateOptions, SolveOptions
 
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLES = ROOT / "samples"
@@ -28,6 +28,16 @@ QUICK = SolveOptions(candidates=600, restarts=2, kicks=4)
 SEARCH = SolveOptions(restarts=8, kicks=8)
 #: The search alone, on fewer candidates, without the tolerance stage.
 SEARCH_ONLY = SEARCH.with_changes(candidates=500, tolerances=False)
+
+
+def shop(scale: float = 1.0) -> tuple[PlateOptions, PartOptions]:
+    """The process defaults (profile tolerance, web, zone) scaled with a part,
+    as ``solve(part, options, *shop(scale))`` takes them; ``shop(0.0)``: none,
+    the drawing alone (tests of the search's own mechanics on a set part)."""
+    plate, part = PlateOptions(), PartOptions()
+    return (plate.with_changes(min_web=plate.min_web * scale,
+                               position_zone_required=plate.position_zone_required * scale),
+            part.with_changes(profile_tolerance=part.profile_tolerance * scale))
 
 
 def solver_yaml(options: SolveOptions) -> str:

@@ -6,14 +6,14 @@ import math
 
 import numpy as np
 import pytest
-from common import SEARCH_ONLY
+from common import SEARCH_ONLY, shop
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial import ConvexHull
 
 from fixturegen import NoForceClosure, SolveOptions, solve
 from fixturegen.candidates import sample_candidates
-from fixturegen.options import PartOptions, PlateOptions
+from fixturegen.options import PartOptions
 from fixturegen.testing import bar_chain, disc_on_hinge, plate_with_hole, random_chain
 
 PARTS = {
@@ -144,14 +144,6 @@ INVARIANT_PARTS = {
 _BASE = {}
 
 
-def _shop(scale: float) -> tuple[PlateOptions, PartOptions]:
-    """The process defaults scaled with the part."""
-    plate, part = PlateOptions(), PartOptions()
-    return (plate.with_changes(min_web=plate.min_web * scale,
-                               position_zone_required=plate.position_zone_required * scale),
-            part.with_changes(profile_tolerance=part.profile_tolerance * scale))
-
-
 @settings(max_examples=12, deadline=None)
 @given(name=st.sampled_from(sorted(INVARIANT_PARTS)),
        angle=st.floats(-math.pi, math.pi), scale=st.floats(0.2, 5.0), mirror=st.booleans(),
@@ -162,10 +154,10 @@ def test_quality_invariant_under_similarity(name, angle, scale, mirror, dx, dy):
     # and so do the shop's rules (clearance, web and zone between pins)
     opts = SEARCH_ONLY.with_changes(pin_diameter=2.0)
     if name not in _BASE:
-        _BASE[name] = solve(part, opts, *_shop(1.0)).quality_final
+        _BASE[name] = solve(part, opts, *shop(1.0)).quality_final
     m, off = _similarity(angle, scale, mirror, dx, dy)
     moved = solve(part.transformed(m, off), opts.with_changes(pin_diameter=2.0 * scale),
-                  *_shop(scale))
+                  *shop(scale))
     # the continuous refinement is an iterative solver stopped at a tolerance:
     # a moved copy agrees to its convergence, not to the last bit
     assert moved.quality_final == pytest.approx(_BASE[name], rel=1e-4, abs=1e-12)

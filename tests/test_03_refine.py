@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from common import shop
 from scipy.spatial import ConvexHull
 
 from fixturegen import SolveOptions, solve
@@ -104,9 +105,9 @@ def test_scaled_copies_get_the_same_locators(factor):
     gets the same locators, scaled."""
     part = random_chain(3, np.random.default_rng(7))
     opts = FAST.with_changes(pin_diameter=2.0)
-    base = solve(part, opts)
+    base = solve(part, opts, *shop(1.0))
     moved = solve(part.transformed(np.eye(2) * factor, np.zeros(2)),
-                  opts.with_changes(pin_diameter=2.0 * factor))
+                  opts.with_changes(pin_diameter=2.0 * factor), *shop(factor))
     a = np.array([lc.point for lc in base.locators])
     b = np.array([lc.point for lc in moved.locators]) / factor
     assert np.allclose(a, b, atol=1e-6 * part.size)
@@ -190,7 +191,7 @@ def test_swaps_after_the_refinement_only_ever_raise_q1(monkeypatch):
         return out
 
     monkeypatch.setattr(refine_module, "_relocate", spy)
-    result = solve(part, FAST)
+    result = solve(part, FAST, *shop(0.0))  # the part as drawn: a swap pays there
     assert any(out is not None for _, out in seen)  # this part is one where a swap pays
     assert seen[-1][1] is None or len(seen) == refine_module._RELOCATE
     assert result.quality_final == pytest.approx(max(
