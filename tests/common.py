@@ -23,7 +23,7 @@ HOLES_OVERRIDE = "overrides:\n  - {match: caliper_holes.dxf, hinge_source: holes
 
 #: Any force-closure result will do (reports, production runs, the CLI): a
 #: coarse search, tolerances on, a fraction of the default's time.
-QUICK = SolveOptions(candidates=600, restarts=2, kicks=4)
+QUICK = SolveOptions(candidates=600, restarts=2, kicks=4, alternatives=1)
 #: The search and the fixture stage under test: near-default search quality.
 SEARCH = SolveOptions(restarts=8, kicks=8)
 #: The search alone, on fewer candidates, without the tolerance stage.

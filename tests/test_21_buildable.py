@@ -247,3 +247,29 @@ def test_a_requirement_no_design_meets_still_gives_the_best_grasp_and_says_why()
 def test_solve_refuses_options_of_the_wrong_kind():
     with pytest.raises(TypeError, match="SolveOptions"):
         solve(bar_chain(1), {"seed": 1})  # type: ignore[arg-type]
+
+
+def test_the_room_filter_is_the_rules_eroded_along_the_outline():
+    from fixturegen.buildable import Process
+    from fixturegen.candidates import sample_candidates, shifted
+    from fixturegen.options import SolveOptions
+
+    part = load_part(SAMPLES / "pliers.dxf")
+    rules = Process().rules(SolveOptions())
+    base, filt = sample_candidates(part, rules)
+    roomy, rfilt = sample_candidates(part, rules, room=0.6)
+    assert 0 < len(roomy) < len(base)
+    keys = {(int(a), int(b), round(float(c), 9)) for a, b, c in
+            zip(base.link, base.loop, base.s, strict=True)}
+    assert all((int(a), int(b), round(float(c), 9)) in keys
+               for a, b, c in zip(roomy.link, roomy.loop, roomy.s, strict=True))
+    # every admitted contact can slide the whole room either way under every rule
+    # (checked on a grid finer than the filter's own probes)
+    for off in np.linspace(-0.6, 0.6, 49):
+        assert filt.base_mask(shifted(part, roomy, float(off))).all(), off
+    # and the ones the room refuses fail a rule somewhere within it
+    out = base.take(~rfilt.mask(base))
+    fails = np.zeros(len(out), bool)
+    for off in np.linspace(-0.6, 0.6, 49):
+        fails |= ~filt.base_mask(shifted(part, out, float(off)))
+    assert fails.all()
