@@ -6,7 +6,8 @@ bounds and description; the YAML schema and docs/config.md (built by
 from these declarations, so the two ways in cannot drift apart. The nesting
 mirrors the YAML: :class:`ImportSettings` is the top level of a part (its
 layer patterns in ``layers:``), :class:`SolveOptions` is ``solver:`` (its
-``load:`` a :class:`LoadSpec`), :class:`PlateOptions` is ``plate:``.
+``load:`` a :class:`LoadSpec`), :class:`PlateOptions` is ``plate:`` (its
+:class:`PartSpec` the top-level ``part:``).
 """
 
 from __future__ import annotations
@@ -14,8 +15,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .declare import Options, SimplePolygon, option
+from .threads import THREAD_PATTERN, THREAD_WORDS, parse_thread
 
-__all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PlateOptions"]
+__all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PartSpec",
+           "PlateOptions"]
 
 STRATEGIES = ("default", "paper")
 UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um")
@@ -122,30 +125,71 @@ class SolveOptions(Options):
 
 
 @dataclass(frozen=True)
+class PartSpec(Options):
+    """What the drawing does not say about the part: its thickness (YAML ``part:``)."""
+
+    thickness: float = option(3.0, gt=0, le=1000, doc="part thickness, mm (dowel pin length)")
+
+
+@dataclass(frozen=True)
 class PlateOptions(Options):
-    """How the plate is laid out and what it is made of (docs/plate.md)."""
+    """How the plate is laid out, clamped, fastened and drawn (docs/plate.md).
+
+    ``part`` is the top-level YAML section ``part:`` (it describes the part, not the
+    plate, but only the plate uses it)."""
 
     clamp: str = option("auto", pattern=CLAMP_PATTERN, pattern_words="auto, none or L<k>",
-                        doc="auto (the locator with room for the clamp body and the smallest "
+                        doc="auto (the locator where a catalogue clamp fits, smallest "
                             "preload), none, or a locator L<k>")
-    clamp_envelope: tuple[float, float] = option(
-        (40.0, 20.0), gt=0, le=1000,
-        doc="[length, width] of the clamp body, mm, from the clamp's pin "
-            "centre outwards along the normal")
-    clamp_thread: str = option("M6", doc="thread of the clamp's two mounting holes")
-    clamp_designation: str = option("push clamp, body 40 x 20 mm, pressure pad 6 mm",
-                                    doc="clamp in the bill of materials")
+    clamp_catalog: str | None = option(None, doc="clamp catalogue YAML file, relative to the "
+                                                 "config (null: the built-in catalogue)")
+    clamp_envelope: tuple[float, float] | None = option(
+        None, gt=0, le=1000,
+        doc="largest clamp body [length, width], mm, from the pad centre outwards along the "
+            "normal (null: any catalogue size)")
+    clamp_thread: str | None = option(None, pattern=THREAD_PATTERN, pattern_words=THREAD_WORDS,
+                                      doc="only catalogue clamps with this mounting thread "
+                                          "(null: any)")
+    disturbance: float = option(20.0, gt=0, le=1e6,
+                                doc="force the part must resist while it is worked on, N")
+    safety: float = option(2.0, ge=1, le=100, doc="factor on the clamp force")
+    seating_force: float = option(10.0, gt=0, le=1e6,
+                                  doc="least clamp set force (seats the part on the pins), N")
+    min_web: float = option(2.0, ge=0, le=100,
+                            doc="least plate material between two holes, mm")
     margin: float = option(20.0, ge=0, le=1000,
                            doc="plate material round the part, pins and clamp, mm")
     rotation: str = option("0", choices=("0", "auto"), spellings={0: "0"},
                            doc="0 (plate axes = drawing axes) or auto (the smallest plate)")
-    thickness: float = option(15.0, gt=0, doc="plate thickness, mm")
+    thickness: float = option(15.0, gt=0, le=500, doc="plate thickness, mm")
     material: str = option("S355J2 steel plate, ground both faces",
                            doc="plate material (bill of materials)")
+    mounting: str = option("corners", choices=("corners", "none"),
+                           doc="corners (four counterbored holes for ISO 4762 screws to a "
+                               "machine table) or none")
+    mounting_thread: str = option("M8", pattern=THREAD_PATTERN, pattern_words=THREAD_WORDS,
+                                  doc="screws of the plate's corner holes")
     fit: str = option("H7", pattern=r"^[A-Za-z]{1,2}[0-9]{1,2}$",
                       pattern_words="an ISO 286 hole fit like H7", doc="ISO fit of the pin holes")
     fit_play: float = option(0.01, ge=0, doc="pin displacement in its hole besides position "
                                              "error (fit play + pin radius deviation), mm")
-    min_tolerance: float = option(0.01, ge=0, doc="warn when a hole position tolerance is "
+    min_tolerance: float = option(0.01, ge=0, doc="warn when a hole position zone radius is "
                                                   "below this, mm")
-    pin: str = option("ISO 8734 - 6 m6 x 20", doc="dowel pin designation (bill of materials)")
+    pin: str | None = option(None, doc="dowel pin designation (null: ISO 8734 - d x L - A - St, "
+                                       "L from the plate, the engagement and the part)")
+    pin_engagement: float | None = option(None, gt=0, le=500,
+                                          doc="depth of the dowel pin in the plate, mm (null: "
+                                              "the plate thickness, at most 2.5 pin diameters)")
+    drawing_number: str | None = option(None, doc="drawing number in the title block (null: "
+                                                  "FG-<part name>)")
+    revision: str = option("A", doc="drawing revision")
+    drawn_by: str | None = option(None, doc="drawn by, title block (null: left blank)")
+    date: str | None = option(None, doc="date in the title block (null: today, UTC)")
+    part: PartSpec = option(PartSpec(), section="part", doc="the part (YAML: top-level part:)")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for key in ("clamp_thread", "mounting_thread"):
+            value = getattr(self, key)
+            if value is not None:
+                parse_thread(value, key)  # ISO 261 size and pitch, one line

@@ -30,17 +30,19 @@ from typing import Any
 
 import numpy as np
 from scipy.optimize import linprog
-from shapely.geometry import Point as ShapelyPoint
 from shapely.geometry import Polygon
 from shapely.ops import unary_union
 
+from .clamps import ClampEntry, Placement, catalogue_for, choose_entry, place, set_force
 from .errors import ConfigError
+from .hardware import counterbore, pin_length, screw_length
 from .mechanics import wrenches
 from .options import PlateOptions
 from .result import Result
+from .threads import parse_thread
 
 __all__ = ["PlateOptions", "Hole", "Clamp", "ClampCandidate", "Plate", "compute_plate",
-           "with_plate", "preload", "rotation_matrix", "position_tolerances"]
+           "with_plate", "preload", "rotation_matrix", "position_tolerances", "pin_designation"]
 
 _SECOND_ORDER = 0.5  # share of each interval the first-order analysis may use
 _H = 1e-3            # mm: finite-difference step along the outline at a contact
@@ -60,20 +62,25 @@ class Hole:
 
 @dataclass(frozen=True)
 class ClampCandidate:
-    """Why a locator was or was not taken as the clamp."""
+    """Why a locator was or was not taken as the clamp: the catalogue entry that
+    fits there (with the force it would be set to), or what blocks every entry."""
 
     locator: str
     fits: bool
     preload: float | None
     blocked_by: str | None = None
+    catalog_id: str | None = None
+    set_force: float | None = None
 
 
 @dataclass(frozen=True)
 class Clamp:
     """The clamp: it pushes along ``direction`` (into the part) through its locator.
 
-    center, direction, envelope (4 corners), mounting_holes: plate coordinates.
-    reactions: fixed locator id -> force (N) at the preload.
+    center (the locator's pin centre), direction, envelope (4 corners),
+    mounting_holes, pad_center: plate coordinates. reactions: fixed locator id ->
+    force (N) at the preload. preload_per_newton: worst-case preload per newton
+    of disturbance (N/N); set_force: what the shop sets the clamp to (N).
     """
 
     locator: str
@@ -86,6 +93,11 @@ class Clamp:
     thread: str
     load: tuple[float, ...]
     worst_case: bool
+    entry: ClampEntry | None = None
+    preload_per_newton: float = 0.0
+    set_force: float = 0.0
+    pad_center: tuple[float, float] = (0.0, 0.0)
+    screw_length: int = 0
 
 
 @dataclass(frozen=True)
@@ -101,6 +113,10 @@ class Plate:
     options: PlateOptions
     candidates: tuple[ClampCandidate, ...] = ()
     warnings: tuple[str, ...] = field(default=())
+    pin_length: int = 0
+    pin_engagement: float = 0.0
+    fastening: tuple[tuple[float, float], ...] = ()
+    fastening_screw_length: int = 0
 
     def to_plate(self, p) -> np.ndarray:
         """Drawing points ``(..., 2)`` in plate coordinates."""
@@ -117,13 +133,23 @@ class Plate:
         clamp = None
         if self.clamp is not None:
             c = self.clamp
+            e = c.entry
             clamp = {"locator": c.locator, "center": pt(c.center), "direction": pt(c.direction, 12),
                      "preload": r(c.preload), "reactions": {k: r(v) for k, v in c.reactions},
                      "envelope": [pt(q) for q in c.envelope],
                      "mounting_holes": [{"center": pt(q), "thread": c.thread}
                                         for q in c.mounting_holes],
                      "load": [r(v) for v in c.load], "worst_case": c.worst_case,
-                     "designation": self.options.clamp_designation}
+                     "preload_per_newton": r(c.preload_per_newton),
+                     "set_force": r(c.set_force, 1),
+                     "catalog_id": None if e is None else e.id,
+                     "designation": None if e is None else e.designation,
+                     "kind": None if e is None else e.kind,
+                     "force_range": None if e is None else [r(e.force[0]), r(e.force[1])],
+                     "pad_center": pt(c.pad_center),
+                     "pad_diameter": None if e is None else r(e.pad_diameter),
+                     "stroke": None if e is None else r(e.stroke),
+                     "screw_length": c.screw_length}
         return {
             "origin": pt(self.origin), "rotation_deg": r(self.rotation_deg, 9),
             "size": pt(self.size), "thickness": r(self.thickness),
@@ -135,8 +161,15 @@ class Plate:
             "clamp": clamp,
             "clamp_candidates": [{"locator": c.locator, "fits": c.fits,
                                   "preload": None if c.preload is None else r(c.preload),
-                                  "blocked_by": c.blocked_by} for c in self.candidates],
-            "pins": {"designation": self.options.pin, "count": len(self.holes)},
+                                  "blocked_by": c.blocked_by, "catalog_id": c.catalog_id,
+                                  "set_force": None if c.set_force is None
+                                  else r(c.set_force, 1)} for c in self.candidates],
+            "pins": {"designation": pin_designation(self), "count": len(self.holes),
+                     "length": self.pin_length, "engagement": r(self.pin_engagement)},
+            "part_thickness": r(self.options.part.thickness),
+            "mounting": {"kind": self.options.mounting, "thread": self.options.mounting_thread,
+                         "holes": [pt(q) for q in self.fastening],
+                         "screw_length": self.fastening_screw_length},
             "warnings": list(self.warnings),
         }
 
@@ -193,14 +226,6 @@ def preload(W: np.ndarray, clamp: int, load: np.ndarray | None
     return P, f, load
 
 
-def _envelope(pc: np.ndarray, n: np.ndarray, length: float, width: float) -> np.ndarray:
-    """Clamp body corners: from the pin centre outwards (``-n``), ``width`` across."""
-    u = -n / np.linalg.norm(n)
-    v = np.array([-u[1], u[0]])
-    return np.array([pc + v * width / 2, pc + u * length + v * width / 2,
-                     pc + u * length - v * width / 2, pc - v * width / 2])
-
-
 def _obstacles(result: Result) -> list[tuple[str, Any]]:
     part = result.part
     out: list[tuple[str, Any]] = [("part", unary_union([lk.polygon for lk in part.links]))]
@@ -208,20 +233,6 @@ def _obstacles(result: Result) -> list[tuple[str, Any]]:
     if keep:
         out.append(("keep-out", unary_union(keep)))
     return out
-
-
-def _clamp_fits(result: Result, i: int, env: np.ndarray, obstacles) -> str | None:
-    """None when the envelope is clear, else what it hits."""
-    body = Polygon(env).buffer(-1e-6)  # touching is allowed, overlapping is not
-    for name, geom in obstacles:
-        if body.intersects(geom):
-            return name
-    for j, lc in enumerate(result.locators):
-        if j != i and lc.pin_center is not None:
-            r = 0.5 * (lc.pin_diameter or result.options.pin_diameter)
-            if body.intersects(ShapelyPoint(lc.pin_center).buffer(r, quad_segs=32)):
-                return f"pin {lc.id}"
-    return None
 
 
 def _contact_frames(result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -344,69 +355,141 @@ def _rotation(opts: PlateOptions, pts: np.ndarray, discs: np.ndarray, radii: np.
     return best
 
 
-def compute_plate(result: Result, opts: PlateOptions | None = None) -> Plate | None:
-    """The plate of a solved grasp (None when the grasp is not force closure)."""
+def pin_designation(plate: Plate) -> str:
+    """The dowel pins as ordered: ``plate.pin``, or ISO 8734 with the computed length."""
+    if plate.options.pin is not None:
+        return plate.options.pin
+    d = plate.holes[0].diameter if plate.holes else 6.0
+    return f"ISO 8734 - {d:g} x {plate.pin_length} - A - St"
+
+
+@dataclass(frozen=True)
+class _Candidates:
+    """Per locator: its placed catalogue clamp (or why none), its preloads."""
+
+    cands: list[ClampCandidate]
+    solved: dict[int, tuple[float, np.ndarray, np.ndarray]]
+    unit: dict[int, float]
+    force: dict[int, float]
+    placed: dict[int, Placement]
+    fallback: dict[int, Placement]  # the smallest entry for the force, fitting or not
+
+
+def _catalogue(opts: PlateOptions, catalog) -> tuple[tuple[ClampEntry, ...], dict[str, float]]:
+    entries = tuple(catalogue_for(opts.clamp_catalog) if catalog is None else catalog)
+    if opts.clamp_thread is not None:
+        want = parse_thread(opts.clamp_thread, "plate.clamp_thread").size
+        entries = tuple(e for e in entries if parse_thread(e.mounting_thread).size == want)
+    major = {e.mounting_thread: parse_thread(e.mounting_thread).diameter for e in entries}
+    return entries, major
+
+
+def _candidates(result: Result, opts: PlateOptions, load, entries, major) -> _Candidates:
+    """Every locator tried as the clamp: preloads, set force, the catalogue entry."""
+    locs = result.locators
+    W = result.wrenches()
+    obstacles = _obstacles(result)
+    pins = [(lc.id, np.asarray(lc.pin_center if lc.pin_center is not None else lc.point, float),
+             0.5 * (lc.pin_diameter or result.options.pin_diameter)) for lc in locs]
+    out = _Candidates([], {}, {}, {}, {}, {})
+    for i, lc in enumerate(locs):
+        sol = preload(W, i, load)
+        worst = preload(W, i, None)
+        if sol is None or worst is None:
+            out.cands.append(ClampCandidate(lc.id, False, None, "cannot press the part on "
+                                                                "the other pins"))
+            continue
+        out.solved[i], out.unit[i] = sol, worst[0]
+        F = set_force(worst[0], opts.disturbance, opts.safety, opts.seating_force,
+                      0.0 if load is None else sol[0])
+        out.force[i] = F
+        placed, why = choose_entry(entries, F, lc.point, lc.normal, obstacles,
+                                   [p for j, p in enumerate(pins) if j != i], opts.min_web,
+                                   major, opts.clamp_envelope)
+        if placed is not None:
+            out.placed[i] = placed
+        elif entries:
+            covering = [e for e in entries if e.covers(F)] or [max(entries,
+                                                                   key=lambda e: e.force[1])]
+            out.fallback[i] = place(min(covering, key=lambda e: (e.area, e.id)), lc.point,
+                                    lc.normal)
+        out.cands.append(ClampCandidate(lc.id, placed is not None, sol[0], why,
+                                        None if placed is None else placed.entry.id, F))
+    return out
+
+
+def _choose_clamp(result: Result, opts: PlateOptions, c: _Candidates
+                  ) -> tuple[int | None, list[str]]:
+    """Which locator clamps (None: every locator is a fixed pin), and warnings."""
+    ids = [lc.id for lc in result.locators]
+    if opts.clamp == "none":
+        return None, []
+    if opts.clamp == "auto":
+        ok = [i for i in c.placed if i in c.solved]
+        if ok:
+            return min(ok, key=lambda i: (c.solved[i][0], i)), []
+        why = "; ".join(f"{k.locator}: {k.blocked_by}" for k in c.cands)
+        return None, [f"no catalogue clamp fits at any locator ({why}): every locator is a "
+                      "fixed pin; set plate.clamp, plate.clamp_catalog or plate.disturbance"]
+    if opts.clamp not in ids:
+        raise ConfigError(f"plate.clamp: {opts.clamp} is not a locator of this part "
+                          f"({', '.join(ids)})")
+    i = ids.index(opts.clamp)
+    if i not in c.solved:
+        raise ConfigError(f"plate.clamp: {opts.clamp} cannot press the part onto the "
+                          "other locators")
+    if i not in c.placed:
+        if i not in c.fallback:
+            raise ConfigError("plate.clamp: the clamp catalogue has no entry "
+                              "(plate.clamp_thread or plate.clamp_catalog)")
+        c.placed[i] = c.fallback[i]
+        return i, [f"no catalogue clamp fits at {opts.clamp} ({c.cands[i].blocked_by}); "
+                   f"{c.placed[i].entry.id} is drawn there anyway (plate.clamp)"]
+    return i, []
+
+
+def _fastening_margin(opts: PlateOptions) -> tuple[float, float]:
+    """(margin, corner hole inset): with corner holes the margin leaves their
+    counterbores ``min_web`` clear of everything the plate carries."""
+    if opts.mounting == "none":
+        return opts.margin, 0.0
+    cb = counterbore(parse_thread(opts.mounting_thread))
+    inset = math.ceil(2 * (cb.diameter / 2 + 4.0)) / 2  # 4 mm of plate to the edge
+    need = inset + (cb.diameter / 2 + opts.min_web) / math.sqrt(2)
+    return max(opts.margin, math.ceil(need)), inset
+
+
+def compute_plate(result: Result, opts: PlateOptions | None = None,
+                  catalog: tuple[ClampEntry, ...] | None = None) -> Plate | None:
+    """The plate of a solved grasp (None when the grasp is not force closure).
+
+    ``catalog``: the clamp catalogue (None: ``opts.clamp_catalog`` or the built-in)."""
     opts = opts or PlateOptions()
     if not result.force_closure or not result.locators:
         return None
     locs = result.locators
     k = len(locs)
-    ids = [lc.id for lc in locs]
-    W = result.wrenches()
-    warnings: list[str] = []
     # the configured load; without one, per clamp the unit load it resists worst
     load = None if result.options.load is None or result.load_check is None else \
         np.array(result.load_check.load)
-    worst = load is None
-    length, width = opts.clamp_envelope
-    obstacles = _obstacles(result)
-    cands: list[ClampCandidate] = []
-    solved: dict[int, tuple[float, np.ndarray, np.ndarray]] = {}
-    envs: dict[int, np.ndarray] = {}
-    for i, lc in enumerate(locs):
-        pc = np.asarray(lc.pin_center if lc.pin_center is not None else lc.point, float)
-        envs[i] = _envelope(pc, np.asarray(lc.normal, float), length, width)
-        blocked = _clamp_fits(result, i, envs[i], obstacles)
-        sol = preload(W, i, load)
-        if sol is not None:
-            solved[i] = sol
-        cands.append(ClampCandidate(lc.id, blocked is None,
-                                    None if sol is None else sol[0], blocked))
-    clamp: int | None
-    if opts.clamp == "none":
-        clamp = None
-    elif opts.clamp == "auto":
-        ok = [i for i, c in enumerate(cands) if c.fits and i in solved]
-        if ok:
-            clamp = min(ok, key=lambda i: (solved[i][0], i))
-        else:
-            clamp = None
-            warnings.append(f"no locator has room for a {length:g} x {width:g} mm clamp body "
-                            "(plate.clamp_envelope): every locator is a fixed pin; set "
-                            "plate.clamp to choose one")
-    else:
-        if opts.clamp not in ids:
-            raise ConfigError(f"plate.clamp: {opts.clamp} is not a locator of this part "
-                              f"({', '.join(ids)})")
-        clamp = ids.index(opts.clamp)
-        if not cands[clamp].fits:
-            warnings.append(f"the clamp body at {opts.clamp} overlaps the "
-                            f"{cands[clamp].blocked_by} (plate.clamp_envelope)")
-        if clamp not in solved:
-            raise ConfigError(f"plate.clamp: {opts.clamp} cannot press the part onto the "
-                              "other locators")
+    entries, major = _catalogue(opts, catalog)
+    cands = _candidates(result, opts, load, entries, major)
+    clamp, warnings = _choose_clamp(result, opts, cands)
     # layout: everything the plate carries, grown by the margin
     pts = [np.asarray(lk.outer.flatten(lk.flatten_tol)) for lk in result.part.links]
-    if clamp is not None:
-        pts.append(envs[clamp])
-    allpts = np.vstack(pts)
     discs = np.array([lc.pin_center if lc.pin_center is not None else lc.point for lc in locs],
                      float)
     radii = np.array([0.5 * (lc.pin_diameter or result.options.pin_diameter) for lc in locs])
-    rot = _rotation(opts, allpts, discs, radii)
+    if clamp is not None:
+        pl = cands.placed[clamp]
+        pts.append(pl.envelope)
+        discs = np.vstack([discs, pl.pad_center])
+        radii = np.append(radii, pl.entry.pad_diameter / 2)
+    allpts = np.vstack(pts)
+    m, inset = _fastening_margin(opts)
+    rot = _rotation(opts.with_changes(margin=m), allpts, discs, radii)
     R = rotation_matrix(rot)
     lo, hi = _bounds(R, allpts, discs, radii)
-    m = opts.margin
     corner = lo - m
     origin = np.round(R.T @ corner, 6)
     size = np.ceil((hi - lo + 2 * m) - 1e-6)  # whole millimetres, extra to the right/top
@@ -433,30 +516,46 @@ def compute_plate(result: Result, opts: PlateOptions | None = None) -> Plate | N
                         "position tolerances are not given")
     clamp_out = None
     if clamp is not None:
-        P, f, used = solved[clamp]
+        P, f, used = cands.solved[clamp]
+        pl = cands.placed[clamp]
         n = np.asarray(locs[clamp].normal, float)
-        env = to_plate(envs[clamp])
-        u = -n / np.linalg.norm(n)
-        pc = discs[clamp]
-        mount = to_plate(np.array([pc + u * 0.45 * length, pc + u * 0.8 * length]))
+        thread = parse_thread(pl.entry.mounting_thread)
         clamp_out = Clamp(
-            locator=locs[clamp].id, center=tuple(map(float, to_plate(pc))),  # type: ignore[arg-type]
-            direction=tuple(map(float, R @ n)),  # type: ignore[arg-type]
-            preload=float(P),
+            locator=locs[clamp].id, center=_pt(to_plate(discs[clamp])),
+            direction=_pt(R @ n), preload=float(P),
             reactions=tuple((locs[i].id, float(fi)) for i, fi in zip(fixed, f, strict=True)),
-            envelope=tuple(tuple(map(float, q)) for q in env),  # type: ignore[misc]
-            mounting_holes=tuple(tuple(map(float, q)) for q in mount),  # type: ignore[misc]
-            thread=opts.clamp_thread, load=tuple(map(float, used)), worst_case=bool(worst))
-    pin_d = re.search(r"-\s*([0-9.]+)\s*m6", opts.pin)
+            envelope=tuple(_pt(q) for q in to_plate(pl.envelope)),
+            mounting_holes=tuple(_pt(q) for q in to_plate(pl.holes)),
+            thread=pl.entry.mounting_thread, load=tuple(map(float, used)),
+            worst_case=load is None, entry=pl.entry, preload_per_newton=cands.unit[clamp],
+            set_force=cands.force[clamp], pad_center=_pt(to_plate(pl.pad_center)),
+            screw_length=screw_length(thread, pl.entry.base_thickness, opts.thickness - 1.0))
+    pin_d = re.search(r"-\s*([0-9.]+)\s*(?:m6|x)", opts.pin or "")
     if pin_d and abs(float(pin_d.group(1)) - result.options.pin_diameter) > 1e-9:
         warnings.append(f"plate.pin {opts.pin!r} does not match solver.pin_diameter "
                         f"{result.options.pin_diameter:g} mm")
+    L, engage = pin_length(float(2 * radii.max()) if not holes else holes[0].diameter,
+                           opts.thickness, opts.part.thickness, opts.pin_engagement)
+    W_, H_ = float(size[0]), float(size[1])
+    fastening: tuple[tuple[float, float], ...] = ()
+    fscrew = 0
+    if opts.mounting == "corners":
+        fastening = ((inset, inset), (W_ - inset, inset), (W_ - inset, H_ - inset),
+                     (inset, H_ - inset))
+        cb = counterbore(parse_thread(opts.mounting_thread))
+        fscrew = screw_length(cb.thread, opts.thickness - cb.depth, 1e9)
     return Plate(origin=(float(origin[0]), float(origin[1])), rotation_deg=float(rot),
-                 size=(float(size[0]), float(size[1])), thickness=float(opts.thickness),
-                 holes=tuple(holes), clamp=clamp_out, options=opts, candidates=tuple(cands),
-                 warnings=tuple(warnings))
+                 size=(W_, H_), thickness=float(opts.thickness),
+                 holes=tuple(holes), clamp=clamp_out, options=opts,
+                 candidates=tuple(cands.cands), warnings=tuple(warnings), pin_length=L,
+                 pin_engagement=engage, fastening=fastening, fastening_screw_length=fscrew)
 
 
-def with_plate(result: Result, opts: PlateOptions | None = None) -> Result:
+def _pt(p) -> tuple[float, float]:
+    return (float(p[0]), float(p[1]))
+
+
+def with_plate(result: Result, opts: PlateOptions | None = None,
+               catalog: tuple[ClampEntry, ...] | None = None) -> Result:
     """The result with its plate (unchanged when there is no force closure)."""
-    return replace(result, plate=compute_plate(result, opts))
+    return replace(result, plate=compute_plate(result, opts, catalog))

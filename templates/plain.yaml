@@ -78,22 +78,35 @@ solver:
 # The plate a shop drills: one locator becomes the clamp, the others dowel pins
 # in reamed holes (docs/plate.md).
 plate:
-  clamp: auto            # auto (room for the clamp body, smallest preload), none, or L1, L2, ...
-  clamp_envelope: [40.0, 20.0]  # clamp body [length, width], mm, behind the pin along the normal
-  clamp_thread: M6       # thread of the clamp's two mounting holes
-  clamp_designation: "push clamp, body 40 x 20 mm, pressure pad 6 mm"  # bill of materials
+  clamp: auto            # auto (a catalogue clamp fits, smallest preload), none, or L1, L2, ...
+  clamp_catalog: null    # clamp catalogue YAML (null: the built-in one, docs/plate.md)
+  clamp_envelope: null   # largest clamp body [length, width], mm (null: any catalogue size)
+  clamp_thread: null     # only clamps with this mounting thread, e.g. M6 (null: any)
+  disturbance: 20.0      # force the part must resist while it is worked on, N
+  safety: 2.0            # factor on the clamp force
+  seating_force: 10.0    # least clamp set force, N
+  min_web: 2.0           # least plate material between two holes, mm
   margin: 20.0           # plate material round the part, pins and clamp, mm
   rotation: 0            # 0 (plate axes = drawing axes) or auto (the smallest plate)
   thickness: 15.0        # plate thickness, mm
   material: "S355J2 steel plate, ground both faces"  # bill of materials
+  mounting: corners      # four counterbored corner holes for ISO 4762 screws, or none
+  mounting_thread: M8    # screws of the corner holes
   fit: H7                # ISO fit of the pin holes
   fit_play: 0.01         # pin displacement in its hole besides position error, mm
-  min_tolerance: 0.01    # warn when a hole position tolerance is below this, mm
-  pin: "ISO 8734 - 6 m6 x 20"  # dowel pin designation (bill of materials)
+  min_tolerance: 0.01    # warn when a hole position zone radius is below this, mm
+  pin: null              # null: ISO 8734 - d x L - A - St, L from the plate and the part
+  pin_engagement: null   # depth of the pin in the plate, mm (null: plate thickness, <= 2.5 d)
+  drawing_number: null   # title block (null: FG-<part name>)
+  revision: A
+  drawn_by: null         # title block (null: blank)
+  date: null             # title block (null: today, UTC)
+part:
+  thickness: 3.0         # part thickness, mm (dowel pin length)
 
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf, plate, template]  # reporters per part (entry points fixturegen.reporters)
+  formats: [json, dxf, pdf, plate, template, holes]  # reporters per part (entry points fixturegen.reporters)
   summary_pdf: true           # write summary.pdf
   thumbnails: true            # a drawing of each solved part in summary.pdf
 

@@ -222,7 +222,7 @@ def test_a_clamp_never_lands_on_a_keepout(solved):
         assert not env2.buffer(-1e-5).intersects(Polygon(env))
         assert not env2.buffer(-1e-5).intersects(material(solved))
     else:
-        assert any("no locator has room" in w for w in second.warnings)
+        assert any("no catalogue clamp fits" in w for w in second.warnings)
 
 
 def test_choices_none_and_explicit(solved):

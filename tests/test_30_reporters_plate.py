@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -64,8 +65,25 @@ def test_plate_dxf_layers_units_and_audit(plate_dxf, result):
     assert msp.query('LWPOLYLINE[layer=="PLATE-CLAMP"]')
     env = np.array(msp.query('LWPOLYLINE[layer=="PLATE-CLAMP"]')[0].get_points("xy"))
     assert np.allclose(env, plate["clamp"]["envelope"], atol=1e-9)
-    clamp_circles = msp.query('CIRCLE[layer=="PLATE-CLAMP"]')
-    assert len(clamp_circles) == 1 + len(plate["clamp"]["mounting_holes"])  # pad + holes
+    # reference geometry holds no circle a CAM program could take for a hole
+    for layer in ("PLATE-CLAMP", "PLATE-PAD", "PLATE-PART"):
+        assert not msp.query(f'CIRCLE[layer=="{layer}"]'), layer
+        assert doc.layers.get(layer).dxf.linetype == "PHANTOM"
+    pad = msp.query('LWPOLYLINE[layer=="PLATE-PAD"]')
+    assert len(pad) == 1 and pad[0].closed
+    taps = msp.query('CIRCLE[layer=="PLATE-TAP"]')
+    threads = msp.query('ARC[layer=="PLATE-THREAD"]')
+    assert len(taps) == len(threads) == len(plate["clamp"]["mounting_holes"])
+    for q, t, a in zip(plate["clamp"]["mounting_holes"], taps, threads, strict=True):
+        assert np.allclose(np.array(t.dxf.center)[:2], q["center"], atol=1e-6)
+        assert t.dxf.radius == pytest.approx(2.5)  # M6 tap drill 5 (ISO 2306)
+        assert a.dxf.radius == pytest.approx(3.0)  # the major diameter, a 3/4 arc (ISO 6410)
+        assert (a.dxf.end_angle - a.dxf.start_angle) % 360 == pytest.approx(250.0)
+    assert len(msp.query('CIRCLE[layer=="PLATE-CBORE"]')) == 2 * 4  # corner holes
+    # the header: the dimensions' own style, and the drawing's real extents
+    assert doc.header["$DIMSTYLE"] == "PLATE"
+    lo, hi = np.array(doc.header["$EXTMIN"])[:2], np.array(doc.header["$EXTMAX"])[:2]
+    assert np.all(lo < 0) and np.all(hi > plate["size"]) and np.all(np.abs([*lo, *hi]) < 1e4)
 
 
 def test_plate_dxf_dimensions_measure_the_hole_coordinates(plate_dxf, result):
@@ -74,12 +92,19 @@ def test_plate_dxf_dimensions_measure_the_hole_coordinates(plate_dxf, result):
     dims = doc.modelspace().query("DIMENSION")
     xs = {round(h["center"][0], 3) for h in plate["holes"]}
     ys = {round(h["center"][1], 3) for h in plate["holes"]}
-    assert len(dims) == len(xs) + len(ys)
+    assert len(dims) == len(xs) + len(ys) + 2  # and the plate size, both ways
     got_x = sorted(round(d.get_measurement(), 3) for d in dims if d.dxf.angle == 0)
     got_y = sorted(round(d.get_measurement(), 3) for d in dims if d.dxf.angle == 90)
-    assert got_x == sorted(xs) and got_y == sorted(ys)
+    assert got_x == sorted(xs | {plate["size"][0]}) and got_y == sorted(ys | {plate["size"][1]})
     for d in dims:
-        assert np.allclose(np.array(d.dxf.defpoint2)[:2], (0, 0))  # from the datum
+        if round(d.get_measurement(), 3) not in plate["size"]:
+            assert np.allclose(np.array(d.dxf.defpoint2)[:2], (0, 0))  # from the datum
+        # programs that recompute the text (LibreCAD) read the style and header: 3
+        # decimals kept, trailing zeros too, so "23.000" reads as in the hole table
+        assert d.dxf.dimstyle == "PLATE"
+    style = doc.dimstyles.get("PLATE")
+    assert style.dxf.dimdec == 3 and style.dxf.dimzin == 0
+    assert doc.header["$DIMDEC"] == 3 and doc.header["$DIMZIN"] == 0
 
 
 def test_plate_dxf_hole_table_and_title(plate_dxf, result):
@@ -87,14 +112,29 @@ def test_plate_dxf_hole_table_and_title(plate_dxf, result):
     texts = [t.dxf.text for t in doc.modelspace().query('TEXT[layer=="PLATE-TEXT"]')]
     plate = result.to_json()["plate"]
     for h in plate["holes"]:
+        zone = 2 * h["position_tolerance"]  # the table gives the zone DIAMETER
         for cell in (h["id"], f"{h['center'][0]:.3f}", f"{h['center'][1]:.3f}",
-                     f"{h['position_tolerance']:.3f}", f"pin {h['locator']}"):
+                     f"\u2300{zone:.3f}", f"pin {h['locator']}", "\u23006 H7 THRU"):
             assert cell in texts, cell
+        # its callout frame beside the hole: the zone as inspectors read it, A B C
+        assert f"\u2300{zone:.3f}".rstrip("0") in texts
     joined = "\n".join(texts)
     assert "HOLE TABLE" in joined and "BILL OF MATERIALS" in joined
-    assert "ISO 8734 - 6 m6 x 20" in joined
-    assert f"preload {plate['clamp']['preload']:.2f} N" in joined
-    assert f"{plate['size'][0]:g} x {plate['size'][1]:g} x 15 mm" in joined
+    for letter in "ABC":
+        assert texts.count(letter) >= 1 + len(plate["holes"])  # datum symbol + frames
+    # ISO wording: general notes, the title block, the BOM with lengths
+    for phrase in ("ISO 2768-mK", "ISO 13715", "FLATNESS 0.02", "ISO 8734 - 6 x 20 - A - St",
+                   "ISO 4762 - M6 x 20", "ISO 4762 - M8 x 20", "DRAWING NUMBER", "FG-chain3",
+                   "REVISION", "SCALE", "1:1", "PROJECTION", "first angle", "MATERIAL",
+                   "STOCK", "DRAWN BY", "DATE", "fixturegen 9.8.7",
+                   f"{plate['size'][0]:g} x {plate['size'][1]:g} x 15 mm"):
+        assert phrase in joined, phrase
+    set_force = plate["clamp"]["set_force"]
+    assert f"SET THE CLAMP TO {math.ceil(set_force)} N" in joined
+    assert " 0 N" not in joined and "0.0 N" not in joined
+    assert "N/N" in joined  # a per-newton figure says so
+    tap = next(t for t in texts if t.startswith("C1, C2: 2x M6 - 6H"))
+    assert "DEPTH" in tap or "THRU" in tap
 
 
 def test_librecad_renders_the_plate(plate_dxf, tmp_path):
@@ -204,8 +244,10 @@ def test_report_has_the_plate_page_and_bill_of_materials(result, tmp_path):
     text = "\n".join(p.extract_text() for p in reader.pages[2:])
     plate = result.plate
     assert f"Fixture plate: {plate.size[0]:g} x {plate.size[1]:g} x 15 mm" in text
-    assert "Bill of materials" in text and "ISO 8734 - 6 m6 x 20" in text
-    assert f"Preload {plate.clamp.preload:.3f} N" in text
+    assert "Bill of materials" in text and "ISO 8734 - 6 x 20 - A - St" in text
+    assert f"Preload {plate.clamp.preload:.3f} N/N" in text  # worst case: per newton
+    assert f"Set the clamp to {math.ceil(plate.clamp.set_force)} N" in text
+    assert "ISO 4762 - M6 x 20" in text and plate.clamp.entry.id in text
     for _k, v in plate.clamp.reactions:
         assert f"{v:.3f}" in text
     for h in plate.holes:

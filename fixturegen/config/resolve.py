@@ -91,8 +91,12 @@ def part_settings_from(fields: Any) -> PartSettings:
     raw = fields.model_dump()
     flat = {f.name: raw[spec.section][f.name] if (spec := spec_of(f)).section else raw[f.name]
             for f in dataclasses.fields(ImportSettings)}
+    plate = dict(raw["plate"])
+    for f in dataclasses.fields(PlateOptions):  # top-level sections of plate fields (part:)
+        if (section := spec_of(f).section) is not None:
+            plate[f.name] = raw[section]
     return PartSettings(_build(ImportSettings, flat), _build(SolveOptions, raw["solver"]),
-                        _build(PlateOptions, raw["plate"]))
+                        _build(PlateOptions, plate))
 
 
 def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None = None,
@@ -201,9 +205,25 @@ def _resolve(base_part: dict, overrides, path: Path, base_dir: Path) -> PartSett
         if matches(patterns, path, base_dir):
             merged = _merge(merged, own)
     try:
-        return part_settings_from(PartFields.model_validate(merged))
+        settings = part_settings_from(PartFields.model_validate(merged))
     except PydanticError as exc:  # checked per override already; kept for safety
         raise ConfigError(f"settings for {path.name}: {exc.errors()[0]['msg']}") from None
+    return _with_catalogue(settings, base_dir)
+
+
+def _with_catalogue(settings: PartSettings, base_dir: Path) -> PartSettings:
+    """``plate.clamp_catalog`` made absolute (relative to the config) and read once
+    here, so a bad catalogue stops the run before any part (exit 2)."""
+    name = settings.plate.clamp_catalog
+    if name is None:
+        return settings
+    from .catalog import load_catalogue
+
+    path = Path(os.path.expanduser(name))
+    path = path if path.is_absolute() else base_dir / path
+    load_catalogue(path)
+    return dataclasses.replace(settings, plate=settings.plate.with_changes(
+        clamp_catalog=str(path.resolve())))
 
 
 def _open_config(path: Path):

@@ -114,7 +114,9 @@ _SECTION_NAMES = {SolveOptions: "SolverSection", PlateOptions: "PlateSection"}
 def section_model(cls: type) -> type[BaseModel]:
     """The YAML mapping of an option dataclass: same keys, defaults, bounds."""
     if cls not in _MODELS:
-        fields = {f.name: _field(cls, f) for f in dataclasses.fields(cls)}
+        # a field with a ``section`` of its own sits elsewhere in the YAML
+        fields = {f.name: _field(cls, f) for f in dataclasses.fields(cls)
+                  if spec_of(f).section is None or cls is ImportSettings}
         name = _SECTION_NAMES.get(cls, cls.__name__.replace("Spec", "") + "Section")
         _MODELS[cls] = create_model(name, __base__=_Model, __doc__=cls.__doc__,
                                     **fields)  # type: ignore[call-overload]
@@ -123,7 +125,8 @@ def section_model(cls: type) -> type[BaseModel]:
 
 def _part_fields() -> type[BaseModel]:
     """What may differ from part to part: ImportSettings (its ``section`` fields
-    grouped, e.g. ``layers``), then ``solver`` and ``plate``."""
+    grouped, e.g. ``layers``), then ``solver``, ``plate`` and the sections of plate
+    fields kept apart (``part``)."""
     keys: dict[str, Any] = {}
     groups: dict[str, dict[str, Any]] = {}
     for f in dataclasses.fields(ImportSettings):
@@ -143,6 +146,10 @@ def _part_fields() -> type[BaseModel]:
     solver, plate = section_model(SolveOptions), section_model(PlateOptions)
     keys["solver"] = (solver, Field(solver(), description="search options"))
     keys["plate"] = (plate, Field(plate(), description="fixture plate (docs/plate.md)"))
+    for f in dataclasses.fields(PlateOptions):  # plate fields kept in a section of their own
+        if (section := spec_of(f).section) is not None:
+            model = section_model(hints_of(PlateOptions)[f.name])
+            keys[section] = (model, Field(model(), description=spec_of(f).doc))
     return create_model("PartFields", __base__=_Model,  # type: ignore[call-overload]
                         __doc__="What may differ from part to part (the top level and each "
                                 "override).", **keys)

@@ -18,7 +18,7 @@ from pathlib import Path
 
 from ..atomic import atomic_path
 
-__all__ = ["new_drawing", "save_deterministic"]
+__all__ = ["new_drawing", "save_deterministic", "set_extents"]
 
 _LOCK = threading.Lock()
 
@@ -45,8 +45,23 @@ def new_drawing(dxfversion: str = "R2010", setup: bool = False):
         return ezdxf.new(dxfversion, setup=setup)
 
 
+def set_extents(doc) -> None:
+    """``$EXTMIN``/``$EXTMAX`` from the modelspace (ezdxf leaves them at +-1e20,
+    and programs that zoom to them show an empty sheet)."""
+    from ezdxf import bbox
+
+    msp = doc.modelspace()
+    ext = bbox.extents(msp, fast=True)
+    if ext.has_data:
+        lo, hi = (ext.extmin.x, ext.extmin.y, 0.0), (ext.extmax.x, ext.extmax.y, 0.0)
+        msp.dxf.extmin, msp.dxf.extmax = lo, hi  # what ezdxf copies to the header on save
+        doc.header["$EXTMIN"], doc.header["$EXTMAX"] = lo, hi
+
+
 def save_deterministic(doc, out_path: Path) -> None:
-    """Save ``doc`` to ``out_path`` (temporary file + rename) with fixed metadata."""
+    """Save ``doc`` to ``out_path`` (temporary file + rename) with fixed metadata and
+    the drawing's extents in the header."""
+    set_extents(doc)
     doc.classes.add_required_classes(doc.dxfversion)  # what saveas adds, added first
     classes = doc.classes.classes  # their order does not matter to a reader; bytes do
     ordered = sorted(classes.items())

@@ -448,6 +448,7 @@ def plate_page(result: Result, width: float, height: float) -> list:
     beside the bill of materials."""
     from reportlab.platypus import Paragraph
 
+    from ._plate_text import set_text
     from .plate import bom_rows, hole_rows
 
     plate = result.plate
@@ -455,24 +456,33 @@ def plate_page(result: Result, width: float, height: float) -> list:
     st = _styles()
     drawing, scale = plate_sheet(result, width, 0.55 * height)
     cl = plate.clamp
-    left: list = [Paragraph("Holes (mm, from the datum at the plate's lower-left corner)",
-                            st["h"]),
-                  _table(hole_rows(plate), [m * MM for m in (9, 17, 17, 9, 12, 20, 20)],
-                         (0, 4, 6))]
+    left: list = [Paragraph("Holes (mm; X from datum C, the left edge, Y from datum B, the "
+                            "lower edge; position zones are diameters, datums A B C)", st["h"]),
+                  _table([[Paragraph(escape(c.replace("\u2300", "\u00d8")), st["cell"])
+                           for c in r] for r in hole_rows(plate)],
+                         [width * m for m in (0.06, 0.1, 0.1, 0.4, 0.14, 0.2)], (0, 3, 4, 5))]
     if cl is not None:
         kind = "the worst-case unit load" if cl.worst_case else "the configured load"
-        left += [Paragraph(f"Clamp at {cl.locator}", st["h"]),
-                 Paragraph(escape(f"Preload {cl.preload:.3f} N: the least clamp force that "
-                                  f"keeps every pin pressing under {kind}. Pushes along "
-                                  f"({cl.direction[0]:.4f}, {cl.direction[1]:.4f}) through "
-                                  f"({cl.center[0]:.3f}, {cl.center[1]:.3f})."), st["cell"]),
-                 _table([["pin", "reaction (N)"]] + [[k, f"{v:.3f}"] for k, v in cl.reactions],
-                        [20 * MM, 30 * MM])]
+        e = cl.entry
+        what = f"{e.id} ({e.kind}, {e.force[0]:g} to {e.force[1]:g} N)" if e is not None \
+            else "clamp"
+        left += [Paragraph(escape(f"Clamp {what} at {cl.locator}"), st["h"]),
+                 Paragraph(escape(f"{set_text(plate)[0].upper()}{set_text(plate)[1:]}. "
+                                  f"Preload {cl.preload:.3f} "
+                                  f"{'N/N' if cl.worst_case else 'N'}: the least clamp force "
+                                  f"that keeps every pin pressing under {kind}; worst case "
+                                  f"{cl.preload_per_newton:.3f} N/N of disturbance. Pushes "
+                                  f"along ({cl.direction[0]:.4f}, {cl.direction[1]:.4f}) "
+                                  f"through ({cl.center[0]:.3f}, {cl.center[1]:.3f})."),
+                           st["cell"]),
+                 _table([["pin", f"reaction at the preload ({'N/N' if cl.worst_case else 'N'})"]]
+                        + [[k, f"{v:.3f}"] for k, v in cl.reactions], [20 * MM, 45 * MM])]
     else:
         left += [Paragraph("No clamp: every locator is a fixed pin.", st["cell"])]
     right: list = [Paragraph("Bill of materials", st["h"]),
                    _table([[Paragraph(escape(c), st["cell"]) for c in r]
-                           for r in bom_rows(plate)], [m * MM for m in (12, 12, 18, 76)],
+                           for r in bom_rows(plate)],
+                          [width * m for m in (0.07, 0.07, 0.12, 0.74)],
                           (0, 1, 2, 3))]
     for w in plate.warnings:
         right.append(Paragraph(escape(f"Warning: {w}"), st["small"]))
@@ -482,10 +492,11 @@ def plate_page(result: Result, width: float, height: float) -> list:
     legend = Paragraph(
         f"Scale {scale_label(scale)}, lengths in mm, datum at the lower-left corner. "
         f'<font color="{PIN}">Red</font>: reamed pin holes {escape(plate.options.fit)}; '
-        f'<font color="{NORMAL}">blue</font>: clamp body and its mounting holes; grey: the '
-        "part. Position tolerance: radius of the circle the hole centre must lie in. The "
-        "1:1 template (PART.template.pdf) checks the pins on paper.", st["small"])
-    return [title, drawing, legend, _side_by_side(left, right)]
+        f'<font color="{NORMAL}">blue</font>: clamp body, pressure pad and tapped mounting '
+        "holes; grey: the part and the counterbored corner holes. Position zone: the "
+        "DIAMETER of the circle the hole centre must lie in (ISO 1101). The 1:1 template "
+        "(PART.template.pdf) checks the pins on paper.", st["small"])
+    return [title, drawing, legend, *left, *right]  # stacked: long tables split by page
 
 
 def plate_sheet(result: Result, width: float, height: float):
@@ -531,10 +542,22 @@ def plate_sheet(result: Result, width: float, height: float):
         cl = plate.clamp
         d.add(Polygon([c for q in cl.envelope for c in pt(q)], strokeColor=blue,
                       strokeWidth=0.8, fillColor=colors.Color(0.1, 0.3, 0.75, alpha=0.12)))
+        major = float(cl.thread[1:].replace("X", "x").split("x")[0].split("-")[0])
         for q in cl.mounting_holes:
             x, y = pt(q)
-            d.add(Circle(x, y, max(3.0 * k, 1.0), strokeColor=blue, strokeWidth=0.5,
+            d.add(Circle(x, y, max(major / 2 * k, 1.0), strokeColor=blue, strokeWidth=0.5,
                          fillColor=None))
+        pad_r = (cl.entry.pad_diameter if cl.entry is not None else 6.0) / 2
+        x, y = pt(cl.pad_center)
+        d.add(Circle(x, y, max(pad_r * k, 1.0), strokeColor=blue, strokeWidth=0.5,
+                     strokeDashArray=[2, 1.5], fillColor=None))
+    for q in plate.fastening:  # counterbored corner holes
+        x, y = pt(q)
+        for r in (4.5, 7.5):
+            d.add(Circle(x, y, max(r * k, 1.0), strokeColor=grey, strokeWidth=0.5,
+                         fillColor=None))
+    if plate.clamp is not None:
+        cl = plate.clamp
         shaft, head = arrow(np.asarray(cl.center) - 12 * MM / k * np.asarray(cl.direction),
                             np.asarray(cl.direction), 10 * MM / k, 2.2 * MM / k)
         (ax, ay), (bx, by) = pt(shaft[0]), pt(shaft[1])

@@ -1,13 +1,15 @@
 """``PART.plate.dxf``: the plate drawing a machine shop drills from.
 
 Plate coordinates in millimetres, datum (0, 0) at the plate's lower-left
-corner, ``$INSUNITS`` = 4. Layers: ``PLATE-OUTLINE`` (the plate),
-``PLATE-HOLES`` (one circle per reamed pin hole, its diameter),
-``PLATE-CLAMP`` (clamp body outline, pressure pad, mounting holes),
-``PLATE-PART`` (the part's outlines, for reference) and ``PLATE-TEXT``
-(hole table, title block, centre marks and the baseline dimensions from the
-datum to every hole). The geometry is the one :mod:`fixturegen.plate`
-computed and ``result.json["plate"]`` holds; this module only draws it.
+corner, ``$INSUNITS`` = 4, drawn 1:1. One layer per CAM operation
+(``PLATE-OUTLINE`` contour, ``PLATE-HOLES`` drill and ream, ``PLATE-TAP``
+drill and tap, ``PLATE-CBORE`` counterbore), the reference geometry on layers
+of its own in thin phantom lines (part, clamp body, pressure pad), and the
+drawing on ``PLATE-DIM``, ``PLATE-CENTER``, ``PLATE-THREAD`` and
+``PLATE-TEXT``: datums A, B, C, callouts, the hole table, general notes, the
+bill of materials and an ISO 7200 title block (docs/plate.md has the table).
+The geometry is the one :mod:`fixturegen.plate` computed and
+``result.json["plate"]`` holds; this module only draws it.
 """
 
 from __future__ import annotations
@@ -15,47 +17,53 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from shapely.geometry import box
 
 from ..plate import Plate
 from ..result import Result
 from . import ReportContext
-from ._draw import report_date
 from ._dxfsave import new_drawing, save_deterministic
+from ._plate_sheet import Sheet, draw_tables
+from .holes import DrillRow, drill_list
 
-__all__ = ["PlateReporter", "LAYERS", "hole_rows", "bom_rows"]
+__all__ = ["PlateReporter", "LAYERS", "hole_rows", "bom_rows", "plate_drawing"]
 
-#: Layer name -> ACI colour.
-LAYERS = {"PLATE-OUTLINE": 7, "PLATE-HOLES": 1, "PLATE-CLAMP": 5, "PLATE-PART": 8,
-          "PLATE-TEXT": 3}
+#: layer -> (ACI colour, linetype, lineweight in 1/100 mm, what it holds)
+LAYERS = {
+    "PLATE-OUTLINE": (7, "CONTINUOUS", 50, "contour: the plate rectangle (0, 0) to (w, h)"),
+    "PLATE-HOLES": (1, "CONTINUOUS", 35, "drill and ream: one CIRCLE per pin hole, its "
+                                         "diameter, nothing else"),
+    "PLATE-TAP": (6, "CONTINUOUS", 35, "drill and tap: one CIRCLE per tapped hole, the tap "
+                                       "drill diameter"),
+    "PLATE-CBORE": (4, "CONTINUOUS", 35, "drill and counterbore: through hole and "
+                                         "counterbore CIRCLEs of the corner holes"),
+    "PLATE-THREAD": (6, "CONTINUOUS", 13, "thread major diameter, a 3/4 ARC (ISO 6410); not "
+                                          "an operation of its own"),
+    "PLATE-CENTER": (8, "CENTER", 13, "centre lines of the holes"),
+    "PLATE-CLAMP": (5, "PHANTOM", 13, "reference: clamp body outline and push axis"),
+    "PLATE-PAD": (5, "PHANTOM", 13, "reference: the clamp's pressure pad (a polyline, not "
+                                    "a hole)"),
+    "PLATE-PART": (8, "PHANTOM", 13, "reference: the part's outlines"),
+    "PLATE-DIM": (3, "CONTINUOUS", 18, "dimensions (style PLATE)"),
+    "PLATE-TEXT": (3, "CONTINUOUS", 25, "labels, callouts, datum symbols, hole table, notes, "
+                                        "bill of materials, title block, warnings"),
+}
 
 
 def hole_rows(plate: Plate) -> list[list[str]]:
-    """The hole table (header first): pin holes, then the clamp's mounting holes."""
-    rows = [["ID", "X", "Y", "DIA", "FIT", "POS TOL", "FOR"]]
-    for h in plate.holes:
-        tol = "-" if h.position_tolerance is None else f"{h.position_tolerance:.3f}"
-        rows.append([h.id, f"{h.center[0]:.3f}", f"{h.center[1]:.3f}", f"{h.diameter:g}",
-                     h.fit, tol, f"pin {h.locator}"])
-    if plate.clamp is not None:
-        for i, q in enumerate(plate.clamp.mounting_holes):
-            rows.append([f"C{i + 1}", f"{q[0]:.3f}", f"{q[1]:.3f}", plate.clamp.thread,
-                         "tapped", "ISO 2768-m", f"clamp {plate.clamp.locator}"])
+    """The hole table (header first), the drill list's rows."""
+    rows = [["ID", "X", "Y", "HOLE", "POSITION \u2300 (A B C)", "FOR"]]
+    for r in drill_list(plate):
+        pos = "ISO 2768-mK" if r.position_zone is None else f"\u2300{r.position_zone:.3f}"
+        rows.append([r.id, f"{r.x:.3f}", f"{r.y:.3f}", r.callout, pos, r.purpose])
     return rows
 
 
 def bom_rows(plate: Plate) -> list[list[str]]:
-    """Bill of materials (header first): position, quantity, item, designation."""
-    o = plate.options
-    w, h = plate.size
-    rows = [["POS", "QTY", "ITEM", "DESIGNATION"],
-            ["1", "1", "plate", f"{w:g} x {h:g} x {plate.thickness:g} mm, {o.material}"],
-            ["2", f"{len(plate.holes)}", "dowel pin", o.pin]]
-    if plate.clamp is not None:
-        rows.append(["3", "1", "clamp", f"{o.clamp_designation} (at {plate.clamp.locator}, "
-                                        f"preload {plate.clamp.preload:.1f} N)"])
-        rows.append(["4", f"{len(plate.clamp.mounting_holes)}", "screw",
-                     f"ISO 4762 - {plate.clamp.thread} (clamp mounting)"])
-    return rows
+    """Bill of materials in ISO form (header first)."""
+    from ._plate_text import bom_rows as rows
+
+    return rows(plate)
 
 
 class PlateReporter:
@@ -69,152 +77,130 @@ class PlateReporter:
         save_deterministic(doc, out_path)
 
 
+def _layers(doc) -> None:
+    for name, (colour, ltype, weight, _what) in LAYERS.items():
+        doc.layers.add(name, color=colour, linetype=ltype, lineweight=weight)
+
+
 def _no_plate(result: Result):
     """A drawing that says why there is no plate (the part's other outputs stay)."""
-
-    doc = new_drawing("R2010")
+    doc = new_drawing("R2010", setup=True)
     doc.header["$INSUNITS"] = 4
-    for name, colour in LAYERS.items():
-        doc.layers.add(name, color=colour)
+    _layers(doc)
     doc.modelspace().add_text(f"NO PLATE: the locators of {result.part.source or result.part.name}"
                               " are not in force closure", height=5.0,
                               dxfattribs={"layer": "PLATE-TEXT"})
     return doc
 
 
+def _zone_text(z: float) -> str:
+    """``0.05`` for 0.050: a zone as an inspector reads it."""
+    return f"{z:.3f}".rstrip("0").rstrip(".")
+
+
 def plate_drawing(result: Result, context: ReportContext):
     """The ezdxf document of the plate."""
-    from ezdxf.enums import TextEntityAlignment
-
     plate = result.plate
     assert plate is not None
     doc = new_drawing("R2010", setup=True)
-    doc.header["$INSUNITS"] = 4
-    doc.header["$MEASUREMENT"] = 1
-    th = max(2.5, round(max(plate.size) / 80.0, 1))  # text height, mm
-    # programs that recompute dimensions (LibreCAD) read these header defaults
-    for key, value in {"$DIMTXT": 0.7 * th, "$DIMASZ": 0.6 * th, "$DIMSCALE": 1.0,
-                       "$DIMLFAC": 1.0, "$DIMDEC": 3, "$DIMDSEP": 46, "$DIMGAP": 0.3 * th,
-                       "$DIMEXE": 0.5 * th, "$DIMEXO": 0.5 * th, "$DIMTAD": 1}.items():
-        doc.header[key] = value
-    for name, colour in LAYERS.items():
-        doc.layers.add(name, color=colour)
+    sheet = Sheet(doc, plate)
+    _layers(doc)
     msp = doc.modelspace()
     W, H = plate.size
-
-    def text(s: str, at, height: float = th, align: str = "LEFT") -> None:
-        t = msp.add_text(s, height=height, dxfattribs={"layer": "PLATE-TEXT"})
-        t.set_placement((float(at[0]), float(at[1])), align=TextEntityAlignment[align])
-
     msp.add_lwpolyline([(0, 0), (W, 0), (W, H), (0, H)], close=True,
                        dxfattribs={"layer": "PLATE-OUTLINE"})
     for lk in result.part.links:
         for loop in lk.loops:
             ring = plate.to_plate(loop.flatten(lk.flatten_tol))
-            msp.add_lwpolyline(ring.tolist(), close=True,
-                               dxfattribs={"layer": "PLATE-PART"})
-    mark = 0.6 * max((h.diameter for h in plate.holes), default=6.0)
-    for h in plate.holes:
-        c = h.center
-        msp.add_circle(c, h.diameter / 2, dxfattribs={"layer": "PLATE-HOLES"})
-        for d in ((1, 0), (0, 1)):
-            a = (c[0] - d[0] * mark, c[1] - d[1] * mark)
-            b = (c[0] + d[0] * mark, c[1] + d[1] * mark)
-            msp.add_line(a, b, dxfattribs={"layer": "PLATE-TEXT"})
-        text(h.id, (c[0] + 0.6 * h.diameter, c[1] + 0.6 * h.diameter), 0.8 * th)
+            msp.add_lwpolyline(ring.tolist(), close=True, dxfattribs={"layer": "PLATE-PART"})
+    rows = drill_list(plate)
+    _holes(msp, sheet, rows)
     if plate.clamp is not None:
-        cl = plate.clamp
-        msp.add_lwpolyline(list(cl.envelope), close=True, dxfattribs={"layer": "PLATE-CLAMP"})
-        pad = next((lc.pin_diameter for lc in result.locators if lc.id == cl.locator), 6.0)
-        msp.add_circle(cl.center, (pad or 6.0) / 2, dxfattribs={"layer": "PLATE-CLAMP"})
-        push = np.asarray(cl.direction)
-        tip = np.asarray(cl.center)
-        body = float(np.linalg.norm(np.subtract(cl.envelope[1], cl.envelope[0])))
-        tail = tip - push * 0.5 * max(body, 1.0)
-        msp.add_line(tuple(tail), tuple(tip), dxfattribs={"layer": "PLATE-CLAMP"})
-        for q in cl.mounting_holes:
-            size = float(cl.thread.lstrip("Mm").split("x")[0]) if cl.thread[1:2].isdigit() \
-                else 6.0
-            msp.add_circle(q, size / 2, dxfattribs={"layer": "PLATE-CLAMP"})
-        mid = np.mean(np.asarray(cl.envelope), axis=0)
-        text(f"CLAMP {cl.locator}", mid, 0.8 * th, "MIDDLE_CENTER")
-    _dimensions(msp, plate, th)
-    _tables(result, plate, context, text, th)
+        _clamp(msp, sheet, plate)
+    sheet.dimensions()
+    sheet.datums()
+    _labels(sheet, plate, rows)
+    draw_tables(sheet, result, plate, context, hole_rows(plate))
+    sheet.finish()
     return doc
 
 
-def _dimensions(msp, plate: Plate, th: float) -> None:
-    """Baseline dimensions from the datum: X below the plate, Y left of it."""
-    attribs = {"layer": "PLATE-TEXT"}
-    doc = msp.doc
-    if "PLATE" not in doc.dimstyles:
-        # a real dimension style (not only overrides), so every CAD program,
-        # LibreCAD included, renders the same text height and decimals
-        style = doc.dimstyles.duplicate_entry("EZDXF", "PLATE")
-        for key, value in {"dimtxt": 0.7 * th, "dimasz": 0.6 * th, "dimdec": 3,
-                           "dimexe": 0.5 * th, "dimexo": 0.5 * th, "dimgap": 0.3 * th,
-                           "dimtad": 1, "dimzin": 8, "dimlfac": 1.0}.items():
-            style.dxf.set(key, value)
-    pitch = 2.2 * th
-    xs = sorted({round(h.center[0], 3) for h in plate.holes})
-    ys = sorted({round(h.center[1], 3) for h in plate.holes})
-    for i, x in enumerate(xs):
-        hole = next(h for h in plate.holes if round(h.center[0], 3) == x)
-        dim = msp.add_linear_dim(base=(0.0, -pitch * (i + 1)), p1=(0.0, 0.0),
-                                 p2=hole.center, angle=0, dimstyle="PLATE",
-                                 dxfattribs=attribs)
-        dim.render()
-    for i, y in enumerate(ys):
-        hole = next(h for h in plate.holes if round(h.center[1], 3) == y)
-        dim = msp.add_linear_dim(base=(-pitch * (i + 1), 0.0), p1=(0.0, 0.0),
-                                 p2=hole.center, angle=90, dimstyle="PLATE",
-                                 dxfattribs=attribs)
-        dim.render()
+def _holes(msp, sheet: Sheet, rows: list[DrillRow]) -> None:
+    """Every hole on its operation's layer, with centre lines; all taken."""
+    for r in rows:
+        c = (r.x, r.y)
+        if r.operation == "drill and ream":
+            msp.add_circle(c, r.diameter / 2, dxfattribs={"layer": "PLATE-HOLES"})
+            outer = r.diameter / 2
+        elif r.operation == "drill and tap":
+            assert r.drill_diameter is not None
+            msp.add_circle(c, r.drill_diameter / 2, dxfattribs={"layer": "PLATE-TAP"})
+            msp.add_arc(c, r.diameter / 2, 100.0, 350.0, dxfattribs={"layer": "PLATE-THREAD"})
+            outer = r.diameter / 2
+        else:
+            assert r.counterbore_diameter is not None
+            msp.add_circle(c, r.diameter / 2, dxfattribs={"layer": "PLATE-CBORE"})
+            msp.add_circle(c, r.counterbore_diameter / 2, dxfattribs={"layer": "PLATE-CBORE"})
+            outer = r.counterbore_diameter / 2
+        arm = outer + 2.0
+        for d in ((1.0, 0.0), (0.0, 1.0)):
+            a = (c[0] - d[0] * arm, c[1] - d[1] * arm)
+            b = (c[0] + d[0] * arm, c[1] + d[1] * arm)
+            msp.add_line(a, b, dxfattribs={"layer": "PLATE-CENTER"})
+        sheet.space.take_circle(c, arm + 0.3)
 
 
-def _tables(result: Result, plate: Plate, context: ReportContext, text, th: float) -> None:
-    """Hole table right of the plate, title block and bill of materials below it."""
-    W, H = plate.size
-    x0 = W + 4 * th
-    widths = (5, 10, 10, 6, 7, 11, 10)  # characters per column
-    rows = hole_rows(plate)
-    y = H
-    text("HOLE TABLE (mm, from the datum at the lower-left corner)", (x0, y), th)
-    for row in rows:
-        y -= 1.7 * th
-        x = x0
-        for cell, w in zip(row, widths, strict=True):
-            text(cell, (x, y), 0.8 * th)
-            x += w * 0.8 * th
-    # below the stacked X dimensions
-    bottom = -2.2 * th * (len({round(h.center[0], 3) for h in plate.holes}) + 1) - 2 * th
+def _clamp(msp, sheet: Sheet, plate: Plate) -> None:
+    """Clamp body and push axis, pressure pad: reference geometry."""
     cl = plate.clamp
-    title = [
-        f"FIXTURE PLATE  {result.part.source or result.part.name}",
-        f"plate {W:g} x {plate.size[1]:g} x {plate.thickness:g} mm, {plate.options.material}",
-        f"datum: lower-left corner; drawing point ({plate.origin[0]:.3f}, "
-        f"{plate.origin[1]:.3f}) mm at the datum, rotation {plate.rotation_deg:.6g} deg",
-        f"{len(plate.holes)} pin holes {plate.options.fit}; position tolerance: radius of "
-        "the true-position circle",
-        (f"clamp at {cl.locator}: preload {cl.preload:.2f} N "
-         f"({'worst-case unit load' if cl.worst_case else 'configured load'})"
-         if cl is not None else "no clamp"),
-    ]
+    assert cl is not None
+    msp.add_lwpolyline(list(cl.envelope), close=True, dxfattribs={"layer": "PLATE-CLAMP"})
+    push = np.asarray(cl.direction)
+    pad = np.asarray(cl.pad_center)
+    body = float(np.linalg.norm(np.subtract(cl.envelope[1], cl.envelope[0])))
+    tail = pad - push * 0.6 * max(body, 1.0)
+    msp.add_line(tuple(tail), tuple(pad), dxfattribs={"layer": "PLATE-CLAMP"})
+    r = (cl.entry.pad_diameter if cl.entry is not None else 6.0) / 2
+    # two half circles as bulges: a closed polyline, so no CAM takes it for a hole
+    msp.add_lwpolyline([(pad[0] - r, pad[1], 0, 0, 1.0), (pad[0] + r, pad[1], 0, 0, 1.0)],
+                       format="xyseb", close=True, dxfattribs={"layer": "PLATE-PAD"})
+    sheet.space.take_circle(tuple(pad), r + 0.3)
+
+
+def _labels(sheet: Sheet, plate: Plate, rows: list[DrillRow]) -> None:
+    """Hole ids and callouts, the clamp's label: each where nothing else is."""
+    region = box(0.5, 0.5, plate.size[0] - 0.5, plate.size[1] - 0.5)
+    groups: dict[str, list[DrillRow]] = {}
+    for r in rows:
+        groups.setdefault(r.operation, []).append(r)
+    for op, members in groups.items():
+        for n, r in enumerate(members):
+            lines = [f"{r.id}  {r.callout}"] if op == "drill and ream" else (
+                [f"{r.id}"] if n else _group_callout(members))
+            frame = r.position_zone if op == "drill and ream" else None
+            placed = sheet.label((r.x, r.y), _clearance(r), lines, region,
+                                 frame=None if frame is None else _zone_text(frame))
+            if placed is None:  # no room: the id alone, the table has the rest
+                sheet.label((r.x, r.y), _clearance(r), [r.id], region, force=True)
+    cl = plate.clamp
     if cl is not None:
-        title.append("reactions: " + ", ".join(f"{k} {v:.2f} N" for k, v in cl.reactions))
-    title += [f"fixturegen {context.version or '-'}   {report_date()}"]
-    y = bottom
-    for line in title:
-        text(line, (0.0, y), th if line is title[0] else 0.8 * th)
-        y -= 1.7 * th
-    y -= 0.8 * th
-    text("BILL OF MATERIALS", (0.0, y), th)
-    for row in bom_rows(plate):
-        y -= 1.7 * th
-        x = 0.0
-        for cell, w in zip(row, (5, 5, 12, 60), strict=True):
-            text(cell, (x, y), 0.8 * th)
-            x += w * 0.8 * th
-    for warning in plate.warnings:
-        y -= 1.7 * th
-        text(f"WARNING: {warning}", (0.0, y), 0.8 * th)
+        entry = cl.entry.id if cl.entry is not None else "clamp"
+        mid = np.mean(np.asarray(cl.envelope), axis=0)
+        from ._plate_text import force_text
+
+        sheet.label(tuple(mid), 0.0, [f"CLAMP {entry} AT {cl.locator}",
+                                      f"SET TO {force_text(cl.set_force)}"], region,
+                    force=True)
+
+
+def _group_callout(members: list[DrillRow]) -> list[str]:
+    ids = ", ".join(m.id for m in members) if len(members) <= 2 else \
+        f"{members[0].id}-{members[-1].id}"
+    head, _, tail = members[0].callout.partition(" / ")
+    return [f"{ids}: {len(members)}x {head}", tail] if tail else [f"{ids}: {head}"]
+
+
+def _clearance(r: DrillRow) -> float:
+    outer = r.counterbore_diameter or r.diameter
+    return outer / 2 + 2.6
+

@@ -1,12 +1,15 @@
 """``PART.template.pdf``: the plate at full scale, to lay the part on.
 
 Printed at 100 % (no "fit to page"), every page shows the plate 1:1: outline,
-the part's outlines, pin holes with centre crosses, the clamp body. A plate
-larger than the printable window is tiled; neighbouring tiles overlap by
-:data:`OVERLAP` mm and carry the same alignment crosses (at plate coordinates
-on the tile grid, labelled), so the sheets can be taped together by laying
-cross on cross. Each page has a scale bar and a 100 mm check line: measure it
-before trusting the print.
+the part's outlines, pin holes with centre crosses, the clamp body and its
+pressure pad, the tapped and corner holes. A plate larger than the printable
+window is tiled on the fewest A4 sheets (the plate plus a 5 mm border, in the
+orientation with fewer sheets); neighbouring tiles overlap by :data:`OVERLAP` mm
+and carry the same alignment crosses (at plate coordinates on the tile grid,
+labelled), so the sheets can be taped together by laying cross on cross. Each
+page has a scale bar and two 100 mm check lines, across and up the page:
+measure both before trusting the print (printers scale the two directions
+apart). Labels are kept inside the page's window.
 """
 
 from __future__ import annotations
@@ -27,8 +30,9 @@ __all__ = ["TemplateReporter", "MM", "CHECK_LINE_MM", "OVERLAP", "tiles"]
 MM = 72.0 / 25.4  # points per mm
 CHECK_LINE_MM = 100.0
 OVERLAP = 10.0  # mm shared by neighbouring tiles
-_MARGIN = 10.0  # mm of paper round the window (printers do not print to the edge)
-_STRIP = 28.0  # mm at the foot of each page for the check line, scale bar and notes
+_MARGIN = 7.0  # mm of paper round the window (printers do not print to the edge)
+_STRIP = 14.0  # mm at the foot of each page for the check line, scale bar and notes
+BORDER = 5.0  # mm of paper round the plate
 _A4 = (210.0, 297.0)
 
 
@@ -47,8 +51,8 @@ def tiles(size: tuple[float, float]) -> tuple[bool, list[tuple[float, float]], f
     best = None
     for landscape in (False, True):
         _, _, ww, wh = _window(landscape)
-        lo = np.array([-5.0, -5.0])
-        span = np.array(size) + 10.0
+        lo = np.array([-BORDER, -BORDER])
+        span = np.array(size) + 2 * BORDER
         step = np.array([ww, wh]) - OVERLAP
         nx = max(1, math.ceil((span[0] - OVERLAP) / step[0] - 1e-9))
         ny = max(1, math.ceil((span[1] - OVERLAP) / step[1] - 1e-9))
@@ -142,6 +146,7 @@ def _page(c, result: Result, plate: Plate, rings: list[list[list[float]]], org, 
             p.lineTo(x, y)
         p.close()
         c.drawPath(p, stroke=1, fill=0)
+    win = (org[0] + 1.0, org[1] + 1.0, org[0] + ww - 1.0, org[1] + wh - 1.0)
     c.setStrokeColorRGB(0.8, 0.0, 0.0)
     c.setLineWidth(0.2)
     for h in plate.holes:
@@ -150,10 +155,12 @@ def _page(c, result: Result, plate: Plate, rings: list[list[list[float]]], org, 
         arm = h.diameter / 2 + 2.0
         c.line(x - arm, y, x + arm, y)
         c.line(x, y - arm, x, y + arm)
-        c.setFont("Helvetica", 2.5)
         c.setFillColorRGB(0.8, 0.0, 0.0)
-        c.drawString(x + h.diameter / 2 + 0.8, y + h.diameter / 2 + 0.8,
-                     f"{h.id} ({x:.2f}, {y:.2f})")
+        _label(c, f"{h.id} ({x:.2f}, {y:.2f})", (x, y), h.diameter / 2 + 0.8, plate, win)
+    c.setStrokeColorRGB(0.3, 0.3, 0.3)
+    for q in plate.fastening:  # corner holes: through hole and counterbore
+        c.circle(q[0], q[1], 4.5, stroke=1, fill=0)
+        c.circle(q[0], q[1], 7.5, stroke=1, fill=0)
     if plate.clamp is not None:
         cl = plate.clamp
         c.setStrokeColorRGB(0.1, 0.3, 0.75)
@@ -163,15 +170,34 @@ def _page(c, result: Result, plate: Plate, rings: list[list[list[float]]], org, 
             p.lineTo(*q)
         p.close()
         c.drawPath(p, stroke=1, fill=0)
+        major = float(cl.thread[1:].split("x")[0].split("X")[0].split("-")[0])
         for q in cl.mounting_holes:
-            c.circle(q[0], q[1], 3.0, stroke=1, fill=0)
+            c.circle(q[0], q[1], major / 2, stroke=1, fill=0)
+        pad_r = (cl.entry.pad_diameter if cl.entry is not None else 6.0) / 2
+        c.setDash(1.2, 0.8)
+        c.circle(cl.pad_center[0], cl.pad_center[1], pad_r, stroke=1, fill=0)  # the pad
+        c.setDash()
         mid = np.mean(np.asarray(cl.envelope), axis=0)
-        c.setFont("Helvetica", 2.5)
         c.setFillColorRGB(0.1, 0.3, 0.75)
-        c.drawCentredString(mid[0], mid[1], f"clamp {cl.locator}")
+        entry = cl.entry.id if cl.entry is not None else "clamp"
+        _label(c, f"clamp {entry} at {cl.locator}", tuple(mid), 0.0, plate, win)
     _alignment_marks(c, org, ww, wh, total)
     c.restoreState()
     _strip(c, wx, number, total, name, plate, context)
+
+
+def _label(c, text: str, at, gap: float, plate: Plate, win) -> None:
+    """A 2.5 mm label beside ``at``, on the side towards the plate's middle, moved
+    into the page's window so no print clips it."""
+    c.setFont("Helvetica", 2.5)
+    w = c.stringWidth(text, "Helvetica", 2.5)
+    x, y = float(at[0]), float(at[1])
+    W, H = plate.size
+    x0 = x + gap if x <= W / 2 else x - gap - w
+    y0 = y + gap if y <= H / 2 else y - gap - 2.5
+    x0 = min(max(x0, win[0]), win[2] - w)
+    y0 = min(max(y0, win[1]), win[3] - 2.5)
+    c.drawString(x0, y0, text)
 
 
 def _alignment_marks(c, org, ww: float, wh: float, total: int) -> None:
@@ -197,28 +223,39 @@ def _alignment_marks(c, org, ww: float, wh: float, total: int) -> None:
 
 def _strip(c, wx: float, number: int, total: int, name: str, plate: Plate,
            context: ReportContext) -> None:
-    """Foot of the page in page coordinates: check line, scale bar, notes."""
+    """Foot of the page in page coordinates: check lines, scale bar, notes; the
+    upright check line stands in the window's first 5 mm (the plate's border, or a
+    tile overlap that the neighbouring sheet shows too)."""
     x0 = wx * MM
-    y = (_MARGIN + 18.0) * MM
+    y = (_MARGIN + 10.5) * MM
     c.setStrokeColorRGB(0, 0, 0)
-    c.setLineWidth(0.6)
-    c.line(x0, y, x0 + CHECK_LINE_MM * MM, y)  # the 100 mm check line
-    for t in (0.0, CHECK_LINE_MM):
-        c.line(x0 + t * MM, y - 2 * MM, x0 + t * MM, y + 2 * MM)
-    c.setFont("Helvetica", 7)
     c.setFillColorRGB(0, 0, 0)
+    c.setLineWidth(0.6)
+    c.line(x0, y, x0 + CHECK_LINE_MM * MM, y)  # the 100 mm check line across
+    for t in (0.0, CHECK_LINE_MM):
+        c.line(x0 + t * MM, y - 1.5 * MM, x0 + t * MM, y + 1.5 * MM)
+    xv, yv = x0 + 2.5 * MM, (_MARGIN + _STRIP + 5.0) * MM
+    c.line(xv, yv, xv, yv + CHECK_LINE_MM * MM)  # and up the page
+    for t in (0.0, CHECK_LINE_MM):
+        c.line(xv, yv + t * MM, xv + 2.0 * MM, yv + t * MM)
+    c.saveState()
+    c.translate(xv - 0.5 * MM, yv + 8 * MM)
+    c.rotate(90)
+    c.setFont("Helvetica", 5)
+    c.drawString(0, 0, f"check: {CHECK_LINE_MM:g} mm")
+    c.restoreState()
+    c.setFont("Helvetica", 7)
     c.drawString(x0 + (CHECK_LINE_MM + 3) * MM, y - 1 * MM,
-                 f"check: this line must measure {CHECK_LINE_MM:g} mm")
-    yb = (_MARGIN + 9.0) * MM
+                 f"check: this line and the upright one must measure {CHECK_LINE_MM:g} mm")
+    yb = (_MARGIN + 5.0) * MM
     for i in range(5):  # scale bar: 50 mm in 10 mm blocks
         c.setFillColorRGB(*((0, 0, 0) if i % 2 == 0 else (1, 1, 1)))
         c.rect(x0 + i * 10 * MM, yb, 10 * MM, 2 * MM, stroke=1, fill=1)
     c.setFillColorRGB(0, 0, 0)
-    c.drawString(x0, yb + 3 * MM, "0")
-    c.drawString(x0 + 47 * MM, yb + 3 * MM, "50 mm")
-    c.drawString(x0 + 58 * MM, yb + 0.3 * MM, "scale 1:1, print at 100 % (no fit to page)")
     c.setFont("Helvetica", 6.5)
-    c.drawString(x0, _MARGIN * MM + 2, f"plate template {name}  {plate.size[0]:g} x "
+    c.drawString(x0 + 52 * MM, yb + 0.3 * MM, "50 mm   scale 1:1, print at 100 % (no fit "
+                                              "to page)")
+    c.drawString(x0, _MARGIN * MM + 1, f"plate template {name}  {plate.size[0]:g} x "
                                        f"{plate.size[1]:g} mm   page {number} of {total}"
                                        + (f", tiles overlap {OVERLAP:g} mm: lay the A-crosses "
                                           "on each other" if total > 1 else "")
