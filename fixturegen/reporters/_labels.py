@@ -55,6 +55,7 @@ class Space:
 
     def __init__(self) -> None:
         self.taken: list[BaseGeometry] = []
+        self.soft: list[BaseGeometry] = []  # reference lines a label avoids when it can
 
     def take(self, geom: BaseGeometry) -> None:
         self.taken.append(geom)
@@ -65,17 +66,28 @@ class Space:
     def take_line(self, a, b, width: float = 0.2) -> None:
         self.taken.append(LineString([a, b]).buffer(width / 2))
 
-    def free(self, geom: BaseGeometry) -> bool:
+    def free(self, geom: BaseGeometry, strict: bool = False) -> bool:
+        if strict and any(geom.intersects(t) for t in self.soft):
+            return False
         return not any(geom.intersects(t) for t in self.taken)
 
     def place(self, centre, clearance: float, size: tuple[float, float], region,
-              rings: int = 10, step: float | None = None
+              rings: int = 10, step: float | None = None, leader: bool = True
               ) -> tuple[tuple[float, float], bool] | None:
         """Lower-left corner of a free ``size`` box near ``centre`` inside ``region``
-        and whether it needs a leader (it is not in the first ring); None if no room."""
+        and whether it needs a leader (it is not in the first ring; the leader must be
+        free too unless ``leader`` is False: then none is drawn); None if no room."""
         w, h = size
         step = step or max(h, 3.0)
         cx, cy = float(centre[0]), float(centre[1])
+        if self.soft:  # clear of the reference lines first, then over them
+            got = self._place(cx, cy, clearance, w, h, region, rings, step, leader, True)
+            if got is not None:
+                return got
+        return self._place(cx, cy, clearance, w, h, region, rings, step, leader, False)
+
+    def _place(self, cx: float, cy: float, clearance: float, w: float, h: float, region,
+               rings: int, step: float, leader: bool, strict: bool):
         for ring in range(rings):
             d = clearance + ring * step
             for k in range(8):
@@ -85,14 +97,14 @@ class Space:
                 x0 = cx + dx * d + (0.0 if dx > 1e-9 else -w if dx < -1e-9 else -w / 2)
                 y0 = cy + dy * d + (0.0 if dy > 1e-9 else -h if dy < -1e-9 else -h / 2)
                 b = box(x0, y0, x0 + w, y0 + h)
-                if region.contains(b) and self.free(b):
-                    leader = ring > 0
-                    if leader:
+                if region.contains(b) and self.free(b, strict):
+                    needs = leader and ring > 0
+                    if needs:
                         line = LineString([(cx + dx * clearance, cy + dy * clearance),
                                            _nearest(b, cx, cy)])
                         if not self.free(line.buffer(0.1)):
                             continue
-                    return (x0, y0), leader
+                    return (x0, y0), needs
         return None
 
 

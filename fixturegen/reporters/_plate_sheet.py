@@ -75,7 +75,7 @@ class Sheet:
 
     # ------------------------------------------------------------ labels
     def label(self, centre, clearance: float, lines: list[str], region, frame: str | None = None,
-              force: bool = False):
+              force: bool = False, leader: bool = True):
         """A block of text lines (and a position frame ``⌖ ⌀frame A B C``) placed free
         near ``centre``, with a leader when it had to move away; None when no room."""
         h = self.label_h
@@ -85,11 +85,13 @@ class Sheet:
         fw = self._frame_width(frame) if frame is not None else 0.0
         w = max(max(widths, default=0.0), fw) + 2 * air
         bh = len(lines) * _PITCH * h + (fh + 0.4 * h if frame is not None else 0.0)
-        got = self.space.place(centre, clearance, (w, bh), region)
+        got = self.space.place(centre, clearance, (w, bh), region, leader=leader)
         if got is None and force:
             W, H = self.plate.size
+            # left of the plate or above it: the tables go right of it and below
             got = self.space.place(centre, clearance, (w, bh),
-                                   box(-0.5 * W, -0.5 * H, 1.5 * W, 1.5 * H), rings=60)
+                                   box(-0.5 * W - 50, 0.0, W, 1.5 * H + 50), rings=60,
+                                   leader=leader)
         if got is None:
             return None
         (x0, y0), leader = got
@@ -182,7 +184,8 @@ class Sheet:
         self._datum("C", (0.0, H / 2), (-1.0, 0.0), a)
         self.low = -(2.2 * a + a)
         region = box(0.5, 0.5, W - 0.5, H - 0.5)
-        got = self.space.place((0.5 * W, H - a), a, (a, 3.0 * a), region, rings=40)
+        got = self.space.place((0.2 * W, H - 2 * a), a, (a, 3.0 * a), region, rings=40,
+                               step=a, leader=False)
         if got is None:
             got = ((-4 * a, H + a), False)  # outside, top left: the face is still pointed at
         (x0, y0), _ = got

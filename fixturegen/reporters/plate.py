@@ -17,7 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from shapely.geometry import box
+from shapely.geometry import LinearRing, box
 
 from ..plate import Plate
 from ..result import Result
@@ -94,8 +94,8 @@ def _no_plate(result: Result):
 
 
 def _zone_text(z: float) -> str:
-    """``0.05`` for 0.050: a zone as an inspector reads it."""
-    return f"{z:.3f}".rstrip("0").rstrip(".")
+    """``0.05`` for 0.050: a zone as an inspector reads it (0.000 stays: it is no typo)."""
+    return f"{z:.3f}".rstrip("0") if z > 0 else "0.000"
 
 
 def plate_drawing(result: Result, context: ReportContext):
@@ -113,6 +113,7 @@ def plate_drawing(result: Result, context: ReportContext):
         for loop in lk.loops:
             ring = plate.to_plate(loop.flatten(lk.flatten_tol))
             msp.add_lwpolyline(ring.tolist(), close=True, dxfattribs={"layer": "PLATE-PART"})
+            sheet.space.soft.append(LinearRing(ring).buffer(0.2))
     rows = drill_list(plate)
     _holes(msp, sheet, rows)
     if plate.clamp is not None:
@@ -155,6 +156,7 @@ def _clamp(msp, sheet: Sheet, plate: Plate) -> None:
     cl = plate.clamp
     assert cl is not None
     msp.add_lwpolyline(list(cl.envelope), close=True, dxfattribs={"layer": "PLATE-CLAMP"})
+    sheet.space.soft.append(LinearRing(cl.envelope).buffer(0.2))
     push = np.asarray(cl.direction)
     pad = np.asarray(cl.pad_center)
     body = float(np.linalg.norm(np.subtract(cl.envelope[1], cl.envelope[0])))
@@ -170,6 +172,15 @@ def _clamp(msp, sheet: Sheet, plate: Plate) -> None:
 def _labels(sheet: Sheet, plate: Plate, rows: list[DrillRow]) -> None:
     """Hole ids and callouts, the clamp's label: each where nothing else is."""
     region = box(0.5, 0.5, plate.size[0] - 0.5, plate.size[1] - 0.5)
+    cl = plate.clamp
+    if cl is not None:
+        entry = cl.entry.id if cl.entry is not None else "clamp"
+        mid = np.mean(np.asarray(cl.envelope), axis=0)
+        from ._plate_text import force_text
+
+        sheet.label(tuple(mid), 0.0, [f"CLAMP {entry} AT {cl.locator}",
+                                      f"SET TO {force_text(cl.set_force)}"], region,
+                    force=True, leader=False)
     groups: dict[str, list[DrillRow]] = {}
     for r in rows:
         groups.setdefault(r.operation, []).append(r)
@@ -180,17 +191,10 @@ def _labels(sheet: Sheet, plate: Plate, rows: list[DrillRow]) -> None:
             frame = r.position_zone if op == "drill and ream" else None
             placed = sheet.label((r.x, r.y), _clearance(r), lines, region,
                                  frame=None if frame is None else _zone_text(frame))
+            if placed is None and op != "drill and ream":  # beside the plate, on a leader
+                placed = sheet.label((r.x, r.y), _clearance(r), lines, region, force=True)
             if placed is None:  # no room: the id alone, the table has the rest
                 sheet.label((r.x, r.y), _clearance(r), [r.id], region, force=True)
-    cl = plate.clamp
-    if cl is not None:
-        entry = cl.entry.id if cl.entry is not None else "clamp"
-        mid = np.mean(np.asarray(cl.envelope), axis=0)
-        from ._plate_text import force_text
-
-        sheet.label(tuple(mid), 0.0, [f"CLAMP {entry} AT {cl.locator}",
-                                      f"SET TO {force_text(cl.set_force)}"], region,
-                    force=True)
 
 
 def _group_callout(members: list[DrillRow]) -> list[str]:
