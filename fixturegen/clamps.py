@@ -139,6 +139,6 @@ def catalogue_for(path: str | None) -> tuple[ClampEntry, ...]:
     """The catalogue ``plate.clamp_catalog`` names (None: the built-in one). The
     YAML is read by the config package, imported here only when no catalogue was
     handed in."""
-    from .config.catalog import load_catalogue
+    from .config.clamp_file import read_entries
 
-    return load_catalogue(path)
+    return read_entries(path)

@@ -184,6 +184,8 @@ def test_a_user_catalogue_file_is_validated_and_used(chain3, tmp_path):
     with pytest.raises(ConfigError) as err:
         load_config(tmp_path / "run.yaml")
     msg = str(err.value)
+    with pytest.raises(ConfigError, match="clamps.yaml:12"):  # a plate built in Python too
+        with_plate(chain3, opts)
     assert "\n" not in msg and "clamps.yaml:12" in msg and "clamps[0].force" in msg
     (tmp_path / "run.yaml").write_text("inputs: [x.dxf]\nplate: {clamp_catalog: nope.yaml}\n",
                                        encoding="utf-8")
@@ -199,6 +201,10 @@ def test_the_builtin_catalogue_ships_with_the_package():
     for e in entries:
         assert e.force[0] < e.force[1] and e.pad_diameter > 0 and e.stroke > 0
         parse_thread(e.mounting_thread)
+    # the quick reader of the workers gives the same entries as the full validation
+    from fixturegen.config.clamp_file import read_entries
+
+    assert read_entries() == entries
     text = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
     assert '"fixturegen" = ["clamp_catalog.yaml"]' in text
 

@@ -17,7 +17,7 @@ from fixturegen.config.schema import PartFields, RunSchema
 from fixturegen.declare import spec_of
 from fixturegen.errors import ConfigError
 from fixturegen.importers import ImportSettings
-from fixturegen.options import LoadSpec, PlateOptions, SolveOptions
+from fixturegen.options import LoadSpec, PartSpec, PlateOptions, SolveOptions
 
 GOOD = f'inputs: ["{SAMPLES.as_posix()}/pliers.dxf"]\n'
 
@@ -91,9 +91,16 @@ def test_the_schema_keys_are_the_dataclass_fields():
     load = [a for a in solver.model_fields["load"].annotation.__args__ if a is not type(None)][0]
     assert list(load.model_fields) == [f.name for f in dataclasses.fields(LoadSpec)]
     plate = _model_of(PartFields, "plate")
-    assert list(plate.model_fields) == [f.name for f in dataclasses.fields(PlateOptions)]
+    # a plate field with a section of its own (part:) is that top-level section
+    own = {f.name: spec_of(f).section for f in dataclasses.fields(PlateOptions)
+           if spec_of(f).section}
+    assert own == {"part": "part"}
+    assert list(plate.model_fields) == [f.name for f in dataclasses.fields(PlateOptions)
+                                        if f.name not in own]
+    section = _model_of(PartFields, "part")
+    assert list(section.model_fields) == [f.name for f in dataclasses.fields(PartSpec)]
     layers = _model_of(PartFields, "layers")
-    part = set(PartFields.model_fields) - {"solver", "plate", "layers"}
+    part = set(PartFields.model_fields) - {"solver", "plate", "layers", "part"}
     assert part | set(layers.model_fields) == {f.name for f in dataclasses.fields(ImportSettings)}
     assert not part & set(layers.model_fields)
     # the run's own keys are not options of a part
@@ -101,7 +108,8 @@ def test_the_schema_keys_are_the_dataclass_fields():
         "inputs", "output", "naming", "report", "executor", "timeout", "resume", "overrides"}
 
 
-@pytest.mark.parametrize("cls", [ImportSettings, LoadSpec, SolveOptions, PlateOptions])
+@pytest.mark.parametrize("cls", [ImportSettings, LoadSpec, SolveOptions, PlateOptions,
+                                 PartSpec])
 def test_every_field_is_declared_with_a_description(cls):
     for f in dataclasses.fields(cls):
         spec = spec_of(f)  # KeyError: declared without option()
@@ -172,13 +180,15 @@ plate: {clamp: L2, clamp_envelope: [30, 10], margin: 5, rotation: auto, thicknes
 
 def test_settings_hash_of_existing_runs_is_unchanged():
     """--resume compares this hash with the one in each result: the values were
-    computed by the code before the options were declared once and must stay."""
+    computed by the code before the options were declared once and must stay
+    while the outputs do (they changed with the catalogue clamps, the corner holes
+    and part.thickness of the plate: results from before are solved again)."""
     assert settings_hash(default_part_settings(), ("json",), "X") == (
-        "40b45982f4e568404a36cf5e59af844aa71547814e9b284f6ebe6539850fcc69")
+        "ca1b84e6e9923a6434fa5a0f7422035ce6a01c02b166fbfe3dde8ceb8a5f1b15")
     cfg = parse_config(COMPLEX, base_dir=SAMPLES)
     (part,) = cfg.inputs
     assert settings_hash(cfg.parts[part], cfg.formats, "X") == (
-        "3f6ed7a211649753316d009cc0cb639d87a2dbdc3f78832d58c6502545181b88")
+        "8437a2442464b46b3288996713abbe4bf78801f305c6ac65b1cbe0b584c22052")
 
 
 def test_the_declarations_need_no_pydantic_or_yaml():

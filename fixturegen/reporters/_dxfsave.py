@@ -47,13 +47,39 @@ def new_drawing(dxfversion: str = "R2010", setup: bool = False):
 
 def set_extents(doc) -> None:
     """``$EXTMIN``/``$EXTMAX`` from the modelspace (ezdxf leaves them at +-1e20,
-    and programs that zoom to them show an empty sheet)."""
+    and programs that zoom to them show an empty sheet). Texts and dimensions are
+    bounded from their insertion and definition points (a text by its height and
+    length either way), the rest measured: rendering every glyph would be slow."""
     from ezdxf import bbox
 
     msp = doc.modelspace()
-    ext = bbox.extents(msp, fast=True)
+    pts: list[tuple[float, float]] = []
+    other = []
+    for e in msp:
+        kind = e.dxftype()
+        if kind == "TEXT":
+            p, h = e.dxf.insert, float(e.dxf.height)
+            w = len(e.dxf.text) * h
+            pts += [(p.x - w, p.y - h), (p.x + w, p.y + 2 * h)]
+        elif kind == "DIMENSION":
+            pts += [(q.x, q.y) for key in ("defpoint", "defpoint2", "defpoint3", "text_midpoint")
+                    if (q := e.dxf.get(key)) is not None]
+        elif kind == "LWPOLYLINE" and not e.has_arc and not e.dxf.hasattr("extrusion"):
+            pts += [(float(x), float(y)) for x, y in e.get_points("xy")]
+        elif kind == "LINE" and not e.dxf.hasattr("extrusion"):
+            pts += [(e.dxf.start.x, e.dxf.start.y), (e.dxf.end.x, e.dxf.end.y)]
+        elif kind in ("CIRCLE", "ARC") and not e.dxf.hasattr("extrusion"):
+            c, r = e.dxf.center, float(e.dxf.radius)  # an arc within its circle's box
+            pts += [(c.x - r, c.y - r), (c.x + r, c.y + r)]
+        else:
+            other.append(e)
+    ext = bbox.extents(other, fast=True)
     if ext.has_data:
-        lo, hi = (ext.extmin.x, ext.extmin.y, 0.0), (ext.extmax.x, ext.extmax.y, 0.0)
+        pts += [(ext.extmin.x, ext.extmin.y), (ext.extmax.x, ext.extmax.y)]
+    if pts:
+        arr = [float(v) for p in pts for v in p]
+        xs, ys = arr[0::2], arr[1::2]
+        lo, hi = (min(xs), min(ys), 0.0), (max(xs), max(ys), 0.0)
         msp.dxf.extmin, msp.dxf.extmax = lo, hi  # what ezdxf copies to the header on save
         doc.header["$EXTMIN"], doc.header["$EXTMAX"] = lo, hi
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from functools import cache
 
+import numpy as np
 from shapely.geometry import LineString, Point, box
 from shapely.geometry.base import BaseGeometry
 
@@ -29,6 +30,7 @@ def _font(height: float):
     return fonts.make_font("DejaVuSans.ttf", height)
 
 
+@cache
 def text_width(text: str, height: float) -> float:
     """Width (mm) of ``text`` at cap height ``height``: DejaVu Sans and 10 % more
     (CAD fonts such as LibreCAD's run up to a few per cent wider on long lines)."""
@@ -56,6 +58,18 @@ class Space:
     def __init__(self) -> None:
         self.taken: list[BaseGeometry] = []
         self.soft: list[BaseGeometry] = []  # reference lines a label avoids when it can
+        self._bounds: dict[int, tuple[int, np.ndarray]] = {}
+
+    def _near(self, geoms: list[BaseGeometry], bounds) -> list[BaseGeometry]:
+        """The geometries whose bounding boxes meet ``bounds`` (a numpy pre-filter)."""
+        key = id(geoms)
+        n, arr = self._bounds.get(key, (-1, np.zeros((0, 4))))
+        if n != len(geoms):
+            arr = np.array([g.bounds for g in geoms]).reshape(-1, 4)
+            self._bounds[key] = (len(geoms), arr)
+        x0, y0, x1, y1 = bounds
+        hit = (arr[:, 0] <= x1) & (arr[:, 2] >= x0) & (arr[:, 1] <= y1) & (arr[:, 3] >= y0)
+        return [geoms[i] for i in np.flatnonzero(hit)]
 
     def take(self, geom: BaseGeometry) -> None:
         self.taken.append(geom)
@@ -67,14 +81,15 @@ class Space:
         self.taken.append(LineString([a, b]).buffer(width / 2))
 
     def free(self, geom: BaseGeometry, strict: bool = False) -> bool:
-        if strict and any(geom.intersects(t) for t in self.soft):
+        b = geom.bounds
+        if strict and any(geom.intersects(t) for t in self._near(self.soft, b)):
             return False
-        return not any(geom.intersects(t) for t in self.taken)
+        return not any(geom.intersects(t) for t in self._near(self.taken, b))
 
     def place(self, centre, clearance: float, size: tuple[float, float], region,
               rings: int = 10, step: float | None = None, leader: bool = True
               ) -> tuple[tuple[float, float], bool] | None:
-        """Lower-left corner of a free ``size`` box near ``centre`` inside ``region``
+        """Lower-left corner of a free ``size`` box near ``centre`` inside ``region`` (a box)
         and whether it needs a leader (it is not in the first ring; the leader must be
         free too unless ``leader`` is False: then none is drawn); None if no room."""
         w, h = size
@@ -96,8 +111,11 @@ class Space:
                 # the box's nearest point lies d away along (dx, dy)
                 x0 = cx + dx * d + (0.0 if dx > 1e-9 else -w if dx < -1e-9 else -w / 2)
                 y0 = cy + dy * d + (0.0 if dy > 1e-9 else -h if dy < -1e-9 else -h / 2)
+                rx0, ry0, rx1, ry1 = region.bounds  # regions are boxes
+                if x0 < rx0 or y0 < ry0 or x0 + w > rx1 or y0 + h > ry1:
+                    continue
                 b = box(x0, y0, x0 + w, y0 + h)
-                if region.contains(b) and self.free(b, strict):
+                if self.free(b, strict):
                     needs = leader and ring > 0
                     if needs:
                         line = LineString([(cx + dx * clearance, cy + dy * clearance),

@@ -160,19 +160,22 @@ class Sheet:
         self.right = W + pitch * (len(ys) + 2.3)
 
     def _dim(self, base, p1, p2, angle: float) -> None:
-        from ezdxf import bbox
-
         dim = self.msp.add_linear_dim(base=base, p1=p1, p2=tuple(map(float, p2)), angle=angle,
                                       dimstyle="PLATE", dxfattribs={"layer": "PLATE-DIM"})
         dim.render()
         for e in dim.dimension.virtual_entities():
             if e.dxftype() == "LINE":
                 self.space.take_line(e.dxf.start.vec2, e.dxf.end.vec2, 0.3)
-            else:
-                ext = bbox.extents([e], fast=True)
-                if ext.has_data:
-                    self.space.take(box(ext.extmin.x - 0.3, ext.extmin.y - 0.3,
-                                        ext.extmax.x + 0.3, ext.extmax.y + 0.3))
+            elif e.dxftype() == "MTEXT":  # the measurement, centred on its point
+                h = float(e.dxf.char_height)
+                w = text_width(e.plain_text(), h)
+                p = e.dxf.insert
+                rot = angle % 180 == 90
+                hw, hh = (0.7 * h, w / 2) if rot else (w / 2, 0.7 * h)
+                self.space.take(box(p.x - hw - 0.5, p.y - hh - 0.5, p.x + hw + 0.5,
+                                    p.y + hh + 0.5))
+            elif e.dxftype() != "POINT":  # arrow heads
+                self.space.take_circle(_first_point(e), 0.9 * self.dim_h)
 
     # ------------------------------------------------------------ datums
     def datums(self) -> None:
@@ -219,12 +222,13 @@ class Sheet:
         hi = np.maximum(p + v * t, c + a / 2)
         self.space.take(box(lo[0], lo[1], hi[0], hi[1]))
 
-    # ------------------------------------------------------------ header
-    def finish(self) -> None:
-        """``$EXTMIN``/``$EXTMAX`` from what was drawn."""
-        from ._dxfsave import set_extents
 
-        set_extents(self.doc)
+def _first_point(e) -> tuple[float, float]:
+    for key in ("insert", "start", "center", "vtx0"):
+        q = e.dxf.get(key) if e.dxf.is_supported(key) else None
+        if q is not None:
+            return (float(q.x), float(q.y))
+    return (0.0, 0.0)
 
 
 def _table(sheet: Sheet, rows: list[list[str]], x0: float, y_top: float, h: float,

@@ -122,7 +122,6 @@ def plate_drawing(result: Result, context: ReportContext):
     sheet.datums()
     _labels(sheet, plate, rows)
     draw_tables(sheet, result, plate, context, hole_rows(plate))
-    sheet.finish()
     return doc
 
 
