@@ -17,7 +17,7 @@ import numbers
 import re
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Annotated, Any
 
@@ -50,6 +50,7 @@ class OptionSpec:
     section: str | None = None
     pattern_words: str | None = None
     spellings: Mapping[Any, Any] = field(default_factory=dict)
+    check: Callable[[Any], Any] | None = None  # raises ValueError(message) on a bad value
 
     def bounds(self) -> dict[str, float]:
         return {k: v for k in ("ge", "gt", "le", "lt") if (v := getattr(self, k)) is not None}
@@ -59,13 +60,16 @@ def option(default: Any, *, doc: str, ge: float | None = None, gt: float | None 
            le: float | None = None, lt: float | None = None, choices: tuple | None = None,
            pattern: str | None = None, pattern_words: str | None = None,
            min_items: int | None = None, section: str | None = None,
-           spellings: Mapping[Any, Any] | None = None) -> Any:
+           spellings: Mapping[Any, Any] | None = None,
+           check: Callable[[Any], Any] | None = None) -> Any:
     """A dataclass field with its default and :class:`OptionSpec` metadata.
 
-    ``pattern_words`` says in words what ``pattern`` accepts, for the messages."""
+    ``pattern_words`` says in words what ``pattern`` accepts, for the messages;
+    ``check`` is a last test of a string that passed the rest (it raises
+    ValueError with the message), run by Python and YAML alike."""
     spec = OptionSpec(doc=doc, ge=ge, gt=gt, le=le, lt=lt, choices=choices, pattern=pattern,
                       min_items=min_items, section=section, pattern_words=pattern_words,
-                      spellings=dict(spellings or {}))
+                      spellings=dict(spellings or {}), check=check)
     if pattern is not None:
         _PATTERN_WORDS[pattern] = pattern_words or f"a string matching {pattern!r}"
     return field(default=default, metadata={_META: spec})
@@ -189,6 +193,11 @@ def _convert(value: Any, hint: Any, spec: OptionSpec) -> Any:
             raise _Bad(f"expected a string (got {got(value)})")
         if spec.pattern is not None and not re.match(spec.pattern, value):
             raise _Bad(pattern_message(spec.pattern, value))
+        if spec.check is not None:
+            try:
+                spec.check(value)
+            except ValueError as exc:
+                raise _Bad(str(exc)) from None
     elif hint is int:
         if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             raise _Bad(f"expected an integer (got {got(value)})")

@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .declare import Options, SimplePolygon, option
-from .threads import THREAD_PATTERN, THREAD_WORDS, parse_thread
+from .threads import THREAD_PATTERN, THREAD_WORDS, check_thread
 
 __all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PartSpec",
            "PlateOptions"]
@@ -148,6 +148,7 @@ class PlateOptions(Options):
         doc="largest clamp body [length, width], mm, from the pad centre outwards along the "
             "normal (null: any catalogue size)")
     clamp_thread: str | None = option(None, pattern=THREAD_PATTERN, pattern_words=THREAD_WORDS,
+                                      check=check_thread,
                                       doc="only catalogue clamps with this mounting thread "
                                           "(null: any)")
     disturbance: float = option(20.0, gt=0, le=1e6,
@@ -168,7 +169,7 @@ class PlateOptions(Options):
                            doc="corners (four counterbored holes for ISO 4762 screws to a "
                                "machine table) or none")
     mounting_thread: str = option("M8", pattern=THREAD_PATTERN, pattern_words=THREAD_WORDS,
-                                  doc="screws of the plate's corner holes")
+                                  check=check_thread, doc="screws of the plate's corner holes")
     fit: str = option("H7", pattern=r"^[A-Za-z]{1,2}[0-9]{1,2}$",
                       pattern_words="an ISO 286 hole fit like H7", doc="ISO fit of the pin holes")
     fit_play: float = option(0.01, ge=0, doc="pin displacement in its hole besides position "
@@ -186,10 +187,3 @@ class PlateOptions(Options):
     drawn_by: str | None = option(None, doc="drawn by, title block (null: left blank)")
     date: str | None = option(None, doc="date in the title block (null: today, UTC)")
     part: PartSpec = option(PartSpec(), section="part", doc="the part (YAML: top-level part:)")
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        for key in ("clamp_thread", "mounting_thread"):
-            value = getattr(self, key)
-            if value is not None:
-                parse_thread(value, key)  # ISO 261 size and pitch, one line

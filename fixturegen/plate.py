@@ -6,13 +6,17 @@ drilling error would leave one pin loose), so one locator becomes a clamp that
 pushes the part against the m others, which are dowel pins in reamed holes.
 This module turns a :class:`~fixturegen.result.Result` into that plate:
 
-- the clamp: the locator whose clamp body fits behind it and which needs the
-  smallest preload; the preload is the least clamp force that keeps every
+- the clamp: the locator where a catalogue clamp fits (:mod:`fixturegen.clamps`:
+  the smallest entry whose force range covers the set force) and which needs
+  the smallest preload; the preload is the least clamp force that keeps every
   fixed pin pressing under the load of the load check, solved in closed form
   (the m fixed wrenches are a basis, so the reactions are affine in the
-  preload);
+  preload), and the set force the shop uses is the worst preload per newton
+  times the disturbance and a safety factor;
 - the layout: the smallest (or an unrotated) rectangle round the part, pins
-  and clamp body, grown by a margin, with its datum at the lower-left corner;
+  and clamp body, grown by a margin, with its datum at the lower-left corner
+  and counterbored corner holes to fasten it; the dowel pin and screw lengths
+  (:mod:`fixturegen.hardware`);
 - the holes, each with a position tolerance that keeps every contact inside
   its certified tolerance interval (first-order sensitivity of the contacts
   to pin displacements, half of each interval kept for higher-order terms;

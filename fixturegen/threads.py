@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 from .errors import ConfigError
 
-__all__ = ["Thread", "parse_thread", "THREAD_PATTERN", "THREAD_WORDS"]
+__all__ = ["Thread", "parse_thread", "check_thread", "THREAD_PATTERN", "THREAD_WORDS"]
 
 #: nominal diameter -> (coarse pitch, fine pitches), ISO 261 (mm)
 _ISO_261: dict[float, tuple[float, tuple[float, ...]]] = {
@@ -67,6 +67,15 @@ class Thread:
     def minor(self) -> float:
         """Internal minor diameter (ISO 68-1: D1 = D - 1.0825 P), drawn thin by ISO 6410."""
         return self.diameter - 1.082532 * self.pitch
+
+
+def check_thread(text: str) -> None:
+    """ValueError (the message without a key) unless ``text`` is an ISO 261 thread;
+    the check of the option declarations."""
+    try:
+        parse_thread(text, "-")
+    except ConfigError as exc:
+        raise ValueError(str(exc)[3:]) from None
 
 
 def parse_thread(text: object, where: str = "thread") -> Thread:

@@ -85,7 +85,11 @@ def _yaml_type(hint: Any, spec: OptionSpec) -> Any:
     extra: dict[str, Any] = dict(spec.bounds()) if hint in (int, float) else {}
     if spec.pattern is not None:
         extra["pattern"] = spec.pattern
-    return Annotated[base, Field(**extra)] if extra else base
+    typ = Annotated[base, Field(**extra)] if extra else base
+    if spec.check is not None and hint is str:
+        check = spec.check
+        return Annotated[typ, AfterValidator(lambda v: (check(v), v)[1])]
+    return typ
 
 
 def _field(cls: type, f: dataclasses.Field) -> tuple[Any, Any]:

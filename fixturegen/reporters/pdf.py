@@ -542,7 +542,9 @@ def plate_sheet(result: Result, width: float, height: float):
         cl = plate.clamp
         d.add(Polygon([c for q in cl.envelope for c in pt(q)], strokeColor=blue,
                       strokeWidth=0.8, fillColor=colors.Color(0.1, 0.3, 0.75, alpha=0.12)))
-        major = float(cl.thread[1:].replace("X", "x").split("x")[0].split("-")[0])
+        from ..threads import parse_thread
+
+        major = parse_thread(cl.thread).diameter
         for q in cl.mounting_holes:
             x, y = pt(q)
             d.add(Circle(x, y, max(major / 2 * k, 1.0), strokeColor=blue, strokeWidth=0.5,

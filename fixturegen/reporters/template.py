@@ -23,6 +23,7 @@ from .. import limits
 from ..atomic import atomic_path
 from ..plate import Plate
 from ..result import Result
+from ..threads import parse_thread
 from . import ReportContext
 
 __all__ = ["TemplateReporter", "MM", "CHECK_LINE_MM", "OVERLAP", "tiles"]
@@ -170,7 +171,7 @@ def _page(c, result: Result, plate: Plate, rings: list[list[list[float]]], org, 
             p.lineTo(*q)
         p.close()
         c.drawPath(p, stroke=1, fill=0)
-        major = float(cl.thread[1:].split("x")[0].split("X")[0].split("-")[0])
+        major = parse_thread(cl.thread).diameter
         for q in cl.mounting_holes:
             c.circle(q[0], q[1], major / 2, stroke=1, fill=0)
         pad_r = (cl.entry.pad_diameter if cl.entry is not None else 6.0) / 2
