@@ -249,7 +249,8 @@ def test_report_has_the_plate_page_and_bill_of_materials(result, tmp_path):
     assert f"Set the clamp to {math.ceil(plate.clamp.set_force)} N" in text
     assert "ISO 4762 - M6 x 20" in text and plate.clamp.entry.id in text
     for _k, v in plate.clamp.reactions:
-        assert f"{v:.3f}" in text
+        assert f"{v:.3f}" in text if v > 0 else "none (the pin that lifts first)" in text
+    assert " 0 N" not in text and "0.000 N" not in text
     for h in plate.holes:
         assert f"{h.center[0]:.3f}" in text and f"{h.center[1]:.3f}" in text
 

@@ -414,3 +414,25 @@ def test_template_check_lines_both_ways_and_labels_in_the_window(plated, tmp_pat
         assert any(abs(np.linalg.norm(v) - target) < 0.01 for v in across)
         assert any(abs(np.linalg.norm(v) - target) < 0.01 for v in up)
         assert "clamp" in page.extract_text()  # the clamp label, not clipped away
+
+
+def test_a_load_that_needs_no_preload_prints_no_zero_force(tmp_path):
+    """A load pressing the part onto the pins needs preload 0: the report says so,
+    and the clamp is still set to a real force."""
+    from pypdf import PdfReader
+
+    from fixturegen.reporters.pdf import PdfReporter
+
+    for force in ((0.0, -30.0), (0.0, 30.0), (30.0, 0.0), (-30.0, 0.0)):
+        res = with_plate(solve(bar_chain(2), FAST.with_changes(load=LoadSpec(force=force))))
+        if res.plate.clamp is not None and res.plate.clamp.preload == 0.0:
+            break
+    else:
+        pytest.skip("no load direction needs zero preload for this part")
+    cl = res.plate.clamp
+    assert cl.set_force >= res.plate.options.seating_force > 0
+    out = tmp_path / "r.report.pdf"
+    PdfReporter().write(res, out, CTX)
+    text = "\n".join(p.extract_text() for p in PdfReader(out).pages)
+    assert "needs no preload" in text and "Preload 0.000" not in text
+    assert f"Set the clamp to {math.ceil(cl.set_force)} N" in text

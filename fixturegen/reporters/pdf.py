@@ -468,15 +468,13 @@ def plate_page(result: Result, width: float, height: float) -> list:
             else "clamp"
         left += [Paragraph(escape(f"Clamp {what} at {cl.locator}"), st["h"]),
                  Paragraph(escape(f"{set_text(plate)[0].upper()}{set_text(plate)[1:]}. "
-                                  f"Preload {cl.preload:.3f} "
-                                  f"{'N/N' if cl.worst_case else 'N'}: the least clamp force "
-                                  f"that keeps every pin pressing under {kind}; worst case "
-                                  f"{cl.preload_per_newton:.3f} N/N of disturbance. Pushes "
-                                  f"along ({cl.direction[0]:.4f}, {cl.direction[1]:.4f}) "
-                                  f"through ({cl.center[0]:.3f}, {cl.center[1]:.3f})."),
-                           st["cell"]),
+                                  + _preload_words(cl, kind)
+                                  + f" Pushes along ({cl.direction[0]:.4f}, "
+                                  f"{cl.direction[1]:.4f}) through ({cl.center[0]:.3f}, "
+                                  f"{cl.center[1]:.3f})."), st["cell"]),
                  _table([["pin", f"reaction at the preload ({'N/N' if cl.worst_case else 'N'})"]]
-                        + [[k, f"{v:.3f}"] for k, v in cl.reactions], [20 * MM, 45 * MM])]
+                        + [[k, f"{v:.3f}" if v > 0 else "none (the pin that lifts first)"]
+                           for k, v in cl.reactions], [20 * MM, 60 * MM])]
     else:
         left += [Paragraph("No clamp: every locator is a fixed pin.", st["cell"])]
     right: list = [Paragraph("Bill of materials", st["h"]),
@@ -497,6 +495,17 @@ def plate_page(result: Result, width: float, height: float) -> list:
         "DIAMETER of the circle the hole centre must lie in (ISO 1101). The 1:1 template "
         "(PART.template.pdf) checks the pins on paper.", st["small"])
     return [title, drawing, legend, *left, *right]  # stacked: long tables split by page
+
+
+def _preload_words(cl, kind: str) -> str:
+    """The preload in words; a configured load that needs none is said so, not "0 N"."""
+    if cl.preload <= 0:
+        return ("The configured load needs no preload: it presses the part onto the pins "
+                f"by itself; worst case {cl.preload_per_newton:.3f} N/N of disturbance.")
+    unit = "N/N" if cl.worst_case else "N"
+    return (f"Preload {cl.preload:.3f} {unit}: the least clamp force that keeps every pin "
+            f"pressing under {kind}; worst case {cl.preload_per_newton:.3f} N/N of "
+            "disturbance.")
 
 
 def plate_sheet(result: Result, width: float, height: float):
