@@ -407,13 +407,36 @@ def test_template_check_lines_both_ways_and_labels_in_the_window(plated, tmp_pat
     from test_30_reporters_plate import _segments
 
     target = 100.0 * 72.0 / 25.4
-    for page in PdfReader(out).pages:
+    pages = PdfReader(out).pages
+    for page in pages:
         segs = _segments(page)
         across = [b - a for a, b in segs if abs(a[1] - b[1]) < 1e-6]
         up = [b - a for a, b in segs if abs(a[0] - b[0]) < 1e-6]
         assert any(abs(np.linalg.norm(v) - target) < 0.01 for v in across)
         assert any(abs(np.linalg.norm(v) - target) < 0.01 for v in up)
-        assert "clamp" in page.extract_text()  # the clamp label, not clipped away
+    text = "\n".join(p.extract_text() for p in pages)
+    assert "clamp" in text  # the clamp label, not clipped away
+    for h in plated.plate.holes:
+        assert f"{h.id} ({h.center[0]:.2f}, {h.center[1]:.2f})" in text
+
+
+def test_tiled_template_labels_only_where_their_hole_is(chain3, tmp_path):
+    """A label is moved into the window, never onto a sheet that does not show its hole."""
+    from pypdf import PdfReader
+
+    from fixturegen.reporters.template import TemplateReporter
+
+    big = with_plate(chain3, PlateOptions(margin=120.0))
+    out = tmp_path / "t.template.pdf"
+    TemplateReporter().write(big, out, CTX)
+    _, origins, ww, wh = tiles(big.plate.size)
+    pages = PdfReader(out).pages
+    assert len(pages) == len(origins) > 1
+    for page, (ox, oy) in zip(pages, origins, strict=True):
+        text = page.extract_text()
+        for h in big.plate.holes:
+            shown = ox + 1 <= h.center[0] <= ox + ww - 1 and oy + 1 <= h.center[1] <= oy + wh - 1
+            assert (f"{h.id} ({h.center[0]:.2f}" in text) == shown, (h.id, shown)
 
 
 def test_a_load_that_needs_no_preload_prints_no_zero_force(tmp_path):

@@ -189,10 +189,12 @@ def _page(c, result: Result, plate: Plate, rings: list[list[list[float]]], org, 
 
 def _label(c, text: str, at, gap: float, plate: Plate, win) -> None:
     """A 2.5 mm label beside ``at``, on the side towards the plate's middle, moved
-    into the page's window so no print clips it."""
+    into the page's window so no print clips it; only on the pages that show ``at``."""
+    x, y = float(at[0]), float(at[1])
+    if not (win[0] <= x <= win[2] and win[1] <= y <= win[3]):
+        return
     c.setFont("Helvetica", 2.5)
     w = c.stringWidth(text, "Helvetica", 2.5)
-    x, y = float(at[0]), float(at[1])
     W, H = plate.size
     x0 = x + gap if x <= W / 2 else x - gap - w
     y0 = y + gap if y <= H / 2 else y - gap - 2.5
