@@ -459,3 +459,25 @@ def test_a_load_that_needs_no_preload_prints_no_zero_force(tmp_path):
     text = "\n".join(p.extract_text() for p in PdfReader(out).pages)
     assert "needs no preload" in text and "Preload 0.000" not in text
     assert f"Set the clamp to {math.ceil(cl.set_force)} N" in text
+
+
+def test_report_plate_sheet_ids_never_overlap(plated):
+    """The report's plate drawing: no hole id over another id or over a hole."""
+    from reportlab.graphics.shapes import Circle, String
+    from reportlab.pdfbase.pdfmetrics import stringWidth
+
+    from fixturegen.reporters.pdf import plate_sheet
+
+    drawing, _ = plate_sheet(plated, 480.0, 300.0)
+    ids = {h.id for h in plated.plate.holes}
+    labels = [s for s in drawing.contents if isinstance(s, String) and s.text in ids]
+    assert len(labels) == len(ids)
+    boxes = [box(s.x, s.y - 1.5, s.x + stringWidth(s.text, s.fontName, s.fontSize),
+                 s.y + 0.72 * s.fontSize) for s in labels]
+    for a, b in itertools.combinations(boxes, 2):
+        assert not a.intersects(b)
+    holes = [Point(c.cx, c.cy).buffer(c.r) for c in drawing.contents if isinstance(c, Circle)
+             and c.strokeColor is not None and c.strokeColor.hexval() == "0xcc0000"]
+    assert len(holes) == len(ids)
+    for b in boxes:
+        assert not any(b.intersects(h) for h in holes)

@@ -538,6 +538,15 @@ def plate_sheet(result: Result, width: float, height: float):
             path.closePath()
             d.add(path)
     red, blue = colors.HexColor(PIN), colors.HexColor(NORMAL)
+    from reportlab.pdfbase.pdfmetrics import stringWidth
+    from shapely.geometry import box
+
+    from ._labels import Space
+
+    space = Space()  # the hole ids go where no other id and no hole is
+    for h in plate.holes:
+        x, y = pt(h.center)
+        space.take_circle((x, y), h.diameter / 2 * k + 2.5)
     for h in plate.holes:
         x, y = pt(h.center)
         d.add(Circle(x, y, max(h.diameter / 2 * k, 1.0), strokeColor=red, strokeWidth=0.8,
@@ -545,7 +554,12 @@ def plate_sheet(result: Result, width: float, height: float):
         arm = h.diameter / 2 * k + 2.5
         d.add(Line(x - arm, y, x + arm, y, strokeColor=red, strokeWidth=0.3))
         d.add(Line(x, y - arm, x, y + arm, strokeColor=red, strokeWidth=0.3))
-        d.add(String(x + arm, y + 2, h.id, fontSize=7.5, fontName="Helvetica-Bold",
+        size = (stringWidth(h.id, "Helvetica-Bold", 7.5) + 1.0, 7.5)
+        got = space.place((x, y), arm + 0.5, size, box(0, 0, width, height), rings=6,
+                          step=4.0, leader=False)
+        (lx, ly) = got[0] if got is not None else (x + arm, y + 2)
+        space.take(box(lx, ly, lx + size[0], ly + size[1]))
+        d.add(String(lx + 0.5, ly + 1.5, h.id, fontSize=7.5, fontName="Helvetica-Bold",
                      fillColor=red))
     if plate.clamp is not None:
         cl = plate.clamp
