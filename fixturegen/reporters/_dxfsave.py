@@ -61,9 +61,12 @@ def set_extents(doc) -> None:
             p, h = e.dxf.insert, float(e.dxf.height)
             w = len(e.dxf.text) * h
             pts += [(p.x - w, p.y - h), (p.x + w, p.y + 2 * h)]
-        elif kind == "DIMENSION":
-            pts += [(q.x, q.y) for key in ("defpoint", "defpoint2", "defpoint3", "text_midpoint")
-                    if (q := e.dxf.get(key)) is not None]
+        elif kind == "DIMENSION":  # its text stands above the dimension line
+            h = 2.0 * float(e.get_dim_style().dxf.get("dimtxt", 2.5) or 2.5)
+            pts += [(q.x + dx, q.y + dy)
+                    for key in ("defpoint", "defpoint2", "defpoint3", "text_midpoint")
+                    if (q := e.dxf.get(key)) is not None
+                    for dx, dy in ((-h, -h), (h, h))]
         elif kind == "LWPOLYLINE" and not e.has_arc and not e.dxf.hasattr("extrusion"):
             pts += [(float(x), float(y)) for x, y in e.get_points("xy")]
         elif kind == "LINE" and not e.dxf.hasattr("extrusion"):
