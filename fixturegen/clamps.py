@@ -117,6 +117,8 @@ def choose_entry(entries: Sequence[ClampEntry], force: float, contact, normal, o
     ``pins``: (locator id, centre, radius) of every other pin; ``major``: thread
     name -> nominal diameter of the mounting holes."""
     first_reason = None
+    if not entries:
+        return None, "no catalogue entry (plate.clamp_thread, plate.clamp_catalog)"
     ordered = sorted(entries, key=lambda e: (e.area, e.force[1], e.id))
     covering = [e for e in ordered if e.covers(force)]
     if not covering:

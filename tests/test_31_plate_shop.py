@@ -481,3 +481,29 @@ def test_report_plate_sheet_ids_never_overlap(plated):
     assert len(holes) == len(ids)
     for b in boxes:
         assert not any(b.intersects(h) for h in holes)
+
+
+@pytest.mark.parametrize("opts", [PlateOptions(clamp="none", mounting="none"),
+                                  PlateOptions(clamp_thread="M10"),
+                                  PlateOptions(clamp_thread="M6X1", mounting_thread="M6-6H")])
+def test_every_output_without_a_clamp_or_corner_holes(chain3, tmp_path, opts):
+    from fixturegen.reporters.pdf import PdfReporter
+    from fixturegen.reporters.template import TemplateReporter
+
+    res = with_plate(chain3, opts)
+    plate = res.plate
+    if opts.clamp_thread == "M10":  # no built-in clamp mounts with M10: no clamp, said so
+        assert plate.clamp is None
+        assert any("no catalogue entry (plate.clamp_thread" in w for w in plate.warnings)
+        assert not any(" 0 N" in w for w in plate.warnings)
+    elif opts.clamp_thread == "M6X1":
+        assert plate.clamp is not None and plate.clamp.thread == "M6"
+    doc = _dxf(res, tmp_path)
+    texts = "\n".join(t.dxf.text for t in doc.modelspace().query("TEXT"))
+    assert ("SET THE CLAMP TO" in texts) == (plate.clamp is not None)
+    assert bool(doc.modelspace().query('CIRCLE[layer=="PLATE-CBORE"]')) == bool(plate.fastening)
+    rows = _csv(res, tmp_path)
+    assert len(rows) == len(plate.holes) + len(plate.fastening) + (
+        len(plate.clamp.mounting_holes) if plate.clamp else 0)
+    PdfReporter().write(res, tmp_path / "r.report.pdf", CTX)
+    TemplateReporter().write(res, tmp_path / "r.template.pdf", CTX)
