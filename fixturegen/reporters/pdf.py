@@ -22,6 +22,7 @@ from shapely.ops import polylabel
 
 from ..atomic import atomic_path
 from ..result import Result
+from ..threads import parse_thread
 from . import ReportContext
 from ._draw import (
     Scene,
@@ -35,6 +36,7 @@ from ._draw import (
     standard_scale,
     ticks,
 )
+from ._labels import Space
 
 __all__ = ["PdfReporter", "sheet_drawing", "footer_painter", "MM", "LINK_FILLS"]
 
@@ -539,9 +541,6 @@ def plate_sheet(result: Result, width: float, height: float):
             d.add(path)
     red, blue = colors.HexColor(PIN), colors.HexColor(NORMAL)
     from reportlab.pdfbase.pdfmetrics import stringWidth
-    from shapely.geometry import box
-
-    from ._labels import Space
 
     space = Space()  # the hole ids go where no other id and no hole is
     for h in plate.holes:
@@ -555,18 +554,16 @@ def plate_sheet(result: Result, width: float, height: float):
         d.add(Line(x - arm, y, x + arm, y, strokeColor=red, strokeWidth=0.3))
         d.add(Line(x, y - arm, x, y + arm, strokeColor=red, strokeWidth=0.3))
         size = (stringWidth(h.id, "Helvetica-Bold", 7.5) + 1.0, 7.5)
-        got = space.place((x, y), arm + 0.5, size, box(0, 0, width, height), rings=6,
+        got = space.place((x, y), arm + 0.5, size, shapely_box(0, 0, width, height), rings=6,
                           step=4.0, leader=False)
         (lx, ly) = got[0] if got is not None else (x + arm, y + 2)
-        space.take(box(lx, ly, lx + size[0], ly + size[1]))
+        space.take(shapely_box(lx, ly, lx + size[0], ly + size[1]))
         d.add(String(lx + 0.5, ly + 1.5, h.id, fontSize=7.5, fontName="Helvetica-Bold",
                      fillColor=red))
     if plate.clamp is not None:
         cl = plate.clamp
         d.add(Polygon([c for q in cl.envelope for c in pt(q)], strokeColor=blue,
                       strokeWidth=0.8, fillColor=colors.Color(0.1, 0.3, 0.75, alpha=0.12)))
-        from ..threads import parse_thread
-
         major = parse_thread(cl.thread).diameter
         for q in cl.mounting_holes:
             x, y = pt(q)
