@@ -151,6 +151,8 @@ class PlateOptions(Options):
                                       check=check_thread,
                                       doc="only catalogue clamps with this mounting thread "
                                           "(null: any)")
+    clamp_designation: str | None = option(None, doc="the clamp in the bill of materials (null: "
+                                                     "the catalogue entry's designation)")
     disturbance: float = option(20.0, gt=0, le=1e6,
                                 doc="force the part must resist while it is worked on, N")
     safety: float = option(2.0, ge=1, le=100, doc="factor on the clamp force")

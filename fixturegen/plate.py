@@ -147,7 +147,8 @@ class Plate:
                      "preload_per_newton": r(c.preload_per_newton),
                      "set_force": r(c.set_force, 1),
                      "catalog_id": None if e is None else e.id,
-                     "designation": None if e is None else e.designation,
+                     "designation": self.options.clamp_designation or (
+                         None if e is None else e.designation),
                      "kind": None if e is None else e.kind,
                      "force_range": None if e is None else [r(e.force[0]), r(e.force[1])],
                      "pad_center": pt(c.pad_center),

@@ -82,6 +82,7 @@ plate:
   clamp_catalog: null    # clamp catalogue YAML (null: the built-in one, docs/plate.md)
   clamp_envelope: null   # largest clamp body [length, width], mm (null: any catalogue size)
   clamp_thread: null     # only clamps with this mounting thread, e.g. M6 (null: any)
+  clamp_designation: null  # the clamp in the bill of materials (null: the catalogue's)
   disturbance: 20.0      # force the part must resist while it is worked on, N
   safety: 2.0            # factor on the clamp force
   seating_force: 10.0    # least clamp set force, N

@@ -507,3 +507,13 @@ def test_every_output_without_a_clamp_or_corner_holes(chain3, tmp_path, opts):
         len(plate.clamp.mounting_holes) if plate.clamp else 0)
     PdfReporter().write(res, tmp_path / "r.report.pdf", CTX)
     TemplateReporter().write(res, tmp_path / "r.template.pdf", CTX)
+
+
+def test_an_old_clamp_designation_still_names_the_clamp(chain3):
+    """Configs written before the catalogue keep working: the text goes to the BOM."""
+    from fixturegen.reporters.plate import bom_rows
+
+    res = with_plate(chain3, PlateOptions(clamp_designation="push clamp, body 40 x 20 mm"))
+    rows = bom_rows(res.plate)
+    assert any("push clamp, body 40 x 20 mm" in r[3] and r[2] == "clamp" for r in rows)
+    assert res.to_json()["plate"]["clamp"]["designation"] == "push clamp, body 40 x 20 mm"
