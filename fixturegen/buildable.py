@@ -33,7 +33,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import shapely
 
-from .options import PartOptions, PlateOptions, SolveOptions
+from .options import PlateOptions, SolveOptions
 from .result import Buildable, Result
 
 __all__ = ["Process", "ROOM_TRIES", "check", "first_room", "meets", "next_room", "tradeoff_rows"]
@@ -61,10 +61,9 @@ class Process:
     pad_room: float = 1.0
 
     @classmethod
-    def of(cls, plate: PlateOptions | None, part: PartOptions | None) -> Process:
+    def of(cls, plate: PlateOptions | None) -> Process:
         plate = plate or PlateOptions()
-        part = part or PartOptions()
-        return cls(part.profile_tolerance, plate.position_zone_required, plate.fit_play,
+        return cls(plate.part.profile_tolerance, plate.position_zone_required, plate.fit_play,
                    plate.min_web, plate.pad_room)
 
     def clearance(self, options: SolveOptions) -> float:

@@ -18,7 +18,7 @@ from .fixture import finish
 from .kernels import pins_close
 from .mechanics import fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
-from .options import PartOptions, PlateOptions, SolveOptions
+from .options import PlateOptions, SolveOptions
 from .plate import with_plate
 from .problem import Problem, frame
 from .refine import refine
@@ -29,11 +29,11 @@ from .tolerances import BETTER_REL, FC_EPS, QHULL_AGREE_REL
 __all__ = ["solve", "frame", "certify", "search", "assemble"]
 
 
-def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions | None = None,
-          part_options: PartOptions | None = None) -> Result:
+def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions | None = None
+          ) -> Result:
     """Find k = n + 3 frictionless locators with the largest Ferrari-Canny Q1
-    among the grasps that can be built to the process (``plate``,
-    ``part_options``), and the plate that holds them.
+    among the grasps that can be built to the process (``plate``, its
+    ``part`` included), and the plate that holds them.
 
     The search runs first on the rules alone; when its plate leaves a hole
     below ``plate.position_zone_required`` it runs again with slide room
@@ -46,9 +46,8 @@ def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions |
     """
     options = _checked(options, SolveOptions, "options") or SolveOptions()
     plate = _checked(plate, PlateOptions, "plate") or PlateOptions()
-    part_options = _checked(part_options, PartOptions, "part_options") or PartOptions()
     t0 = time.perf_counter()
-    process = Process.of(plate, part_options)
+    process = Process.of(plate)
     rules = process.rules(options)
     problem = Problem.of(part, rules)  # frame, sample, canonical order
     pool = certify(problem)

@@ -13,7 +13,7 @@ from scipy.spatial import ConvexHull
 
 from fixturegen import NoForceClosure, SolveOptions, solve
 from fixturegen.candidates import sample_candidates
-from fixturegen.options import PartOptions
+from fixturegen.options import PartSpec, PlateOptions
 from fixturegen.testing import bar_chain, disc_on_hinge, plate_with_hole, random_chain
 
 PARTS = {
@@ -111,8 +111,8 @@ def test_long_chains_solve(n):
     # 20 overlapping bars leave few contacts clear of the neighbouring links by
     # twice the default profile tolerance; the initial grasp then finds none
     # (docs/solver.md), so that chain is solved as drawn, without it
-    shop = PartOptions(profile_tolerance=0.0) if n >= 20 else None
-    result = solve(part, SEARCH_ONLY.with_changes(candidates=1200), part_options=shop)
+    plate = PlateOptions(part=PartSpec(profile_tolerance=0.0)) if n >= 20 else None
+    result = solve(part, SEARCH_ONLY.with_changes(candidates=1200), plate)
     assert result.force_closure
     assert len(result.locators) == n + 3
     assert recompute_q1(result.to_json()) == pytest.approx(result.quality_final, rel=1e-6)

@@ -25,7 +25,7 @@ from shapely.geometry import LineString, Point
 from fixturegen import solve
 from fixturegen.importers import load_part
 from fixturegen.mechanics import wrenches
-from fixturegen.options import PartOptions, PlateOptions
+from fixturegen.options import PartSpec, PlateOptions
 from fixturegen.testing import bar_chain
 
 _FINE = 1e-5  # mm: flattening of the outlines the settling works on
@@ -167,7 +167,7 @@ def test_holes_anywhere_in_their_zones_keep_the_certified_grasp(solved, name):
 def test_the_part_grown_by_its_profile_tolerance_meets_pins_only_at_their_contacts(
         solved, name):
     result = solved[name]
-    p = PartOptions().profile_tolerance
+    p = PartSpec().profile_tolerance
     grown = [lk.polygon.buffer(p, quad_segs=32) for lk in result.part.links]
     for lc in result.locators:
         pin = Point(lc.pin_center).buffer(0.5 * lc.pin_diameter - 1e-6, quad_segs=64)

@@ -201,7 +201,7 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         t_part = time.perf_counter()
         _check_links(job, part.n)
         st = job.settings
-        result = solve(part, st.solve_options, st.plate, st.part)
+        result = solve(part, st.solve_options, st.plate)
         ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
         files: list[tuple[str, bytes]] = []
         json_file: tuple[str, bytes] | None = None

@@ -35,7 +35,7 @@ from pydantic import (
 
 from .. import limits
 from ..declare import SIMPLE_POLYGON, OptionSpec, hints_of, plain_polygon, spec_of
-from ..options import ImportSettings, PartOptions, PlateOptions, SolveOptions
+from ..options import ImportSettings, PlateOptions, SolveOptions
 from .settings import DEFAULT_FORMATS
 
 __all__ = ["PartFields", "RunSchema", "ReportSection", "Executor", "Override", "PART_KEYS",
@@ -85,7 +85,11 @@ def _yaml_type(hint: Any, spec: OptionSpec) -> Any:
     extra: dict[str, Any] = dict(spec.bounds()) if hint in (int, float) else {}
     if spec.pattern is not None:
         extra["pattern"] = spec.pattern
-    return Annotated[base, Field(**extra)] if extra else base
+    typ = Annotated[base, Field(**extra)] if extra else base
+    if spec.check is not None and hint is str:
+        check = spec.check
+        return Annotated[typ, AfterValidator(lambda v: (check(v), v)[1])]
+    return typ
 
 
 def _field(cls: type, f: dataclasses.Field) -> tuple[Any, Any]:
@@ -108,14 +112,15 @@ def _lists(value: Any) -> Any:
 
 
 _MODELS: dict[type, type[BaseModel]] = {}
-_SECTION_NAMES = {SolveOptions: "SolverSection", PlateOptions: "PlateSection",
-                  PartOptions: "PartSection"}
+_SECTION_NAMES = {SolveOptions: "SolverSection", PlateOptions: "PlateSection"}
 
 
 def section_model(cls: type) -> type[BaseModel]:
     """The YAML mapping of an option dataclass: same keys, defaults, bounds."""
     if cls not in _MODELS:
-        fields = {f.name: _field(cls, f) for f in dataclasses.fields(cls)}
+        # a field with a ``section`` of its own sits elsewhere in the YAML
+        fields = {f.name: _field(cls, f) for f in dataclasses.fields(cls)
+                  if spec_of(f).section is None or cls is ImportSettings}
         name = _SECTION_NAMES.get(cls, cls.__name__.replace("Spec", "") + "Section")
         _MODELS[cls] = create_model(name, __base__=_Model, __doc__=cls.__doc__,
                                     **fields)  # type: ignore[call-overload]
@@ -124,7 +129,8 @@ def section_model(cls: type) -> type[BaseModel]:
 
 def _part_fields() -> type[BaseModel]:
     """What may differ from part to part: ImportSettings (its ``section`` fields
-    grouped, e.g. ``layers``), then ``solver``, ``plate`` and ``part``."""
+    grouped, e.g. ``layers``), then ``solver``, ``plate`` and the sections of plate
+    fields kept apart (``part``)."""
     keys: dict[str, Any] = {}
     groups: dict[str, dict[str, Any]] = {}
     for f in dataclasses.fields(ImportSettings):
@@ -144,9 +150,10 @@ def _part_fields() -> type[BaseModel]:
     solver, plate = section_model(SolveOptions), section_model(PlateOptions)
     keys["solver"] = (solver, Field(solver(), description="search options"))
     keys["plate"] = (plate, Field(plate(), description="fixture plate (docs/plate.md)"))
-    part = section_model(PartOptions)
-    keys["part"] = (part, Field(part(), description="the part as made: profile tolerance, "
-                                                    "thickness"))
+    for f in dataclasses.fields(PlateOptions):  # plate fields kept in a section of their own
+        if (section := spec_of(f).section) is not None:
+            model = section_model(hints_of(PlateOptions)[f.name])
+            keys[section] = (model, Field(model(), description=spec_of(f).doc))
     return create_model("PartFields", __base__=_Model,  # type: ignore[call-overload]
                         __doc__="What may differ from part to part (the top level and each "
                                 "override).", **keys)
