@@ -86,6 +86,9 @@ def _parser() -> argparse.ArgumentParser:
                                                             "config, else CPU cores)")
     r.add_argument("--executor", choices=("serial", "process", "dask"),
                    help="override the config's executor")
+    r.add_argument("--strict", action="store_true",
+                   help="exit 1 when any part has a warning or a plate that cannot be "
+                        "built (strict: true in the config)")
 
     c = sub.add_parser("check", parents=[common], help="import only: links, hinges, problems",
                        description="Import a drawing and describe what was found, without "
@@ -306,6 +309,10 @@ def _cmd_run(args, out) -> int:
     if args.workers is not None and args.workers < 1:
         raise _Usage(f"--workers must be >= 1 (got {args.workers})")
     config = load_config(args.config)
+    if args.strict:
+        import dataclasses
+
+        config = dataclasses.replace(config, strict=True)
 
     def on_term(signum, frame):  # like Ctrl-C: stop the workers, remove the scratch
         raise KeyboardInterrupt
@@ -319,7 +326,7 @@ def _cmd_run(args, out) -> int:
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, old)
-    if not args.quiet:
+    if not args.quiet or report.exit_status:
         print(report.final_line(), file=sys.stderr, flush=True)
     return report.exit_status
 

@@ -24,7 +24,8 @@ REPORTERS = "fixturegen.reporters"
 
 #: What the built-in reporters append to a part's stem (known without loading them).
 BUILTIN_SUFFIXES = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf",
-                    "plate": ".plate.dxf", "template": ".template.pdf"}
+                    "plate": ".plate.dxf", "template": ".template.pdf",
+                    "preview": ".preview.svg"}
 
 
 @cache

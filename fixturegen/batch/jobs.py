@@ -71,6 +71,7 @@ class Outcome:
     preload: float | None = None
     part: int | None = None  # k of ``{stem}-{k}`` for one part of a sheet (parts: each)
     parts: tuple[Outcome, ...] = ()  # a sheet read with parts: each: one per part
+    facts: dict[str, Any] | None = None  # what the summaries show (summary.part_facts)
 
 
 Work = Callable[[Job], Outcome]

@@ -1,5 +1,6 @@
 """Progress of a run as it goes: a tqdm bar on a terminal, one plain line per
-part otherwise (logs, CI), so a long run shows where it is either way."""
+part otherwise (logs, CI), so a long run shows where it is either way. Quiet
+(``-q``) still prints the line of every part that failed."""
 
 from __future__ import annotations
 
@@ -46,7 +47,7 @@ class Progress:
                 self.bar.write(text, file=self.stream)
             if last:
                 self.bar.update(1)
-        elif not self.quiet:
+        elif not self.quiet or row.status != "ok":  # -q: errors only, but every one
             print(text, file=self.stream, flush=True)
 
     def close(self) -> None:

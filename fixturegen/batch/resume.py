@@ -16,7 +16,7 @@ from typing import Any
 from ..config import RunConfig
 from ..errors import ConfigError
 from .jobs import Job, read_drawing, sha256
-from .summary import Row
+from .summary import Row, facts_fields, part_facts
 
 
 def check_resumable(config: RunConfig) -> None:
@@ -72,7 +72,7 @@ def _done(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, int | 
                   error=None, links=len(doc["links"]),
                   quality_initial=doc["quality"]["initial"], outputs=tuple(names),
                   input_sha256=doc["input_sha256"], config_hash=job.config_hash, resumed=True,
-                  **_clamp_of(doc))
+                  **_clamp_of(doc), **facts_fields(part_facts(doc)))
         ok_count = isinstance(count, int) and not isinstance(count, bool) and count >= 1
         return row, count if ok_count else None
     except (OSError, ValueError, KeyError, TypeError):

@@ -32,36 +32,54 @@ from .output import (
 )
 from .progress import Progress
 from .resume import check_resumable, resumable
-from .summary import Row, row_of, summary_csv, summary_json, summary_pdf
+from .summary import Row, row_of, summary_csv, summary_html, summary_json, summary_pdf
 from .worker import run_part
 
 
 @dataclass(frozen=True)
 class BatchReport:
-    """How a run went: rows in input order, and the summary files written."""
+    """How a run went: rows in input order, and the summary files written.
+
+    Every count is of parts (a sheet read with ``parts: each`` is one drawing
+    and several parts); ``strict`` makes a part that needs attention fail the run.
+    """
 
     rows: tuple[Row, ...]
     output: Path
     seconds: float
     resumed: int = 0  # inputs done by an earlier run and kept (``--resume``)
     ran: int = 0  # inputs processed by this run
+    strict: bool = False
 
     @property
     def failed(self) -> tuple[Row, ...]:
         return tuple(r for r in self.rows if r.status != "ok")
 
     @property
+    def attention(self) -> tuple[Row, ...]:
+        """Solved parts with a warning or a plate that cannot be built as drawn."""
+        return tuple(r for r in self.rows if r.attention)
+
+    @property
     def exit_status(self) -> int:
-        return 1 if self.failed else 0
+        return 1 if self.failed or (self.strict and self.attention) else 0
 
     def final_line(self) -> str:
-        """The one line that ends a run: counts, time, rate, where the summary is."""
-        n_fail = len(self.failed)
-        rate = self.ran / self.seconds if self.seconds > 0 else math.inf
-        return (f"{len(self.rows)} parts: {len(self.rows) - n_fail} ok, {n_fail} failed"
-                f"{f', {self.resumed} resumed' if self.resumed else ''}"
+        """The one line that ends a run: counts of parts, time, rate, the summary."""
+        n_fail, n_att = len(self.failed), len(self.attention)
+        n_resumed = sum(r.resumed for r in self.rows)
+        n_ran = len(self.rows) - n_resumed
+        rate = n_ran / self.seconds if self.seconds > 0 else math.inf
+        n = len(self.rows)
+        return (f"{n} part{'' if n == 1 else 's'}: {n - n_fail - n_att} ok, {n_att} need "
+                f"attention, {n_fail} failed"
+                f"{f' ({n_resumed} resumed)' if n_resumed else ''}"
                 f" in {self.seconds:.1f} s ({rate:.1f} parts/s); summary: "
-                f"{self.output / 'summary.json'}")
+                f"{self.output / ('summary.html' if self.html else 'summary.json')}")
+
+    @property
+    def html(self) -> bool:
+        return (self.output / "summary.html").is_file()
 
 
 def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | None = None,
@@ -138,13 +156,15 @@ def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: boo
     seconds = time.perf_counter() - t0
     write_text(output / "summary.json", summary_json(ordered, seconds, config))
     write_text(output / "summary.csv", summary_csv(ordered))
-    if config.summary_pdf:
-        try:
-            summary_pdf(ordered, output / "summary.pdf", config)
-        except Exception as exc:  # noqa: BLE001 - the per-part outputs are what matter
-            progress.log(f"summary.pdf not written: {type(exc).__name__}: {exc}")
+    for name, wanted, write in (("summary.html", config.summary_html, summary_html),
+                                ("summary.pdf", config.summary_pdf, summary_pdf)):
+        if wanted:
+            try:
+                write(ordered, output / name, config)
+            except Exception as exc:  # noqa: BLE001 - the per-part outputs are what matter
+                progress.log(f"{name} not written: {type(exc).__name__}: {exc}")
     return BatchReport(ordered, output, seconds, resumed=len(jobs) - len(todo),
-                       ran=len(todo))
+                       ran=len(todo), strict=config.strict)
 
 
 def _write_part(output: Path, job: Job, sub: Outcome, by_name: dict[str, str]) -> Row:

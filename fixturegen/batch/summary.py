@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +21,7 @@ from .jobs import Job, Outcome
 
 SUMMARY_SCHEMA = "fixturegen.summary/1"
 CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "seconds", "error",
-               "clamp", "preload", "part")
+               "clamp", "preload", "part", "warnings", "buildable", "hole_zone", "set_force")
 #: Fields that measure time and differ from run to run (everything else is
 #: deterministic for the same inputs, settings and seeds): ``search.seconds`` and
 #: ``part_seconds`` in result.json, ``seconds`` in summary.json (top level and
@@ -51,6 +52,20 @@ class Row:
     trace: str | None = field(default=None, compare=False, repr=False)
     clamp: str | None = None
     preload: float | None = None
+    warnings: tuple[str, ...] = ()
+    buildable: bool | None = None  # None: the result does not say
+    buildable_reasons: tuple[str, ...] = ()
+    hole_zone: float | None = None  # the smallest hole position zone (diameter, mm)
+    set_force: float | None = None  # the clamp's set force, N (else its preload)
+
+    @property
+    def attention(self) -> bool:
+        """Solved, but with a warning or a plate that cannot be built as drawn."""
+        return self.status == "ok" and (bool(self.warnings) or self.buildable is False)
+
+    def file(self, suffix: str) -> str | None:
+        """The name of this part's output that ends with ``suffix``, if written."""
+        return next((n for n in self.outputs if n.endswith(suffix)), None)
 
     def to_json(self) -> dict[str, Any]:
         doc = {"source": self.source, "status": self.status, "result": self.result,
@@ -58,7 +73,10 @@ class Row:
                "error": self.error, "links": self.links,
                "quality_initial": self.quality_initial, "outputs": list(self.outputs),
                "error_kind": self.error_kind, "input_sha256": self.input_sha256,
-               "config_hash": self.config_hash, "clamp": self.clamp, "preload": self.preload}
+               "config_hash": self.config_hash, "clamp": self.clamp, "preload": self.preload,
+               "set_force": self.set_force, "hole_zone": self.hole_zone,
+               "buildable": self.buildable, "buildable_reasons": list(self.buildable_reasons),
+               "warnings": list(self.warnings), "attention": self.attention}
         if self.part is not None:
             doc["part"] = self.part
         return doc
@@ -76,7 +94,55 @@ def row_of(job: Job, out: Outcome, suffixes: dict[str, str]) -> Row:
                else round(out.quality_initial, 9),
                outputs=names, error_kind=out.kind, input_sha256=out.input_sha256,
                config_hash=job.config_hash, result_obj=out.result, trace=out.trace,
-               clamp=out.clamp, preload=out.preload)
+               clamp=out.clamp, preload=out.preload, **facts_fields(out.facts))
+
+
+def _finite(v: Any) -> float | None:
+    ok = isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+    return float(v) if ok else None
+
+
+def _strings(v: Any) -> list[str]:
+    return [printable(str(w)) for w in v] if isinstance(v, list) else []
+
+
+def part_facts(doc: Any) -> dict[str, Any]:
+    """What the summaries show of a part beyond its quality, read from its
+    ``result.json`` document (defensively: every key may be missing or odd).
+
+    warnings: the document's top-level ``warnings`` and the plate's, once each;
+    buildable / buildable_reasons: ``buildable.ok`` and ``.reasons`` (None when
+    the document has no verdict); hole_zone: the smallest hole position zone,
+    diameter in mm (``position_zone``, else twice ``position_tolerance``);
+    set_force: the clamp's ``set_force`` (else its ``preload``), N.
+    """
+    if not isinstance(doc, dict):
+        return {}
+    plate = doc.get("plate") if isinstance(doc.get("plate"), dict) else {}
+    warnings = list(dict.fromkeys(_strings(doc.get("warnings"))
+                                  + _strings(plate.get("warnings"))))
+    verdict = doc.get("buildable") if isinstance(doc.get("buildable"), dict) else {}
+    ok = verdict.get("ok")
+    zones = []
+    for h in plate.get("holes") if isinstance(plate.get("holes"), list) else []:
+        if isinstance(h, dict):
+            zone = _finite(h.get("position_zone"))
+            tol = _finite(h.get("position_tolerance"))
+            zone = zone if zone is not None else None if tol is None else 2 * tol
+            if zone is not None:
+                zones.append(zone)
+    clamp = plate.get("clamp") if isinstance(plate.get("clamp"), dict) else {}
+    force = _finite(clamp.get("set_force"))
+    return {"warnings": tuple(warnings), "buildable": ok if isinstance(ok, bool) else None,
+            "buildable_reasons": tuple(_strings(verdict.get("reasons"))),
+            "hole_zone": min(zones) if zones else None,
+            "set_force": force if force is not None else _finite(clamp.get("preload"))}
+
+
+def facts_fields(facts: dict[str, Any] | None) -> dict[str, Any]:
+    """:func:`part_facts` as :class:`Row` keyword arguments."""
+    keys = ("warnings", "buildable", "buildable_reasons", "hole_zone", "set_force")
+    return {k: facts[k] for k in keys if k in facts} if facts else {}
 
 
 
@@ -88,6 +154,7 @@ def summary_json(rows: Sequence[Row], seconds: float, config: RunConfig) -> str:
     doc = {"schema": SUMMARY_SCHEMA, "version": __version__,
            "config": printable(config.path.name) if config.path else None,
            "counts": {"parts": len(rows), "ok": sum(r.status == "ok" for r in rows),
+                      "attention": sum(r.attention for r in rows),
                       "failed": sum(r.status != "ok" for r in rows)},
            "seconds": round(seconds, 3), "parts": [r.to_json() for r in rows]}
     return json.dumps(doc, indent=2, ensure_ascii=False) + "\n"
@@ -101,7 +168,9 @@ def summary_csv(rows: Sequence[Row]) -> str:
         w.writerow([r.source, r.status, "" if r.links is None else r.links,
                     _num(r.quality_initial), _num(r.quality), f"{r.seconds:.4f}",
                     r.error or "", r.clamp or "", _num(r.preload),
-                    "" if r.part is None else r.part])
+                    "" if r.part is None else r.part, "; ".join(r.warnings),
+                    "" if r.buildable is None else str(r.buildable).lower(),
+                    _num(r.hole_zone), _num(r.set_force)])
     return buf.getvalue()
 
 
@@ -114,12 +183,24 @@ def summary_pdf(rows: Sequence[Row], target: Path, config: RunConfig) -> None:
              "status": r.status, "links": r.links,
              "quality_initial": r.quality_initial, "quality": r.quality,
              "seconds": r.seconds, "error": r.error, "resumed": r.resumed,
-             "clamp": r.clamp, "preload": r.preload}
+             "clamp": r.clamp, "preload": r.preload, "set_force": r.set_force,
+             "warnings": list(r.warnings) + [f"not buildable: {why}" for why in
+                                             r.buildable_reasons if r.buildable is False],
+             "buildable": r.buildable}
         if r.result_obj is not None:
             d["result"] = r.result_obj
         dict_rows.append(d)
     title = f"fixturegen run: {printable(config.path.name) if config.path else 'batch'}"
     write_summary_pdf(dict_rows, target, title=title, thumbnails=config.thumbnails)
+
+
+def summary_html(rows: Sequence[Row], target: Path, config: RunConfig) -> None:
+    from ..reporters.summary_html import write_summary_html
+
+    dict_rows = [{**r.to_json(), "name": r.source if r.part is None
+                  else f"{r.source} part {r.part}"} for r in rows]
+    title = f"fixturegen run: {printable(config.path.name) if config.path else 'batch'}"
+    write_summary_html(dict_rows, target, title=title)
 
 
 def strip_timing(doc: Any, fields: Iterable[tuple[str, ...]] = TIMING_FIELDS) -> Any:

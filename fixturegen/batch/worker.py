@@ -219,12 +219,16 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         if json_file is not None:
             files.append((json_file[0], _stamp(json_file[1], job, sha, seconds)))
         clamp = result.plate.clamp if result.plate is not None else None
+        from .summary import part_facts
+
+        facts = part_facts(json.loads(files[-1][1]) if json_file is not None
+                           else result.to_json())
         return Outcome(index=job.index, ok=True, seconds=seconds, files=tuple(files),
                        links=part.n, quality_initial=float(result.quality_initial),
                        quality=float(result.quality_final), input_sha256=sha,
                        result=result if job.want_result else None,
                        clamp=clamp.locator if clamp else None,
-                       preload=round(clamp.preload, 6) if clamp else None)
+                       preload=round(clamp.preload, 6) if clamp else None, facts=facts)
     except MemoryError:
         raise
     except FixturegenError as exc:

@@ -47,6 +47,8 @@ class RunConfig:
     parts: dict[Path, PartSettings]  # input -> its effective settings
     base_fields: dict = dataclasses.field(default_factory=dict, repr=False)
     overrides: tuple[tuple[tuple[str, ...], dict], ...] = ()
+    summary_html: bool = True
+    strict: bool = False
 
     def settings_for(self, path: Path) -> PartSettings:
         """The effective settings of any drawing (overrides matched against it)."""
@@ -146,7 +148,8 @@ def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None 
         formats=tuple(schema.report.formats),
         summary_pdf=schema.report.summary_pdf, thumbnails=schema.report.thumbnails,
         executor=executor, timeout=None if schema.timeout is None else float(schema.timeout),
-        resume=schema.resume, parts=parts, base_fields=base_part, overrides=overrides)
+        resume=schema.resume, parts=parts, base_fields=base_part, overrides=overrides,
+        summary_html=schema.report.summary_html, strict=schema.strict)
 
 
 def _check_reporters(report: Any, problems: Problems) -> None:

@@ -161,6 +161,8 @@ class ReportSection(_Model):
                                      description="reporters per part (entry points "
                                                  "fixturegen.reporters)")
     summary_pdf: StrictBool = Field(True, description="write summary.pdf")
+    summary_html: StrictBool = Field(True, description="write summary.html (a page that "
+                                                       "lists the run, with previews)")
     thumbnails: StrictBool = Field(True, description="part thumbnails in summary.pdf")
 
 
@@ -212,6 +214,8 @@ class RunSchema(PartFields):  # type: ignore[misc,valid-type]
                                                                  "no limit)")
     resume: StrictBool = Field(False, description="skip parts whose input and settings "
                                                   "match their existing result")
+    strict: StrictBool = Field(False, description="exit 1 when any part has a warning or "
+                                                  "a plate that cannot be built")
     overrides: list[Override] = Field([], description="per-input settings: [{match, ...}]")
 
     @field_validator("timeout")

@@ -16,7 +16,7 @@ from ..options import ImportSettings, PlateOptions, SolveOptions
 
 __all__ = ["PartSettings", "DEFAULT_FORMATS", "default_part_settings", "settings_hash"]
 
-DEFAULT_FORMATS = ("json", "dxf", "pdf", "plate", "template")
+DEFAULT_FORMATS = ("json", "dxf", "pdf", "plate", "template", "preview")
 
 
 @dataclass(frozen=True)
