@@ -53,18 +53,26 @@ def test_json_reporter_writes_to_json(report):
     assert doc == json.loads(json.dumps(result.to_json()))
 
 
+def _has_printed(text: str, printed: str) -> bool:
+    """``printed`` as a whole token (not a prefix, not a digit of a longer number)."""
+    return re.search(rf"(?<![\d.]){re.escape(printed)}(?![\d])", text) is not None
+
+
 def test_every_locator_coordinate_and_quality_as_in_json(report):
+    """Every number of result.json in the report, in the reports' one format:
+    mm to 3 decimals, Q1 to 4 significant digits."""
     pdf, doc, _, _ = report
     text = _text(pdf)
     for lc in doc["locators"]:
         assert lc["id"] in text
         for v in lc["point"]:
-            assert _has_number(text, v), (lc["id"], v)
+            assert _has_printed(text, f"{v:.3f}"), (lc["id"], v)
         for v in lc["pin_center"]:
-            assert _has_number(text, v), (lc["id"], v)
-    assert _has_number(text, doc["quality"]["final"])
-    assert _has_number(text, doc["quality"]["initial"])
-    assert _has_number(text, doc["torque_scale"])
+            assert _has_printed(text, f"{v:.3f}"), (lc["id"], v)
+    assert _has_printed(text, f"{doc['quality']['final']:.4g}")
+    assert _has_printed(text, f"{doc['quality']['initial']:.4g}")
+    assert _has_printed(text, f"{doc['torque_scale']:.3f}")
+    assert not re.search(r"\d\.0*[1-9]\d{4,}", text)  # no 9-decimal numbers left
 
 
 def test_metrics_and_footer(report):
@@ -115,4 +123,4 @@ def test_report_of_a_sample_drawing(tmp_path):
     PdfReporter().write(result, out, ReportContext(source_path=sample))
     text = _text(out)
     for lc in result.to_json()["locators"]:
-        assert all(_has_number(text, v) for v in lc["point"])
+        assert all(_has_printed(text, f"{v:.3f}") for v in lc["point"])

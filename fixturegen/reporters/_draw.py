@@ -269,7 +269,8 @@ def report_date() -> str:
 
 
 def facts(result: Result, version: str) -> list[Fact]:
-    """What the result says, each number printed from its ``result.json`` value.
+    """What the result says, from its ``result.json`` values: lengths to 3
+    decimals (mm), Q1 and the other qualities to 4 significant digits.
 
     Force closure is re-checked here with Qhull on the reported locators, not
     taken from the search, so the report vouches for the file it describes.
@@ -288,17 +289,18 @@ def facts(result: Result, version: str) -> list[Fact]:
         Fact("links", "links / hinges / locators",
              f"{part.n} / {len(part.hinges)} / {len(result.locators)}"),
         Fact("fc", "force closure",
-             f"{fc} (recomputed with Qhull from the locators: Q1 = {q_hull:.9g})"),
-        Fact("quality", "Q1 initial -> final", f"{q['initial']} -> {q['final']} (x {ratio})"),
-        Fact("qinf", "Qinf", f"{q['qinf']}"),
+             f"{fc} (recomputed with Qhull from the locators: Q1 = {q_hull:.4g})"),
+        Fact("quality", "Q1 initial -> final",
+             f"{q['initial']:.4g} -> {q['final']:.4g} (x {ratio})"),
+        Fact("qinf", "Qinf", f"{q['qinf']:.4g}"),
         Fact("worst", "worst perturbation direction",
-             "(" + ", ".join(f"{v}" for v in q["worst_direction"]) + ")"),
-        Fact("force", "largest locator force per unit load", f"{q['max_force_unit_load']}"),
+             "(" + ", ".join(f"{v:.4g}" for v in q["worst_direction"]) + ")"),
+        Fact("force", "largest locator force per unit load", f"{q['max_force_unit_load']:.3f}"),
     ]
     if "load_check" in doc:
         lc = doc["load_check"]
         kind = "worst-case unit load" if lc["worst_case"] else "configured load"
-        out.append(Fact("load", "load check", f"max {lc['max_force']} at {lc['max_locator']} "
+        out.append(Fact("load", "load check", f"max {lc['max_force']:.3f} N at {lc['max_locator']} "
                                               f"({kind})"))
     over = set(doc.get("overrides", ()))
     rp, ts = doc["reference_point"], doc["torque_scale"]
@@ -306,7 +308,8 @@ def facts(result: Result, version: str) -> list[Fact]:
         Fact("search", "search", f"{s['strategy']}, seed {s['seed']}, {s['iterations']} "
                                  f"iterations, {s['seconds']} s, {s['candidates']} candidates"),
         Fact("frame", "reference point / torque scale",
-             f"({rp[0]}, {rp[1]}){' (set)' if 'reference_point' in over else ''} / {ts} mm"
+             f"({rp[0]:.3f}, {rp[1]:.3f}){' (set)' if 'reference_point' in over else ''}"
+             f" / {ts:.3f} mm"
              f"{' (set)' if 'torque_scale' in over else ''}"),
     ]
     if result.tolerance_alpha is not None:

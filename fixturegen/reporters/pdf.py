@@ -15,6 +15,8 @@ import math
 from pathlib import Path
 from xml.sax.saxutils import escape
 
+from ._fonts import fonts, pdf_escape, pdf_text
+
 import numpy as np
 from shapely.geometry import Point as ShapelyPoint
 from shapely.geometry import box as shapely_box
@@ -65,7 +67,7 @@ class PdfReporter:
                                     title=f"Fixture report: {source}", author="fixturegen",
                                     subject="force-closure fixture", creator="fixturegen")
             story = _first_page(result, context, doc.width, doc.height)
-            story += [PageBreak()] + _second_page(result, context, doc.width)
+            story += [PageBreak()] + _second_page(result, context, doc.width, doc.height)
             if result.plate is not None:
                 story += [PageBreak()] + plate_page(result, doc.width, doc.height)
             paint = footer_painter(_footer_text(result, context))
@@ -94,10 +96,10 @@ def footer_painter(text: str):
 
     def paint(canvas, doc) -> None:
         canvas.saveState()
-        canvas.setFont("Helvetica", 6.5)
+        canvas.setFont(fonts()[0], 6.5)
         canvas.setFillColorRGB(0.3, 0.3, 0.3)
         y = doc.bottomMargin - 6 * MM
-        canvas.drawString(doc.leftMargin, y, text)
+        canvas.drawString(doc.leftMargin, y, pdf_text(text))
         canvas.drawRightString(doc.leftMargin + doc.width, y, f"page {doc.page}")
         canvas.setStrokeColorRGB(0.6, 0.6, 0.6)
         canvas.setLineWidth(0.4)
@@ -113,15 +115,18 @@ def _styles():
     from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
 
     base = getSampleStyleSheet()
+    regular, bold, _ = fonts()
     return {
-        "title": ParagraphStyle("t", parent=base["Title"], fontSize=15, leading=18,
+        "title": ParagraphStyle("t", parent=base["Title"], fontSize=15, leading=18, fontName=bold,
                                 alignment=0, spaceAfter=2),
-        "h": ParagraphStyle("h", parent=base["Heading3"], fontSize=10.5, leading=13,
+        "h": ParagraphStyle("h", parent=base["Heading3"], fontSize=10.5, leading=13, fontName=bold,
                             spaceBefore=6, spaceAfter=3, keepWithNext=1),
-        "cell": ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=10),
+        "cell": ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=10,
+                               fontName=regular),
         "key": ParagraphStyle("k", parent=base["BodyText"], fontSize=8, leading=10,
-                              fontName="Helvetica-Bold"),
+                              fontName=fonts()[1]),
         "small": ParagraphStyle("s", parent=base["BodyText"], fontSize=7, leading=8.5,
+                                fontName=regular,
                                 textColor="#444444"),
     }
 
@@ -131,7 +136,7 @@ def _first_page(result: Result, context: ReportContext, width: float, height: fl
     from reportlab.platypus import Paragraph
 
     st = _styles()
-    title = Paragraph(escape(f"Fixture report: {_source_name(result, context)}"), st["title"])
+    title = Paragraph(pdf_escape(f"Fixture report: {_source_name(result, context)}"), st["title"])
     drawing, scale = sheet_drawing(scene(result), width, height - 22 * MM, pad=10 * MM)
     legend = Paragraph(
         f"Scale {scale_label(scale)} on A4, print at 100 %; lengths in mm. "
@@ -148,7 +153,7 @@ def _metrics(result: Result, context: ReportContext, width: float):
     from reportlab.platypus import Paragraph, Table, TableStyle
 
     st = _styles()
-    rows = [[Paragraph(escape(f.label), st["key"]), Paragraph(escape(f.value), st["cell"])]
+    rows = [[Paragraph(pdf_escape(f.label), st["key"]), Paragraph(pdf_escape(f.value), st["cell"])]
             for f in facts(result, context.version)]
     metrics = Table(rows, colWidths=[34 * MM, width - 34 * MM], hAlign="LEFT")
     metrics.setStyle(TableStyle([
@@ -167,8 +172,8 @@ def _table(rows: list[list], widths: list[float], text_cols: tuple[int, ...] = (
 
     t = Table(rows, colWidths=widths, repeatRows=1, hAlign="LEFT")
     t.setStyle(TableStyle([
-        ("FONT", (0, 0), (-1, 0), "Helvetica-Bold", 8),
-        ("FONT", (0, 1), (-1, -1), "Helvetica", 8),
+        ("FONT", (0, 0), (-1, 0), fonts()[1], 8),
+        ("FONT", (0, 1), (-1, -1), fonts()[0], 8),
         ("BACKGROUND", (0, 0), (-1, 0), "#e6e6e6"),
         ("GRID", (0, 0), (-1, -1), 0.3, "#999999"),
         ("ALIGN", (0, 1), (-1, -1), "RIGHT"),
@@ -178,31 +183,33 @@ def _table(rows: list[list], widths: list[float], text_cols: tuple[int, ...] = (
     return t
 
 
-def _second_page(result: Result, context: ReportContext, width: float) -> list:
+def _second_page(result: Result, context: ReportContext, width: float, height: float
+                 ) -> list:
     """Metrics and convergence plot, locator table, links and hinges."""
     from reportlab.platypus import Paragraph, Spacer
 
     st = _styles()
     doc = result.to_json()
     rows = [["id", "link", "x (mm)", "y (mm)", "normal (deg)", "pin centre (mm)",
-             "pin dia.", "tolerance -/+ (mm)", "force"]]
+             "pin dia. (mm)", "tolerance -/+ (mm)", "force (N)"]]
     for lc in doc["locators"]:
         x, y = lc["point"]
         nx, ny = lc["normal"]
         pc = lc.get("pin_center")
         tol = lc.get("tolerance_mm")
-        rows.append([lc["id"], f"{lc['link']}", f"{x}", f"{y}",
+        rows.append([lc["id"], f"{lc['link']}", f"{x:.3f}", f"{y:.3f}",
                      f"{math.degrees(math.atan2(ny, nx)):.3f}",
-                     f"({pc[0]}, {pc[1]})" if pc else "",
-                     f"{lc['pin_diameter']}" if "pin_diameter" in lc else "",
-                     f"-{tol[0]} / +{tol[1]}" if tol else "",
-                     f"{lc['force']}" if "force" in lc else ""])
+                     f"({pc[0]:.3f}, {pc[1]:.3f})" if pc else "",
+                     f"{lc['pin_diameter']:.3f}" if "pin_diameter" in lc else "",
+                     f"-{tol[0]:.3f} / +{tol[1]:.3f}" if tol else "",
+                     f"{lc['force']:.3f}" if "force" in lc else ""])
     widths = [m * MM for m in (12, 12, 33, 33, 24, 58, 16, 38, 28)]
     metrics_w = 125 * MM
     story: list = [
-        _side_by_side([Paragraph("Metrics", st["h"]), _metrics(result, context, metrics_w)],
-                      [Paragraph("Convergence", st["h"]),
-                       convergence_plot(result.history, width - metrics_w - 8 * MM, 58 * MM)]),
+        *_side_by_side([Paragraph("Metrics", st["h"]), _metrics(result, context, metrics_w)],
+                       [Paragraph("Convergence", st["h"]),
+                        convergence_plot(result.history, width - metrics_w - 8 * MM, 58 * MM)],
+                       width, height),
         Paragraph("Locators", st["h"]), _table(rows, widths)]
     notes = ("Point: contact on the outline; normal: direction into the material; the pin "
              "centre sits one pin radius outside along the normal. Tolerance: how far the "
@@ -211,36 +218,54 @@ def _second_page(result: Result, context: ReportContext, width: float) -> list:
     if result.tolerance_alpha is not None:
         notes += f" while Q1 stays at least {result.tolerance_alpha} x the final Q1"
     notes += ". Force: locator force for the load of the load check (metrics)."
-    story += [Paragraph(escape(notes), st["small"]), Spacer(1, 3 * MM)]
+    story += [Paragraph(pdf_escape(notes), st["small"]), Spacer(1, 3 * MM)]
+    long_names = [lk for lk in doc["links"] if len(lk["name"]) > _CELL_CHARS]
     links = [["link", "name", "area (mm2)", "centroid (mm)", "holes"]]
-    links += [[f"{lk['index']}", lk["name"], f"{lk['area']}",
-               f"({lk['centroid'][0]}, {lk['centroid'][1]})", f"{lk['holes']}"]
+    links += [[f"{lk['index']}", Paragraph(pdf_escape(_short(lk["name"])), st["cell"]),
+               f"{lk['area']:.3f}", f"({lk['centroid'][0]:.3f}, {lk['centroid'][1]:.3f})",
+               f"{lk['holes']}"]
               for lk in doc["links"]]
     hinges = [["hinge", "links", "point (mm)"]]
     hinges += [[f"{h['index']}", f"{h['links'][0]} - {h['links'][1]}",
-                f"({h['point'][0]}, {h['point'][1]})"] for h in doc["hinges"]]
+                f"({h['point'][0]:.3f}, {h['point'][1]:.3f})"] for h in doc["hinges"]]
     story += [Paragraph("Links and hinges", st["h"]),
-              _side_by_side(_table(links, [m * MM for m in (12, 40, 28, 58, 14)], (0, 1)),
-                            _table(hinges, [m * MM for m in (14, 16, 58)])
-                            if doc["hinges"] else Spacer(1, 1))]
+              *_side_by_side(_table(links, [m * MM for m in (12, 40, 28, 58, 14)], (0, 1)),
+                             _table(hinges, [m * MM for m in (14, 16, 58)])
+                             if doc["hinges"] else Spacer(1, 1), width, height)]
+    story += [Paragraph(pdf_escape(f"link {lk['index']}: {lk['name']}"), st["small"])
+              for lk in long_names]
     warns = doc.get("import", {}).get("warnings", [])
     if warns:  # what the import repaired or left out: the shop should know
         story += [Paragraph("Import warnings", st["h"])]
-        story += [Paragraph(escape(f"- {w}"), st["small"]) for w in warns[:40]]
+        story += [Paragraph(pdf_escape(f"- {w}"), st["small"]) for w in warns[:40]]
         if len(warns) > 40:
-            story.append(Paragraph(escape(f"... and {len(warns) - 40} more "
+            story.append(Paragraph(pdf_escape(f"... and {len(warns) - 40} more "
                                           "(result.json)"), st["small"]))
     return story
 
 
-def _side_by_side(left, right):
+_CELL_CHARS = 300  # a table row must stay shorter than a page: longer texts go below
+
+
+def _short(text: str, limit: int = _CELL_CHARS) -> str:
+    """``text``, cut to ``limit`` characters with a mark when longer."""
+    return text if len(text) <= limit else text[:limit] + " ... (in full below)"
+
+
+def _side_by_side(left, right, width: float, height: float) -> list:
+    """Two columns side by side when both fit on a page, else one after the
+    other: a table inside a table cannot split across pages (a 16-link part's
+    tables, a long bill of materials would stop the report with LayoutError)."""
     from reportlab.platypus import Table, TableStyle
 
+    lefts, rights = (f if isinstance(f, list) else [f] for f in (left, right))
+    if max(sum(f.wrap(width, height)[1] for f in fs) for fs in (lefts, rights)) > 0.8 * height:
+        return [*lefts, *rights]
     t = Table([[left, right]], hAlign="LEFT")
     t.setStyle(TableStyle([("VALIGN", (0, 0), (-1, -1), "TOP"),
                            ("LEFTPADDING", (0, 0), (-1, -1), 0),
                            ("RIGHTPADDING", (0, 0), (0, -1), 8 * MM)]))
-    return t
+    return [t]
 
 
 def convergence_plot(history, width: float, height: float):
@@ -387,7 +412,7 @@ class _Sheet:
         for lk, poly in zip(self.sc.links, self.sc.polygons(), strict=True):
             p = polylabel(poly, tolerance=max(poly.length * 1e-3, 1e-6))
             x, y = self.to_pt((p.x, p.y))
-            self.d.add(String(x, y - 3, lk.name, fontSize=7, fontName="Helvetica-Oblique",
+            self.d.add(String(x, y - 3, pdf_text(lk.name), fontSize=7, fontName=fonts()[2],
                               textAnchor="middle", fillColor="#333333"))
 
     def _labels(self, width: float, height: float) -> None:
@@ -396,7 +421,7 @@ class _Sheet:
         from reportlab.pdfbase.pdfmetrics import stringWidth
 
         sc, k = self.sc, self.k
-        font, size = "Helvetica-Bold", 8.5
+        font, size = fonts()[1], 8.5
         sizes = [((stringWidth(m.id, font, size) + 3) / k, (size + 2) / k)
                  for m in sc.locators]
         obstacles = sc.polygons() + [ShapelyPoint(m.pin_center).buffer(m.pin_radius)
@@ -440,7 +465,7 @@ class _Sheet:
         self.d.add(String(x + 4 * seg, y + 2.4 * MM, f"{length:g} mm", fontSize=7,
                           textAnchor="middle"))
         self.d.add(String(x + 4 * seg + 6 * MM, y + 0.3 * MM, f"scale {scale_label(scale)}",
-                          fontSize=8, fontName="Helvetica-Bold"))
+                          fontSize=8, fontName=fonts()[1]))
 
 
 def plate_page(result: Result, width: float, height: float) -> list:
@@ -462,7 +487,7 @@ def plate_page(result: Result, width: float, height: float) -> list:
     if cl is not None:
         kind = "the worst-case unit load" if cl.worst_case else "the configured load"
         left += [Paragraph(f"Clamp at {cl.locator}", st["h"]),
-                 Paragraph(escape(f"Preload {cl.preload:.3f} N: the least clamp force that "
+                 Paragraph(pdf_escape(f"Preload {cl.preload:.3f} N: the least clamp force that "
                                   f"keeps every pin pressing under {kind}. Pushes along "
                                   f"({cl.direction[0]:.4f}, {cl.direction[1]:.4f}) through "
                                   f"({cl.center[0]:.3f}, {cl.center[1]:.3f})."), st["cell"]),
@@ -471,21 +496,23 @@ def plate_page(result: Result, width: float, height: float) -> list:
     else:
         left += [Paragraph("No clamp: every locator is a fixed pin.", st["cell"])]
     right: list = [Paragraph("Bill of materials", st["h"]),
-                   _table([[Paragraph(escape(c), st["cell"]) for c in r]
+                   _table([[Paragraph(pdf_escape(_short(c)), st["cell"]) for c in r]
                            for r in bom_rows(plate)], [m * MM for m in (12, 12, 18, 76)],
                           (0, 1, 2, 3))]
+    right += [Paragraph(pdf_escape(f"{r[0]} {r[2]}: {r[3]}"), st["small"])
+              for r in bom_rows(plate)[1:] if len(r[3]) > _CELL_CHARS]
     for w in plate.warnings:
-        right.append(Paragraph(escape(f"Warning: {w}"), st["small"]))
+        right.append(Paragraph(pdf_escape(f"Warning: {w}"), st["small"]))
     W, H = plate.size
-    title = Paragraph(escape(f"Fixture plate: {W:g} x {H:g} x {plate.thickness:g} mm"),
+    title = Paragraph(pdf_escape(f"Fixture plate: {W:g} x {H:g} x {plate.thickness:g} mm"),
                       st["title"])
     legend = Paragraph(
         f"Scale {scale_label(scale)}, lengths in mm, datum at the lower-left corner. "
-        f'<font color="{PIN}">Red</font>: reamed pin holes {escape(plate.options.fit)}; '
+        f'<font color="{PIN}">Red</font>: reamed pin holes {pdf_escape(plate.options.fit)}; '
         f'<font color="{NORMAL}">blue</font>: clamp body and its mounting holes; grey: the '
         "part. Position tolerance: radius of the circle the hole centre must lie in. The "
         "1:1 template (PART.template.pdf) checks the pins on paper.", st["small"])
-    return [title, drawing, legend, _side_by_side(left, right)]
+    return [title, drawing, legend, *_side_by_side(left, right, width, height)]
 
 
 def plate_sheet(result: Result, width: float, height: float):
@@ -525,7 +552,7 @@ def plate_sheet(result: Result, width: float, height: float):
         arm = h.diameter / 2 * k + 2.5
         d.add(Line(x - arm, y, x + arm, y, strokeColor=red, strokeWidth=0.3))
         d.add(Line(x, y - arm, x, y + arm, strokeColor=red, strokeWidth=0.3))
-        d.add(String(x + arm, y + 2, h.id, fontSize=7.5, fontName="Helvetica-Bold",
+        d.add(String(x + arm, y + 2, h.id, fontSize=7.5, fontName=fonts()[1],
                      fillColor=red))
     if plate.clamp is not None:
         cl = plate.clamp

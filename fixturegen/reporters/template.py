@@ -21,6 +21,7 @@ from ..atomic import atomic_path
 from ..plate import Plate
 from ..result import Result
 from . import ReportContext
+from ._fonts import fonts
 
 __all__ = ["TemplateReporter", "MM", "CHECK_LINE_MM", "OVERLAP", "tiles"]
 
@@ -150,7 +151,7 @@ def _page(c, result: Result, plate: Plate, rings: list[list[list[float]]], org, 
         arm = h.diameter / 2 + 2.0
         c.line(x - arm, y, x + arm, y)
         c.line(x, y - arm, x, y + arm)
-        c.setFont("Helvetica", 2.5)
+        c.setFont(fonts()[0], 2.5)
         c.setFillColorRGB(0.8, 0.0, 0.0)
         c.drawString(x + h.diameter / 2 + 0.8, y + h.diameter / 2 + 0.8,
                      f"{h.id} ({x:.2f}, {y:.2f})")
@@ -166,7 +167,7 @@ def _page(c, result: Result, plate: Plate, rings: list[list[list[float]]], org, 
         for q in cl.mounting_holes:
             c.circle(q[0], q[1], 3.0, stroke=1, fill=0)
         mid = np.mean(np.asarray(cl.envelope), axis=0)
-        c.setFont("Helvetica", 2.5)
+        c.setFont(fonts()[0], 2.5)
         c.setFillColorRGB(0.1, 0.3, 0.75)
         c.drawCentredString(mid[0], mid[1], f"clamp {cl.locator}")
     _alignment_marks(c, org, ww, wh, total)
@@ -183,7 +184,7 @@ def _alignment_marks(c, org, ww: float, wh: float, total: int) -> None:
     c.setStrokeColorRGB(0, 0, 0)
     c.setFillColorRGB(0, 0, 0)
     c.setLineWidth(0.2)
-    c.setFont("Helvetica", 2.2)
+    c.setFont(fonts()[0], 2.2)
     i0 = math.floor((org[0] + 5.0) / step[0])
     j0 = math.floor((org[1] + 5.0) / step[1])
     for i in range(i0 - 1, i0 + 3):
@@ -205,7 +206,7 @@ def _strip(c, wx: float, number: int, total: int, name: str, plate: Plate,
     c.line(x0, y, x0 + CHECK_LINE_MM * MM, y)  # the 100 mm check line
     for t in (0.0, CHECK_LINE_MM):
         c.line(x0 + t * MM, y - 2 * MM, x0 + t * MM, y + 2 * MM)
-    c.setFont("Helvetica", 7)
+    c.setFont(fonts()[0], 7)
     c.setFillColorRGB(0, 0, 0)
     c.drawString(x0 + (CHECK_LINE_MM + 3) * MM, y - 1 * MM,
                  f"check: this line must measure {CHECK_LINE_MM:g} mm")
@@ -217,7 +218,7 @@ def _strip(c, wx: float, number: int, total: int, name: str, plate: Plate,
     c.drawString(x0, yb + 3 * MM, "0")
     c.drawString(x0 + 47 * MM, yb + 3 * MM, "50 mm")
     c.drawString(x0 + 58 * MM, yb + 0.3 * MM, "scale 1:1, print at 100 % (no fit to page)")
-    c.setFont("Helvetica", 6.5)
+    c.setFont(fonts()[0], 6.5)
     c.drawString(x0, _MARGIN * MM + 2, f"plate template {name}  {plate.size[0]:g} x "
                                        f"{plate.size[1]:g} mm   page {number} of {total}"
                                        + (f", tiles overlap {OVERLAP:g} mm: lay the A-crosses "
