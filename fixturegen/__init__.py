@@ -16,7 +16,7 @@ from ._lazy import lazy_names
 __version__ = "0.1.0"
 
 _PUBLIC = {
-    "solve": "solver",
+    "solve": "solver", "write_outputs": "outputs",
     "Part": "model", "Link": "model", "Loop": "model", "Hinge": "model",
     "Segment": "model", "Arc": "model", "Curve": "model",
     "SolveOptions": "options", "LoadSpec": "options",

@@ -111,6 +111,9 @@ def _parser() -> argparse.ArgumentParser:
                    help=f"the template to start from (default: {DEFAULT_TEMPLATE}; see --list)")
     i.add_argument("--list", action="store_true", help="list the templates and exit")
     i.add_argument("--force", action="store_true", help="overwrite an existing file")
+    i.add_argument("--samples", action="store_true",
+                   help="also copy the sample drawings into DIR, so 'fixturegen run' works at "
+                        "once")
     return p
 
 
@@ -347,6 +350,10 @@ def _cmd_init(args, out) -> int:
             print(f"{t.name:<10} {t.description}", file=out)
         return EXIT_OK
     text = template_text(args.template)
+    if args.samples:
+        from .run_templates import with_sample_overrides
+
+        text = with_sample_overrides(text)
     if args.dir.exists() and not args.dir.is_dir():
         raise _Usage(f"{args.dir}: is a file, not a folder")
     target = args.dir / TEMPLATE
@@ -356,12 +363,38 @@ def _cmd_init(args, out) -> int:
         raise _Usage(f"{target}: already exists (use --force to overwrite)")
     try:
         write_text(target, text)
+        copied = _copy_samples(args.dir, args.force) if args.samples else []
     except OSError as exc:
-        raise _Usage(f"{target}: cannot write ({exc.strerror or type(exc).__name__})") from None
+        where = getattr(exc, "filename", None) or target
+        raise _Usage(f"{where}: cannot write ({exc.strerror or type(exc).__name__})") from None
     if not args.quiet:
-        print(f"wrote {target}: edit 'inputs' and 'output', then run: fixturegen run {target}",
-              file=out)
+        if copied:
+            n = len(copied)
+            print(f"wrote {target} and {n} sample drawing{'' if n == 1 else 's'}; run: "
+                  f"fixturegen run {target}", file=out)
+        else:
+            print(f"wrote {target}: edit 'inputs' and 'output', then run: fixturegen run "
+                  f"{target}", file=out)
     return EXIT_OK
+
+
+def _copy_samples(folder: Path, force: bool) -> list[Path]:
+    """Copy the sample drawings into ``folder``; an existing file is kept unless
+    ``force``. Returns the files written."""
+    from .atomic import write_bytes
+    from .run_templates import sample_folder
+
+    src = sample_folder()
+    written = []
+    for f in sorted(src.iterdir(), key=lambda f: f.name):
+        if not f.name.endswith(".dxf") or not f.is_file():
+            continue
+        target = folder / f.name
+        if target.exists() and not force:
+            continue
+        write_bytes(target, f.read_bytes())
+        written.append(target)
+    return written
 
 
 _COMMANDS = {"solve": _cmd_solve, "run": _cmd_run, "check": _cmd_check, "init": _cmd_init}

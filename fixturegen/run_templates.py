@@ -18,7 +18,8 @@ from .errors import ConfigError
 if TYPE_CHECKING:
     from importlib.resources.abc import Traversable
 
-__all__ = ["DEFAULT", "Template", "template", "templates", "template_folder"]
+__all__ = ["DEFAULT", "Template", "template", "templates", "template_folder",
+           "sample_folder", "with_sample_overrides"]
 
 #: The template ``fixturegen init`` writes when none is named.
 DEFAULT = "plain"
@@ -42,6 +43,38 @@ def template_folder() -> Traversable:
     if installed.is_dir():
         return installed
     return Path(__file__).resolve().parents[1] / "templates"
+
+
+def sample_folder() -> Traversable:
+    """The sample drawings (``samples/*.dxf``, installed as ``fixturegen/samples/``)
+    that ``init --samples`` copies, from the package or a source checkout."""
+    from importlib.resources import files
+
+    installed = files("fixturegen") / "samples"
+    if installed.is_dir() and any(f.name.endswith(".dxf") for f in installed.iterdir()):
+        return installed
+    return Path(__file__).resolve().parents[1] / "samples"
+
+
+#: What the samples need beyond the defaults (as samples/production.yaml says).
+SAMPLE_OVERRIDES = """overrides:
+  # caliper_holes.dxf is drawn without a hinge layer: its hinges are the
+  # coincident round pin holes of its two legs
+  - match: "caliper_holes.dxf"
+    hinge_source: holes
+"""
+
+
+def with_sample_overrides(text: str) -> str:
+    """A template's text with the samples' overrides in place of an empty
+    ``overrides: []`` (or added at the end when it has no overrides key)."""
+    import re
+
+    if re.search(r"^overrides: \[\]\s*$", text, flags=re.M):
+        return re.sub(r"^overrides: \[\]\s*$\n?", SAMPLE_OVERRIDES, text, count=1, flags=re.M)
+    if re.search(r"^overrides:", text, flags=re.M):
+        return text  # a template with overrides of its own: left as it is
+    return text.rstrip("\n") + "\n\n" + SAMPLE_OVERRIDES
 
 
 def _describe(text: str) -> str:

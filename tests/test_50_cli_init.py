@@ -92,7 +92,7 @@ def test_package_list_ships_every_package_and_the_templates():
     conf = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["tool"]
     conf = conf["setuptools"]
     assert set(conf["packages"]) == set(find_packages(ROOT, include=["fixturegen*"])) | {
-        "fixturegen.templates"}
+        "fixturegen.templates", "fixturegen.samples"}
     assert conf["package-dir"]["fixturegen.templates"] == "templates"
     assert conf["package-data"]["fixturegen.templates"] == ["*.yaml"]
 

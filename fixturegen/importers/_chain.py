@@ -13,7 +13,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from ..errors import ChainError, DuplicateHinge, HingeError
+from ..errors import ChainError, DuplicateHinge, HingeError, ImportFailure
 from ._loops import cluster_points
 
 
@@ -206,3 +206,19 @@ def reading_order(boxes: list[tuple[float, float, float, float]]) -> list[int]:
         taken = set(row)
         left = [i for i in left if i not in taken]
     return order
+
+
+def hinge_hint(hinges, holes, links: list[LinkInfo], layers: str, source_kind: str,
+               tol: float, source: str) -> str:
+    """What a chain error should say first when no hinge mark was found: that the
+    hinge layers gave none, and whether the pin holes would make the hinges."""
+    if hinges or source_kind != "layer" or len(links) < 2:
+        return ""
+    hint = f"0 hinges on layers {layers!r}"
+    try:
+        from_holes = hinges_from_holes(holes, links, tol, source, [])
+    except ImportFailure:
+        from_holes = []
+    if from_holes:
+        hint += "; the pin holes coincide: try hinge_source: holes"
+    return hint

@@ -36,6 +36,7 @@ from ._chain import (
     LinkInfo,
     chain_order,
     groups_of,
+    hinge_hint,
     hinges_from_holes,
     hinges_from_marks,
     merge_marks,
@@ -495,13 +496,13 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
         raise ZeroArea(f"no outline with material area (of {len(outs)})", source=name)
     outs = kept
     problems: list[str] | None = [] if each else None
+    holes = []
+    for k, o in enumerate(outs):
+        for h in o.holes:
+            c = circle_of(out.loops[o.layer][h])
+            if c is not None:
+                holes.append((k, c[0]))
     if settings.hinge_source == "holes":
-        holes = []
-        for k, o in enumerate(outs):
-            for h in o.holes:
-                c = circle_of(out.loops[o.layer][h])
-                if c is not None:
-                    holes.append((k, c[0]))
         hinges = hinges_from_holes(holes, infos, settings.hole_tol, name, problems)
     elif settings.hinge_source == "layer":
         hinges = hinges_from_marks(merge_marks(out.marks, out.join_tol), infos, name,
@@ -534,6 +535,10 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
                                            else None, name)
         except ImportFailure as exc:
             if not each:
+                hint = hinge_hint(hinges, holes, infos, settings.hinges, settings.hinge_source,
+                                   settings.hole_tol, name)
+                if hint:
+                    raise type(exc)(f"{hint}; {exc.detail}", source=name) from None
                 raise
             sheet.append(f"links {', '.join(infos[i].name for i in g[:6])}"
                          f"{' ...' if len(g) > 6 else ''} not fixtured: {exc.detail}")

@@ -48,7 +48,7 @@ def fonts() -> tuple[str, str, str]:
     import reportlab
     from reportlab.lib.fonts import addMapping
     from reportlab.pdfbase import pdfmetrics
-    from reportlab.pdfbase.ttfonts import TTFont, TTFError
+    from reportlab.pdfbase.ttfonts import TTFError, TTFont
 
     choices = [(folder, _DEJAVU) for folder in _folders()]
     choices.append((Path(reportlab.__file__).parent / "fonts", _VERA))

@@ -13,9 +13,6 @@ import functools
 import hashlib
 import math
 from pathlib import Path
-from xml.sax.saxutils import escape
-
-from ._fonts import fonts, pdf_escape, pdf_text
 
 import numpy as np
 from shapely.geometry import Point as ShapelyPoint
@@ -37,6 +34,7 @@ from ._draw import (
     standard_scale,
     ticks,
 )
+from ._fonts import fonts, pdf_escape, pdf_text
 
 __all__ = ["PdfReporter", "sheet_drawing", "footer_painter", "MM", "LINK_FILLS"]
 

@@ -11,10 +11,9 @@ from pathlib import Path
 from typing import Any
 from xml.sax.saxutils import escape
 
-from ._fonts import fonts, pdf_escape, pdf_text
-
 from ..atomic import atomic_path
 from ._draw import report_date, scene
+from ._fonts import fonts, pdf_escape
 from .pdf import MM, footer_painter, sheet_drawing
 
 __all__ = ["write_summary_pdf"]

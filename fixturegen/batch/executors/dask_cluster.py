@@ -30,7 +30,11 @@ def run_dask(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
     nothing since only this process writes outputs). A worker that dies is
     restarted by its nanny; dask retries the part, then reports KilledWorker.
     """
-    from dask.distributed import Client, LocalCluster, wait
+    try:
+        from dask.distributed import Client, LocalCluster, wait
+    except ImportError:
+        raise SetupError("executor dask: dask.distributed is not installed (pip install "
+                         "'fixturegen[dask]')") from None
 
     pending = deque(jobs)
     if not pending:
