@@ -59,7 +59,9 @@ def _parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("solve", parents=[common], help="solve one drawing",
                        description="Import one drawing, find its locators and write "
-                                   "PART.result.json, PART.fixture.dxf and PART.report.pdf.")
+                                   "PART.result.json, PART.fixture.dxf, PART.report.pdf, "
+                                   "PART.plate.dxf, PART.template.pdf and PART.preview.svg "
+                                   "(report.formats of --config chooses).")
     s.add_argument("part", metavar="PART.dxf", type=Path)
     s.add_argument("--out", metavar="DIR", type=Path,
                    help="output folder (default: beside the drawing)")
@@ -78,7 +80,7 @@ def _parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", parents=[common], help="run a YAML-configured production batch",
                        description="Solve every input of a production config; write each "
-                                   "part's outputs and summary.json/.csv/.pdf.")
+                                   "part's outputs and summary.json/.csv/.pdf/.html.")
     r.add_argument("config", metavar="CONFIG.yaml", type=Path)
     r.add_argument("--resume", action="store_true",
                    help="skip parts whose drawing and settings match their existing result")
