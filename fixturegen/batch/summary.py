@@ -106,6 +106,10 @@ def _strings(v: Any) -> list[str]:
     return [printable(str(w)) for w in v] if isinstance(v, list) else []
 
 
+def _dict(v: Any) -> dict[str, Any]:
+    return v if isinstance(v, dict) else {}
+
+
 def part_facts(doc: Any) -> dict[str, Any]:
     """What the summaries show of a part beyond its quality, read from its
     ``result.json`` document (defensively: every key may be missing or odd).
@@ -118,20 +122,21 @@ def part_facts(doc: Any) -> dict[str, Any]:
     """
     if not isinstance(doc, dict):
         return {}
-    plate = doc.get("plate") if isinstance(doc.get("plate"), dict) else {}
+    plate = _dict(doc.get("plate"))
     warnings = list(dict.fromkeys(_strings(doc.get("warnings"))
                                   + _strings(plate.get("warnings"))))
-    verdict = doc.get("buildable") if isinstance(doc.get("buildable"), dict) else {}
+    verdict = _dict(doc.get("buildable"))
     ok = verdict.get("ok")
     zones = []
-    for h in plate.get("holes") if isinstance(plate.get("holes"), list) else []:
+    holes = plate.get("holes")
+    for h in holes if isinstance(holes, list) else []:
         if isinstance(h, dict):
             zone = _finite(h.get("position_zone"))
             tol = _finite(h.get("position_tolerance"))
             zone = zone if zone is not None else None if tol is None else 2 * tol
             if zone is not None:
                 zones.append(zone)
-    clamp = plate.get("clamp") if isinstance(plate.get("clamp"), dict) else {}
+    clamp = _dict(plate.get("clamp"))
     force = _finite(clamp.get("set_force"))
     return {"warnings": tuple(warnings), "buildable": ok if isinstance(ok, bool) else None,
             "buildable_reasons": tuple(_strings(verdict.get("reasons"))),
