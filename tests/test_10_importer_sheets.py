@@ -288,7 +288,8 @@ def test_batch_sheet_override_gives_one_row_and_outputs_per_part(sheet, tmp_path
         assert (out / f"sheet-{k}.fixture.dxf").is_file()
     assert "part" not in json.loads((out / "single.result.json").read_text())
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["counts"] == {"parts": 5, "ok": 5, "failed": 0}
+    assert summary["counts"] == {"parts": 5, "ok": 5, "attention": summary["counts"]["attention"],
+                                 "failed": 0}
     assert [p.get("part") for p in summary["parts"]] == [1, 2, 3, 4, None]
     assert [p["result"] for p in summary["parts"]][:2] == ["sheet-1.result.json",
                                                          "sheet-2.result.json"]
