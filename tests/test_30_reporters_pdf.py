@@ -124,3 +124,46 @@ def test_report_of_a_sample_drawing(tmp_path):
     text = _text(out)
     for lc in result.to_json()["locators"]:
         assert all(_has_printed(text, f"{v:.3f}") for v in lc["point"])
+
+
+def _fonts_of(pdf: Path) -> set[str]:
+    names = set()
+    for page in PdfReader(pdf).pages:
+        fonts = page["/Resources"].get_object()["/Font"].get_object()
+        names |= {str(f.get_object().get("/BaseFont")) for f in fonts.values()}
+    return names
+
+
+def test_a_20_link_part_with_long_and_foreign_texts_makes_a_whole_report(tmp_path):
+    """Tables taller than a page split (the links table of 20 links, the hole
+    table), a 12 000-character material and a 2 000-character link name wrap,
+    and names in Greek, Cyrillic, CJK and emoji print as letters or code points,
+    not black boxes: the part is not lost to a LayoutError."""
+    import dataclasses
+
+    from fixturegen.options import PlateOptions, SolveOptions
+    from fixturegen.plate import with_plate
+
+    result = solve(bar_chain(20), SolveOptions(candidates=2000, restarts=1, kicks=2,
+                                                tolerances=False))
+    links = list(result.part.links)
+    links[0] = dataclasses.replace(links[0], name="中文 😀 Ωμέγα Жук")
+    links[1] = dataclasses.replace(links[1], name="y" * 2000)
+    part = dataclasses.replace(result.part, links=tuple(links))
+    result = with_plate(dataclasses.replace(result, part=part, plate=None),
+                        PlateOptions(material="tool steel " * 1100))
+    out = tmp_path / "chain20.report.pdf"
+    PdfReporter().write(result, out, ReportContext())
+    reader = PdfReader(out)
+    assert len(reader.pages) >= 6
+    text = _text(out)
+    assert "Ωμέγα Жук" in text and "[U+4E2D][U+6587]" in text and "[U+1F600]" in text
+    assert text.count("tool steel") >= 1100  # the material in full, below the table
+    assert re.sub(r"\s+", "", text).count("y" * 1500) == 1  # the long name in full once
+    assert "L23" in text and "LINK-20" in text
+    assert any("DejaVuSans" in f or "Vera" in f for f in _fonts_of(out))  # has the glyphs
+
+
+def test_a_latin_1_report_keeps_the_standard_fonts(report):
+    pdf, _, _, _ = report
+    assert _fonts_of(pdf) and all("Helvetica" in f for f in _fonts_of(pdf))

@@ -333,7 +333,7 @@ def test_a_part_that_now_fails_keeps_no_old_outputs(tmp_path):
     report = run_batch(cfg, quiet=True, executor="serial")
     assert report.rows[0].status == "failed"
     assert sorted(p.name for p in out.iterdir()) == [
-        "p.notes.txt", "summary.csv", "summary.json"]
+        "p.notes.txt", "summary.csv", "summary.html", "summary.json"]
 
 
 # ---------------------------------------------------------------- 8 scratch

@@ -34,7 +34,7 @@ from ._draw import (
     standard_scale,
     ticks,
 )
-from ._fonts import fonts, pdf_escape, pdf_text
+from ._fonts import fonts, fonts_for, pdf_escape, pdf_text
 
 __all__ = ["PdfReporter", "sheet_drawing", "footer_painter", "MM", "LINK_FILLS"]
 
@@ -58,7 +58,7 @@ class PdfReporter:
         page = landscape(A4)
         margin = 12 * MM
         source = _source_name(result, context)
-        with atomic_path(out_path) as tmp:
+        with fonts_for(*_texts(result, context)), atomic_path(out_path) as tmp:
             doc = SimpleDocTemplate(str(tmp), pagesize=page, leftMargin=margin,
                                     rightMargin=margin, topMargin=margin,
                                     bottomMargin=margin + 6 * MM,
@@ -70,6 +70,17 @@ class PdfReporter:
                 story += [PageBreak()] + plate_page(result, doc.width, doc.height)
             paint = footer_painter(_footer_text(result, context))
             doc.build(story, onFirstPage=paint, onLaterPages=paint)
+
+
+def _texts(result: Result, context: ReportContext) -> list[str]:
+    """Every text of a report that a user or a drawing gave (for the font choice)."""
+    import json
+
+    plate = result.plate
+    return [_source_name(result, context), json.dumps(result.to_json(), ensure_ascii=False),
+            *(() if plate is None else (json.dumps(plate.to_json(), ensure_ascii=False),
+                                        plate.options.material, plate.options.pin,
+                                        plate.options.clamp_designation, plate.options.fit))]
 
 
 def _source_name(result: Result, context: ReportContext) -> str:
@@ -107,13 +118,19 @@ def footer_painter(text: str):
     return paint
 
 
-@functools.cache
 def _styles():
-    """Paragraph styles, made once per process (building reads them, never changes them)."""
+    """Paragraph styles in the document's fonts."""
+    return _styles_in(fonts())
+
+
+@functools.cache
+def _styles_in(names: tuple[str, str, str]):
+    """Paragraph styles, made once per process and font set (building reads them,
+    never changes them)."""
     from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
 
     base = getSampleStyleSheet()
-    regular, bold, _ = fonts()
+    regular, bold, _ = names
     return {
         "title": ParagraphStyle("t", parent=base["Title"], fontSize=15, leading=18, fontName=bold,
                                 alignment=0, spaceAfter=2),
@@ -122,7 +139,7 @@ def _styles():
         "cell": ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=10,
                                fontName=regular),
         "key": ParagraphStyle("k", parent=base["BodyText"], fontSize=8, leading=10,
-                              fontName=fonts()[1]),
+                              fontName=bold),
         "small": ParagraphStyle("s", parent=base["BodyText"], fontSize=7, leading=8.5,
                                 fontName=regular,
                                 textColor="#444444"),
@@ -248,6 +265,11 @@ _CELL_CHARS = 300  # a table row must stay shorter than a page: longer texts go 
 def _short(text: str, limit: int = _CELL_CHARS) -> str:
     """``text``, cut to ``limit`` characters with a mark when longer."""
     return text if len(text) <= limit else text[:limit] + " ... (in full below)"
+
+
+def _label(name: str, limit: int = 40) -> str:
+    """A link name as a drawing label: a long one would run off the sheet."""
+    return name if len(name) <= limit else name[:limit - 3] + "..."
 
 
 def _side_by_side(left, right, width: float, height: float) -> list:
@@ -410,7 +432,7 @@ class _Sheet:
         for lk, poly in zip(self.sc.links, self.sc.polygons(), strict=True):
             p = polylabel(poly, tolerance=max(poly.length * 1e-3, 1e-6))
             x, y = self.to_pt((p.x, p.y))
-            self.d.add(String(x, y - 3, pdf_text(lk.name), fontSize=7, fontName=fonts()[2],
+            self.d.add(String(x, y - 3, pdf_text(_label(lk.name)), fontSize=7, fontName=fonts()[2],
                               textAnchor="middle", fillColor="#333333"))
 
     def _labels(self, width: float, height: float) -> None:

@@ -13,7 +13,7 @@ from xml.sax.saxutils import escape
 
 from ..atomic import atomic_path
 from ._draw import report_date, scene
-from ._fonts import fonts, pdf_escape
+from ._fonts import fonts, fonts_for, pdf_escape
 from .pdf import MM, footer_painter, sheet_drawing
 
 __all__ = ["write_summary_pdf"]
@@ -52,11 +52,18 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
         ``result`` (a Result, for the thumbnail).
     thumbnails: draw each solved part with its pins in the first column.
     """
+    rows = list(rows)
+    texts = [title, *(str(v) for r in rows for k, v in r.items() if k != "result")]
+    with fonts_for(*texts):
+        _write(rows, Path(out_path), title, thumbnails)
+
+
+def _write(rows: list[Mapping[str, Any]], out_path: Path, title: str, thumbnails: bool
+           ) -> None:
     from reportlab.lib.pagesizes import A4
     from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
     from reportlab.platypus import Paragraph, SimpleDocTemplate, Spacer, Table, TableStyle
 
-    rows = list(rows)
     base = getSampleStyleSheet()
     regular, bold, _ = fonts()
     cell = ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=10,

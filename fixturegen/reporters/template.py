@@ -21,7 +21,7 @@ from ..atomic import atomic_path
 from ..plate import Plate
 from ..result import Result
 from . import ReportContext
-from ._fonts import fonts
+from ._fonts import fonts, fonts_for, pdf_text
 
 __all__ = ["TemplateReporter", "MM", "CHECK_LINE_MM", "OVERLAP", "tiles"]
 
@@ -76,11 +76,15 @@ class TemplateReporter:
     suffix = ".template.pdf"
 
     def write(self, result: Result, out_path: Path, context: ReportContext) -> None:
+        with fonts_for(result.part.source or result.part.name):
+            self._write(result, out_path, context)
+
+    def _write(self, result: Result, out_path: Path, context: ReportContext) -> None:
         from reportlab.lib.pagesizes import A4, landscape
         from reportlab.pdfgen.canvas import Canvas
 
         plate = result.plate
-        name = result.part.source or result.part.name
+        name = pdf_text(result.part.source or result.part.name)
         if plate is None:  # say why, keep the part's other outputs
             with atomic_path(out_path) as tmp:
                 c = Canvas(str(tmp), pagesize=A4)
