@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -335,6 +336,9 @@ def test_a_sheet_resumes_only_when_all_its_parts_are_done(sheet, tmp_path):
     assert [(r.part, r.status, r.resumed) for r in again.rows] == [
         (k, "ok", True) for k in range(1, 5)]
     assert [r.quality for r in again.rows] == [r.quality for r in first.rows]
+    # the last line counts parts, resumed ones too (not 1 resumed drawing of 4 parts)
+    assert re.match(r"4 parts: \d ok, \d need attention, 0 failed, 4 resumed in .* "
+                    r"\(0\.0 parts/s\)", again.final_line()), again.final_line()
     (out / "sheet-3.fixture.dxf").unlink()
     third = run_batch(cfg, quiet=True, resume=True)
     assert (third.resumed, third.ran) == (0, 1)

@@ -73,7 +73,7 @@ class BatchReport:
         n = len(self.rows)
         return (f"{n} part{'' if n == 1 else 's'}: {n - n_fail - n_att} ok, {n_att} need "
                 f"attention, {n_fail} failed"
-                f"{f' ({n_resumed} resumed)' if n_resumed else ''}"
+                f"{f', {n_resumed} resumed' if n_resumed else ''}"
                 f" in {self.seconds:.1f} s ({rate:.1f} parts/s); summary: "
                 f"{self.output / ('summary.html' if self.html else 'summary.json')}")
 
