@@ -30,7 +30,7 @@ solver:
 
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf]
+  formats: [json, dxf, pdf, preview]
   summary_pdf: true
 
 # Per-input settings, e.g. a drawing drawn with pin holes and no hinge layer:

@@ -93,8 +93,9 @@ plate:
 
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf, plate, template]  # reporters per part (entry points fixturegen.reporters)
+  formats: [json, dxf, pdf, plate, template, preview]  # reporters per part (entry points fixturegen.reporters)
   summary_pdf: true           # write summary.pdf
+  summary_html: true          # write summary.html (the run as a page, with previews)
   thumbnails: true            # a drawing of each solved part in summary.pdf
 
 # ---------------------------------------------------------------- execution
@@ -108,6 +109,8 @@ executor:
 timeout: 300.0
 # Skip parts whose drawing (SHA-256) and settings match their existing result.json.
 resume: false
+# Exit 1 when any part has a warning or a plate that cannot be built (--strict).
+strict: false
 
 # Per-input settings, merged onto the ones above in order; `match` is a glob on
 # the input's path relative to this file, or on its file name. Any import key

@@ -46,5 +46,5 @@ plate:
 
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf, plate, template]
+  formats: [json, dxf, pdf, plate, template, preview]
   summary_pdf: true

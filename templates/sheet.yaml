@@ -31,5 +31,5 @@ join_tol: null
 
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf, plate, template]
+  formats: [json, dxf, pdf, plate, template, preview]
   summary_pdf: true

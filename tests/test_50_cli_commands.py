@@ -76,8 +76,8 @@ def test_solve_defaults_beside_the_input(tmp_path, capsys):
                          str(fast_config(tmp_path)))
     assert status == 0, err
     assert sorted(p.name for p in tmp_path.glob("laptop.*")) == [
-        "laptop.dxf", "laptop.fixture.dxf", "laptop.plate.dxf", "laptop.report.pdf",
-        "laptop.result.json", "laptop.template.pdf"]
+        "laptop.dxf", "laptop.fixture.dxf", "laptop.plate.dxf", "laptop.preview.svg",
+        "laptop.report.pdf", "laptop.result.json", "laptop.template.pdf"]
 
 
 @pytest.mark.parametrize("bad", BAD, ids=lambda p: p.name)

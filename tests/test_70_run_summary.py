@@ -15,7 +15,8 @@ from pathlib import Path
 import pytest
 from common import QUICK, SAMPLES, run_config_text
 
-from fixturegen.batch.summary import Row, part_facts
+from fixturegen.batch.facts import part_facts
+from fixturegen.batch.summary import Row
 from fixturegen.plugins import BUILTIN_SUFFIXES
 
 CHROMIUM = Path("/usr/bin/chromium")

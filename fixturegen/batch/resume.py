@@ -15,8 +15,9 @@ from typing import Any
 
 from ..config import RunConfig
 from ..errors import ConfigError
+from .facts import facts_fields, part_facts
 from .jobs import Job, read_drawing, sha256
-from .summary import Row, facts_fields, part_facts
+from .summary import Row
 
 
 def check_resumable(config: RunConfig) -> None:

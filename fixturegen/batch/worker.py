@@ -219,7 +219,7 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         if json_file is not None:
             files.append((json_file[0], _stamp(json_file[1], job, sha, seconds)))
         clamp = result.plate.clamp if result.plate is not None else None
-        from .summary import part_facts
+        from .facts import part_facts
 
         facts = part_facts(json.loads(files[-1][1]) if json_file is not None
                            else result.to_json())
