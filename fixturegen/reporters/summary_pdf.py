@@ -60,7 +60,7 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
 
 def _write(rows: list[Mapping[str, Any]], out_path: Path, title: str, thumbnails: bool
            ) -> None:
-    from reportlab.lib.pagesizes import A4
+    from reportlab.lib.pagesizes import A4, landscape
     from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
     from reportlab.platypus import Paragraph, SimpleDocTemplate, Spacer, Table, TableStyle
 
@@ -76,7 +76,7 @@ def _write(rows: list[Mapping[str, Any]], out_path: Path, title: str, thumbnails
     thumb_w, thumb_h = 34 * MM, 22 * MM
     header = ["part", "status", "links", "Q1 initial", "Q1 final", "clamp", "force (N)",
               "seconds", "error / warnings"]
-    widths = [m * MM for m in (37, 14, 8, 15, 15, 10, 13, 13, 26 if thumbnails else 62)]
+    widths = [m * MM for m in (45, 16, 10, 17, 17, 12, 17, 15, 92 if thumbnails else 128)]
     if thumbnails:
         header.insert(0, "")
         widths.insert(0, thumb_w + 2 * MM)
@@ -118,7 +118,7 @@ def _write(rows: list[Mapping[str, Any]], out_path: Path, title: str, thumbnails
                f"{f', {resumed} resumed' if resumed else ''}. {report_date()}.")
     out_path = Path(out_path)
     with atomic_path(out_path) as tmp:
-        doc = SimpleDocTemplate(str(tmp), pagesize=A4, leftMargin=10 * MM,
+        doc = SimpleDocTemplate(str(tmp), pagesize=landscape(A4), leftMargin=10 * MM,
                                 rightMargin=10 * MM, topMargin=12 * MM,
                                 bottomMargin=18 * MM, title=title, author="fixturegen")
         paint = footer_painter(f"{title}   {out_path.name}")
