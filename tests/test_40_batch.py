@@ -233,13 +233,15 @@ def test_run_batch_reports_and_the_cli_prints_the_final_line(tmp_path):
     assert stream.getvalue().startswith("[1/1] ok     ") and "laptop.dxf  Q1 " in stream.getvalue()
     assert "summary:" not in stream.getvalue()  # the caller prints the end of the run
     line = report.final_line()
-    assert line.startswith("1 parts: 1 ok, 0 failed in ") and line.endswith(
-        f"summary: {cfg.output / 'summary.json'}")
+    n_att = len(report.attention)  # laptop.dxf warns of a hole tolerance below the minimum
+    assert line.startswith(f"1 part: {1 - n_att} ok, {n_att} need attention, 0 failed in ") \
+        and line.endswith(f"summary: {cfg.output / 'summary.html'}")
     r = subprocess.run([sys.executable, "-m", "fixturegen", "run", str(cfg.path)],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-    assert r.stderr.splitlines()[-1].startswith("1 parts: 1 ok, 0 failed in ")
-    assert r.stderr.splitlines()[-1].endswith("summary.json")
+    assert r.stderr.splitlines()[-1].startswith(f"1 part: {1 - n_att} ok, {n_att} need "
+                                                "attention, 0 failed in ")
+    assert r.stderr.splitlines()[-1].endswith("summary.html")
     quiet = subprocess.run([sys.executable, "-m", "fixturegen", "run", "-q", str(cfg.path)],
                            capture_output=True, text=True, timeout=120)
     assert quiet.returncode == 0 and quiet.stderr == "" and quiet.stdout == ""

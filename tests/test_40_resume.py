@@ -158,11 +158,13 @@ def test_a_resumed_part_is_counted_in_the_report_and_summary_pdf(tmp_path):
     assert ", 2 resumed in " in again.final_line()
     text = " ".join(" ".join(p.extract_text() for p in PdfReader(cfg.output / "summary.pdf")
                              .pages).split())
-    assert "2 parts: 2 ok, 0 failed, 2 resumed." in text
+    n_att = len(again.attention)
+    assert f"2 parts: {2 - n_att} ok, {n_att} need attention, 0 failed, 2 resumed." in text
     assert text.count("resumed") == 3  # the header and each part's status
     for row in again.rows:  # the plate's clamp and preload, kept from the first run
         assert row.clamp and row.preload
-        assert f"{row.clamp} {row.preload:.1f}" in text
+        assert f"{row.clamp} {row.set_force:.1f}" in text  # the set force, else the preload
+        assert row.warnings == next(r for r in first.rows if r.source == row.source).warnings
     doc = json.loads((cfg.output / "summary.json").read_text())
     assert [p["status"] for p in doc["parts"]] == ["ok", "ok"]
 
