@@ -203,6 +203,7 @@ def _drawing_file(part: Path) -> None:
 def _cmd_solve(args, out) -> int:
     import dataclasses
 
+    from ._text import plural
     from .batch import Job, run_part
     from .config import settings_hash
 
@@ -265,7 +266,7 @@ def _cmd_solve(args, out) -> int:
         elif not args.quiet:
             files = ", ".join(str(out_dir / n) for n, _ in sub.files)
             print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
-                  f"{sub.links} links; wrote {files}", file=out)
+                  f"{plural(sub.links or 0, 'link')}; wrote {files}", file=out)
     return status
 
 

@@ -239,3 +239,28 @@ def test_the_resume_hash_changes_with_the_numerics_versions(monkeypatch):
     monkeypatch.setattr(settings_module, "numerics_versions",
                         lambda: {**versions, "scipy": "0.0.1"})
     assert settings_hash(s, ("json",), "1") != before
+
+
+def test_counts_in_messages_are_plural_only_when_not_one(tmp_path):
+    """"1 link", "1 entity": the one-link bracket and one ignored entity."""
+    import ezdxf
+
+    from fixturegen._text import plural
+    from fixturegen.importers.describe import describe_all
+    from fixturegen.importers.dxf import DxfImporter
+
+    assert [plural(1, "entity"), plural(2, "entity"), plural(0, "link")] == [
+        "1 entity", "2 entities", "0 links"]
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (40, 0), (40, 20), (0, 20)], close=True,
+                       dxfattribs={"layer": "LINK-1"})
+    msp.add_text("note", dxfattribs={"layer": "LINK-1"})  # no geometry: left out
+    doc.saveas(tmp_path / "one.dxf")
+    part, report = DxfImporter().load_with_report(tmp_path / "one.dxf")
+    text = describe_all([(part, report)])
+    assert "1 entity" in text and "1 entities" not in text
+    r = _fixturegen("solve", str(tmp_path / "one.dxf"), "--out", str(tmp_path / "o"))
+    assert r.returncode == 0, r.stderr
+    assert ", 1 link; wrote " in r.stdout

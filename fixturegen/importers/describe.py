@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from .._text import plural
 from ..model import Part
 
 
@@ -17,7 +18,7 @@ def describe(part: Part, report=None) -> str:
     lines.append(units)
     lines.append("links (chain order):")
     for i, link in enumerate(part.links):
-        ents = f", {report.link_entities[i]} entities" if report is not None else ""
+        ents = f", {plural(report.link_entities[i], 'entity')}" if report is not None else ""
         cx, cy = link.centroid
         lines.append(f"  {i + 1}. {link.name}: area {link.area:.2f} mm2, "
                      f"{len(link.holes)} hole{'s' if len(link.holes) != 1 else ''}{ents}, "
@@ -43,7 +44,7 @@ def _ignored(report, verbose: bool) -> list[str]:
     ignored = getattr(report, "ignored", None) or {}
     if not ignored:
         return []
-    lines = [f"ignored: {sum(ignored.values())} entities"]
+    lines = [f"ignored: {plural(sum(ignored.values()), 'entity')}"]
     for why, count in sorted(ignored.items(), key=lambda kv: (-kv[1], kv[0])):
         lines.append(f"  {count:6d}  {why}")
         if verbose:

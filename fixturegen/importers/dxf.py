@@ -20,6 +20,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from .._text import plural
 from ..errors import (
     ChainError,
     FixturegenError,
@@ -292,7 +293,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
         warnings.append(f"{dups} duplicate or overlapping entities or loops merged")
     warnings.extend(borders)
     for why, count in sorted(got.skipped.items()):
-        warnings.append(f"{count} entities ignored: {why}")
+        warnings.append(f"{plural(count, 'entity')} ignored: {why}")
     if got.problems:
         more = f" (and {len(got.problems) - 3} more)" if len(got.problems) > 3 else ""
         warnings.append("; ".join(got.problems[:3]) + more)
@@ -484,7 +485,7 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
         infos.append(LinkInfo(nm, loops[o.outer].polygon, area, cen))
         kept.append(o)
     if flat:
-        extra.append(f"{len(flat)} outlines without material area ignored "
+        extra.append(f"{plural(len(flat), 'outline')} without material area ignored "
                      f"({', '.join(flat[:3])}{' ...' if len(flat) > 3 else ''})")
     if discs:
         extra.append(f"{discs} plain round outline{'s' if discs > 1 else ''} (no holes) "

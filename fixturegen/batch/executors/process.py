@@ -96,7 +96,8 @@ def _mp_context():
                                     "fixturegen.importers.dxf", "fixturegen.reporters.json",
                                     "fixturegen.reporters.dxf", "fixturegen.reporters.pdf",
                                     "fixturegen.plate", "fixturegen.reporters.plate",
-                                    "fixturegen.reporters.template"])
+                                    "fixturegen.reporters.template",
+                                    "fixturegen.reporters.preview", "fixturegen.batch.facts"])
         return ctx
     return mp.get_context("spawn")
 
