@@ -50,6 +50,7 @@ class BatchReport:
     resumed: int = 0  # inputs done by an earlier run and kept (``--resume``)
     ran: int = 0  # inputs processed by this run
     strict: bool = False
+    summary: str = "summary.json"  # the summary the last line names (summary.html if written)
 
     @property
     def failed(self) -> tuple[Row, ...]:
@@ -75,11 +76,7 @@ class BatchReport:
                 f"attention, {n_fail} failed"
                 f"{f', {n_resumed} resumed' if n_resumed else ''}"
                 f" in {self.seconds:.1f} s ({rate:.1f} parts/s); summary: "
-                f"{self.output / ('summary.html' if self.html else 'summary.json')}")
-
-    @property
-    def html(self) -> bool:
-        return (self.output / "summary.html").is_file()
+                f"{self.output / self.summary}")
 
 
 def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | None = None,
@@ -156,15 +153,17 @@ def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: boo
     seconds = time.perf_counter() - t0
     write_text(output / "summary.json", summary_json(ordered, seconds, config))
     write_text(output / "summary.csv", summary_csv(ordered))
+    written = "summary.json"
     for name, wanted, write in (("summary.html", config.summary_html, summary_html),
                                 ("summary.pdf", config.summary_pdf, summary_pdf)):
         if wanted:
             try:
                 write(ordered, output / name, config)
+                written = "summary.html" if name == "summary.html" else written
             except Exception as exc:  # noqa: BLE001 - the per-part outputs are what matter
                 progress.log(f"{name} not written: {type(exc).__name__}: {exc}")
     return BatchReport(ordered, output, seconds, resumed=len(jobs) - len(todo),
-                       ran=len(todo), strict=config.strict)
+                       ran=len(todo), strict=config.strict, summary=written)
 
 
 def _write_part(output: Path, job: Job, sub: Outcome, by_name: dict[str, str]) -> Row:

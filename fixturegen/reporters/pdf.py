@@ -35,6 +35,7 @@ from ._draw import (
     ticks,
 )
 from ._fonts import fonts, fonts_for, pdf_escape, pdf_text
+from ._layout import CELL_CHARS, label, short, side_by_side
 
 __all__ = ["PdfReporter", "sheet_drawing", "footer_painter", "MM", "LINK_FILLS"]
 
@@ -221,7 +222,7 @@ def _second_page(result: Result, context: ReportContext, width: float, height: f
     widths = [m * MM for m in (12, 12, 33, 33, 24, 58, 16, 38, 28)]
     metrics_w = 125 * MM
     story: list = [
-        *_side_by_side([Paragraph("Metrics", st["h"]), _metrics(result, context, metrics_w)],
+        *side_by_side([Paragraph("Metrics", st["h"]), _metrics(result, context, metrics_w)],
                        [Paragraph("Convergence", st["h"]),
                         convergence_plot(result.history, width - metrics_w - 8 * MM, 58 * MM)],
                        width, height),
@@ -234,9 +235,9 @@ def _second_page(result: Result, context: ReportContext, width: float, height: f
         notes += f" while Q1 stays at least {result.tolerance_alpha} x the final Q1"
     notes += ". Force: locator force for the load of the load check (metrics)."
     story += [Paragraph(pdf_escape(notes), st["small"]), Spacer(1, 3 * MM)]
-    long_names = [lk for lk in doc["links"] if len(lk["name"]) > _CELL_CHARS]
+    long_names = [lk for lk in doc["links"] if len(lk["name"]) > CELL_CHARS]
     links = [["link", "name", "area (mm2)", "centroid (mm)", "holes"]]
-    links += [[f"{lk['index']}", Paragraph(pdf_escape(_short(lk["name"])), st["cell"]),
+    links += [[f"{lk['index']}", Paragraph(pdf_escape(short(lk["name"])), st["cell"]),
                f"{lk['area']:.3f}", f"({lk['centroid'][0]:.3f}, {lk['centroid'][1]:.3f})",
                f"{lk['holes']}"]
               for lk in doc["links"]]
@@ -244,7 +245,7 @@ def _second_page(result: Result, context: ReportContext, width: float, height: f
     hinges += [[f"{h['index']}", f"{h['links'][0]} - {h['links'][1]}",
                 f"({h['point'][0]:.3f}, {h['point'][1]:.3f})"] for h in doc["hinges"]]
     story += [Paragraph("Links and hinges", st["h"]),
-              *_side_by_side(_table(links, [m * MM for m in (12, 40, 28, 58, 14)], (0, 1)),
+              *side_by_side(_table(links, [m * MM for m in (12, 40, 28, 58, 14)], (0, 1)),
                              _table(hinges, [m * MM for m in (14, 16, 58)])
                              if doc["hinges"] else Spacer(1, 1), width, height)]
     story += [Paragraph(pdf_escape(f"link {lk['index']}: {lk['name']}"), st["small"])
@@ -257,35 +258,6 @@ def _second_page(result: Result, context: ReportContext, width: float, height: f
             story.append(Paragraph(pdf_escape(f"... and {len(warns) - 40} more "
                                           "(result.json)"), st["small"]))
     return story
-
-
-_CELL_CHARS = 300  # a table row must stay shorter than a page: longer texts go below
-
-
-def _short(text: str, limit: int = _CELL_CHARS) -> str:
-    """``text``, cut to ``limit`` characters with a mark when longer."""
-    return text if len(text) <= limit else text[:limit] + " ... (in full below)"
-
-
-def _label(name: str, limit: int = 40) -> str:
-    """A link name as a drawing label: a long one would run off the sheet."""
-    return name if len(name) <= limit else name[:limit - 3] + "..."
-
-
-def _side_by_side(left, right, width: float, height: float) -> list:
-    """Two columns side by side when both fit on a page, else one after the
-    other: a table inside a table cannot split across pages (a 16-link part's
-    tables, a long bill of materials would stop the report with LayoutError)."""
-    from reportlab.platypus import Table, TableStyle
-
-    lefts, rights = (f if isinstance(f, list) else [f] for f in (left, right))
-    if max(sum(f.wrap(width, height)[1] for f in fs) for fs in (lefts, rights)) > 0.8 * height:
-        return [*lefts, *rights]
-    t = Table([[left, right]], hAlign="LEFT")
-    t.setStyle(TableStyle([("VALIGN", (0, 0), (-1, -1), "TOP"),
-                           ("LEFTPADDING", (0, 0), (-1, -1), 0),
-                           ("RIGHTPADDING", (0, 0), (0, -1), 8 * MM)]))
-    return [t]
 
 
 def convergence_plot(history, width: float, height: float):
@@ -432,7 +404,7 @@ class _Sheet:
         for lk, poly in zip(self.sc.links, self.sc.polygons(), strict=True):
             p = polylabel(poly, tolerance=max(poly.length * 1e-3, 1e-6))
             x, y = self.to_pt((p.x, p.y))
-            self.d.add(String(x, y - 3, pdf_text(_label(lk.name)), fontSize=7, fontName=fonts()[2],
+            self.d.add(String(x, y - 3, pdf_text(label(lk.name)), fontSize=7, fontName=fonts()[2],
                               textAnchor="middle", fillColor="#333333"))
 
     def _labels(self, width: float, height: float) -> None:
@@ -516,11 +488,11 @@ def plate_page(result: Result, width: float, height: float) -> list:
     else:
         left += [Paragraph("No clamp: every locator is a fixed pin.", st["cell"])]
     right: list = [Paragraph("Bill of materials", st["h"]),
-                   _table([[Paragraph(pdf_escape(_short(c)), st["cell"]) for c in r]
+                   _table([[Paragraph(pdf_escape(short(c)), st["cell"]) for c in r]
                            for r in bom_rows(plate)], [m * MM for m in (12, 12, 18, 76)],
                           (0, 1, 2, 3))]
     right += [Paragraph(pdf_escape(f"{r[0]} {r[2]}: {r[3]}"), st["small"])
-              for r in bom_rows(plate)[1:] if len(r[3]) > _CELL_CHARS]
+              for r in bom_rows(plate)[1:] if len(r[3]) > CELL_CHARS]
     for w in plate.warnings:
         right.append(Paragraph(pdf_escape(f"Warning: {w}"), st["small"]))
     W, H = plate.size
@@ -532,7 +504,7 @@ def plate_page(result: Result, width: float, height: float) -> list:
         f'<font color="{NORMAL}">blue</font>: clamp body and its mounting holes; grey: the '
         "part. Position tolerance: radius of the circle the hole centre must lie in. The "
         "1:1 template (PART.template.pdf) checks the pins on paper.", st["small"])
-    return [title, drawing, legend, *_side_by_side(left, right, width, height)]
+    return [title, drawing, legend, *side_by_side(left, right, width, height)]
 
 
 def plate_sheet(result: Result, width: float, height: float):
