@@ -113,7 +113,7 @@ def test_labels_and_title_block(chain_mm):
         assert lc.id in texts
     info = " ".join(e.dxf.text for e in doc.modelspace().query('TEXT[layer=="FIXTURE-INFO"]'))
     q = result.to_json()["quality"]
-    assert f"{q['final']}" in info and "force closure: yes" in info
+    assert f"{q['final']:.4g}" in info and "force closure: yes" in info
     tol = doc.modelspace().query('LWPOLYLINE[layer=="FIXTURE-TOLERANCE"]')
     assert len(tol) == sum(lc.tolerance_mm is not None for lc in result.locators)
 

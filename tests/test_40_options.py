@@ -98,7 +98,8 @@ def test_the_schema_keys_are_the_dataclass_fields():
     assert not part & set(layers.model_fields)
     # the run's own keys are not options of a part
     assert set(RunSchema.model_fields) - set(PartFields.model_fields) == {
-        "inputs", "output", "naming", "report", "executor", "timeout", "resume", "overrides"}
+        "inputs", "output", "naming", "report", "executor", "timeout", "resume", "overrides",
+        "strict"}
 
 
 @pytest.mark.parametrize("cls", [ImportSettings, LoadSpec, SolveOptions, PlateOptions])
@@ -170,15 +171,38 @@ plate: {clamp: L2, clamp_envelope: [30, 10], margin: 5, rotation: auto, thicknes
 """
 
 
-def test_settings_hash_of_existing_runs_is_unchanged():
+def test_settings_hash_of_existing_runs_is_unchanged(monkeypatch):
     """--resume compares this hash with the one in each result: the values were
-    computed by the code before the options were declared once and must stay."""
-    assert settings_hash(default_part_settings(), ("json",), "X") == (
-        "40b45982f4e568404a36cf5e59af844aa71547814e9b284f6ebe6539850fcc69")
+    computed by the code before the options were declared once and must stay.
+    The hash now also holds the numerics libraries' versions (an upgrade redoes
+    a part): the values are those of its document without them."""
+    import hashlib
+    import json
+
+    from fixturegen.config import settings as settings_module
+
+    seen: list[str] = []
+    real_sha256 = hashlib.sha256
+
+    def spy(data: bytes = b""):
+        seen.append(data.decode())
+        return real_sha256(data)
+
+    monkeypatch.setattr(settings_module.hashlib, "sha256", spy)
+    settings_hash(default_part_settings(), ("json",), "X")
     cfg = parse_config(COMPLEX, base_dir=SAMPLES)
     (part,) = cfg.inputs
-    assert settings_hash(cfg.parts[part], cfg.formats, "X") == (
-        "3f6ed7a211649753316d009cc0cb639d87a2dbdc3f78832d58c6502545181b88")
+    settings_hash(cfg.parts[part], cfg.formats, "X")
+    monkeypatch.undo()
+    docs = [json.loads(t) for t in seen[-2:]]
+    assert all(set(d.pop("numerics")) == {"numpy", "scipy", "highspy", "shapely"} for d in docs)
+    # the default formats gained the preview: a default run writes one file more
+    assert docs[1]["formats"] == ["json", "dxf", "pdf", "plate", "template", "preview"]
+    docs[1]["formats"].remove("preview")
+    assert [real_sha256(json.dumps(d, sort_keys=True, default=str, separators=(",", ":"))
+                        .encode()).hexdigest() for d in docs] == [
+        "40b45982f4e568404a36cf5e59af844aa71547814e9b284f6ebe6539850fcc69",
+        "3f6ed7a211649753316d009cc0cb639d87a2dbdc3f78832d58c6502545181b88"]
 
 
 def test_the_declarations_need_no_pydantic_or_yaml():
