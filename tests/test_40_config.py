@@ -106,7 +106,7 @@ def test_defaults_come_from_the_dataclasses(tmp_path):
     assert s.import_settings == ImportSettings()
     assert s.plate == PlateOptions()
     assert cfg.executor.kind == "process"
-    assert cfg.formats == ("json", "dxf", "pdf", "plate", "template")
+    assert cfg.formats == ("json", "dxf", "pdf", "plate", "template", "preview")
 
 
 def test_every_option_is_in_the_schema():
