@@ -23,6 +23,15 @@ from .errors import ConfigError, FixturegenError, ImportFailure
 from .limits import budget_fits
 from .run_templates import DEFAULT as DEFAULT_TEMPLATE
 
+
+def _default_outputs() -> str:
+    """The default outputs in words, from the reporter registry (so help never drifts)."""
+    from .config.settings import DEFAULT_FORMATS
+    from .plugins import BUILTIN_SUFFIXES
+
+    names = [f"PART{BUILTIN_SUFFIXES[f]}" for f in DEFAULT_FORMATS]
+    return ", ".join(names[:-1]) + " and " + names[-1]
+
 __all__ = ["main"]
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
@@ -59,7 +68,8 @@ def _parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("solve", parents=[common], help="solve one drawing",
                        description="Import one drawing, find its locators and write "
-                                   "PART.result.json, PART.fixture.dxf and PART.report.pdf.")
+                                   f"{_default_outputs()} "
+                                   "(report.formats of --config chooses).")
     s.add_argument("part", metavar="PART.dxf", type=Path)
     s.add_argument("--out", metavar="DIR", type=Path,
                    help="output folder (default: beside the drawing)")
@@ -78,7 +88,7 @@ def _parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", parents=[common], help="run a YAML-configured production batch",
                        description="Solve every input of a production config; write each "
-                                   "part's outputs and summary.json/.csv/.pdf.")
+                                   "part's outputs and summary.json/.csv/.pdf/.html.")
     r.add_argument("config", metavar="CONFIG.yaml", type=Path)
     r.add_argument("--resume", action="store_true",
                    help="skip parts whose drawing and settings match their existing result")
@@ -86,6 +96,9 @@ def _parser() -> argparse.ArgumentParser:
                                                             "config, else CPU cores)")
     r.add_argument("--executor", choices=("serial", "process", "dask"),
                    help="override the config's executor")
+    r.add_argument("--strict", action="store_true",
+                   help="exit 1 when any part has a warning or a plate that cannot be "
+                        "built (strict: true in the config)")
 
     c = sub.add_parser("check", parents=[common], help="import only: links, hinges, problems",
                        description="Import a drawing and describe what was found, without "
@@ -108,6 +121,9 @@ def _parser() -> argparse.ArgumentParser:
                    help=f"the template to start from (default: {DEFAULT_TEMPLATE}; see --list)")
     i.add_argument("--list", action="store_true", help="list the templates and exit")
     i.add_argument("--force", action="store_true", help="overwrite an existing file")
+    i.add_argument("--samples", action="store_true",
+                   help="also copy the sample drawings into DIR, so 'fixturegen run' works at "
+                        "once")
     return p
 
 
@@ -195,6 +211,7 @@ def _drawing_file(part: Path) -> None:
 def _cmd_solve(args, out) -> int:
     import dataclasses
 
+    from ._text import plural
     from .batch import Job, run_part
     from .config import settings_hash
 
@@ -257,7 +274,7 @@ def _cmd_solve(args, out) -> int:
         elif not args.quiet:
             files = ", ".join(str(out_dir / n) for n, _ in sub.files)
             print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
-                  f"{sub.links} links; wrote {files}", file=out)
+                  f"{plural(sub.links or 0, 'link')}; wrote {files}", file=out)
         if sub.ok and sub.buildable is False:
             print(f"{label}: not buildable to the process: {'; '.join(sub.not_buildable)}",
                   file=sys.stderr)
@@ -309,6 +326,10 @@ def _cmd_run(args, out) -> int:
     if args.workers is not None and args.workers < 1:
         raise _Usage(f"--workers must be >= 1 (got {args.workers})")
     config = load_config(args.config)
+    if args.strict:
+        import dataclasses
+
+        config = dataclasses.replace(config, strict=True)
 
     def on_term(signum, frame):  # like Ctrl-C: stop the workers, remove the scratch
         raise KeyboardInterrupt
@@ -322,7 +343,7 @@ def _cmd_run(args, out) -> int:
     finally:
         if main_thread:
             signal.signal(signal.SIGTERM, old)
-    if not args.quiet:
+    if not args.quiet or report.exit_status:
         print(report.final_line(), file=sys.stderr, flush=True)
     return report.exit_status
 
@@ -343,6 +364,10 @@ def _cmd_init(args, out) -> int:
             print(f"{t.name:<10} {t.description}", file=out)
         return EXIT_OK
     text = template_text(args.template)
+    if args.samples:
+        from .run_templates import with_sample_overrides
+
+        text = with_sample_overrides(text)
     if args.dir.exists() and not args.dir.is_dir():
         raise _Usage(f"{args.dir}: is a file, not a folder")
     target = args.dir / TEMPLATE
@@ -352,12 +377,38 @@ def _cmd_init(args, out) -> int:
         raise _Usage(f"{target}: already exists (use --force to overwrite)")
     try:
         write_text(target, text)
+        copied = _copy_samples(args.dir, args.force) if args.samples else []
     except OSError as exc:
-        raise _Usage(f"{target}: cannot write ({exc.strerror or type(exc).__name__})") from None
+        where = getattr(exc, "filename", None) or target
+        raise _Usage(f"{where}: cannot write ({exc.strerror or type(exc).__name__})") from None
     if not args.quiet:
-        print(f"wrote {target}: edit 'inputs' and 'output', then run: fixturegen run {target}",
-              file=out)
+        if copied:
+            n = len(copied)
+            print(f"wrote {target} and {n} sample drawing{'' if n == 1 else 's'}; run: "
+                  f"fixturegen run {target}", file=out)
+        else:
+            print(f"wrote {target}: edit 'inputs' and 'output', then run: fixturegen run "
+                  f"{target}", file=out)
     return EXIT_OK
+
+
+def _copy_samples(folder: Path, force: bool) -> list[Path]:
+    """Copy the sample drawings into ``folder``; an existing file is kept unless
+    ``force``. Returns the files written."""
+    from .atomic import write_bytes
+    from .run_templates import sample_folder
+
+    src = sample_folder()
+    written = []
+    for f in sorted(src.iterdir(), key=lambda f: f.name):
+        if not f.name.endswith(".dxf") or not f.is_file():
+            continue
+        target = folder / f.name
+        if target.exists() and not force:
+            continue
+        write_bytes(target, f.read_bytes())
+        written.append(target)
+    return written
 
 
 _COMMANDS = {"solve": _cmd_solve, "run": _cmd_run, "check": _cmd_check, "init": _cmd_init}

@@ -60,7 +60,7 @@ solver:
   max_iterations: 500    # cap on improvement steps per start, >= 1
   refine: true           # continuous refinement of each contact along its edge
   pin_diameter: 6.0      # locator pin diameter, mm
-  pin_clearance: 0.0     # gap a pin keeps from every link it does not touch, mm
+  pin_clearance: null    # gap a pin keeps from the links it does not touch beyond part.profile_tolerance, mm; null: the profile tolerance again
   check_pins: true       # drop contacts whose tangent pin would overlap the part
   allowed_links: null    # 1-based links locators may touch, e.g. [1, 2]; null: all
   reachable: null        # polygons a contact must lie in, e.g. [[[0, 0], [100, 0], [100, 50]]]
@@ -68,6 +68,7 @@ solver:
   min_pin_gap: 0.0       # minimum gap between two pins, mm
   tolerances: true       # compute locator tolerance intervals
   tolerance_alpha: 0.5   # intervals keep Q1 >= alpha * Q1_opt, in (0, 1)
+  alternatives: 3        # ranked alternative designs besides the chosen one (each differs in >= 2 contacts)
   load: null             # external load for the load check; null: worst case only. E.g.
   #  load:
   #    force: [0.0, -10.0]    # N at the reference point
@@ -86,7 +87,7 @@ plate:
   disturbance: 20.0      # force the part must resist while it is worked on, N
   safety: 2.0            # factor on the clamp force
   seating_force: 10.0    # least clamp set force, N
-  min_web: 2.0           # least plate material between two holes, mm
+  min_web: 2.0           # least plate material between two holes, and a pin hole and the clamp's holes, mm
   margin: 20.0           # plate material round the part, pins and clamp, mm
   rotation: 0            # 0 (plate axes = drawing axes) or auto (the smallest plate)
   thickness: 15.0        # plate thickness, mm
@@ -96,6 +97,9 @@ plate:
   fit: H7                # ISO fit of the pin holes
   fit_play: 0.01         # pin displacement in its hole besides position error, mm
   min_tolerance: 0.01    # warn when a hole position zone radius is below this, mm
+  position_zone_required: 0.05  # ISO 1101 position zone (diameter, mm) the shop holds on a pin hole; 0: none
+  pad_room: 1.0          # least gap between the clamp's pad and any pin, mm
+  tradeoff_zones: [0.0, 0.02, 0.05, 0.1, 0.2]  # zone diameters (mm) of the Q1 price table
   pin: null              # null: ISO 8734 - d x L - A - St, L from the plate and the part
   pin_engagement: null   # depth of the pin in the plate, mm (null: plate thickness, <= 2.5 d)
   drawing_number: null   # title block (null: FG-<part name>)
@@ -104,11 +108,13 @@ plate:
   date: null             # title block (null: today, UTC)
 part:
   thickness: 3.0         # part thickness, mm (dowel pin length)
+  profile_tolerance: 0.1 # how far the real outline may lie from the drawn one, mm (laser or waterjet cut)
 
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf, plate, template, holes]  # reporters per part (entry points fixturegen.reporters)
+  formats: [json, dxf, pdf, plate, template, holes, preview]  # reporters per part (entry points fixturegen.reporters)
   summary_pdf: true           # write summary.pdf
+  summary_html: true          # write summary.html (the run as a page, with previews)
   thumbnails: true            # a drawing of each solved part in summary.pdf
 
 # ---------------------------------------------------------------- execution
@@ -122,6 +128,8 @@ executor:
 timeout: 300.0
 # Skip parts whose drawing (SHA-256) and settings match their existing result.json.
 resume: false
+# Exit 1 when any part has a warning or a plate that cannot be built (--strict).
+strict: false
 
 # Per-input settings, merged onto the ones above in order; `match` is a glob on
 # the input's path relative to this file, or on its file name. Any import key

@@ -60,5 +60,5 @@ part:
 
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf, plate, template, holes]
+  formats: [json, dxf, pdf, plate, template, holes, preview]
   summary_pdf: true

@@ -31,5 +31,5 @@ join_tol: null
 
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf, plate, template, holes]
+  formats: [json, dxf, pdf, plate, template, holes, preview]
   summary_pdf: true

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -288,7 +289,8 @@ def test_batch_sheet_override_gives_one_row_and_outputs_per_part(sheet, tmp_path
         assert (out / f"sheet-{k}.fixture.dxf").is_file()
     assert "part" not in json.loads((out / "single.result.json").read_text())
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["counts"] == {"parts": 5, "ok": 5, "failed": 0}
+    assert summary["counts"] == {"parts": 5, "ok": 5, "attention": summary["counts"]["attention"],
+                                 "failed": 0}
     assert [p.get("part") for p in summary["parts"]] == [1, 2, 3, 4, None]
     assert [p["result"] for p in summary["parts"]][:2] == ["sheet-1.result.json",
                                                          "sheet-2.result.json"]
@@ -334,6 +336,9 @@ def test_a_sheet_resumes_only_when_all_its_parts_are_done(sheet, tmp_path):
     assert [(r.part, r.status, r.resumed) for r in again.rows] == [
         (k, "ok", True) for k in range(1, 5)]
     assert [r.quality for r in again.rows] == [r.quality for r in first.rows]
+    # the last line counts parts, resumed ones too (not 1 resumed drawing of 4 parts)
+    assert re.match(r"4 parts: \d ok, \d need attention, 0 failed, 4 resumed in .* "
+                    r"\(0\.0 parts/s\)", again.final_line()), again.final_line()
     (out / "sheet-3.fixture.dxf").unlink()
     third = run_batch(cfg, quiet=True, resume=True)
     assert (third.resumed, third.ran) == (0, 1)

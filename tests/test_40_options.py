@@ -105,7 +105,8 @@ def test_the_schema_keys_are_the_dataclass_fields():
     assert not part & set(layers.model_fields)
     # the run's own keys are not options of a part
     assert set(RunSchema.model_fields) - set(PartFields.model_fields) == {
-        "inputs", "output", "naming", "report", "executor", "timeout", "resume", "overrides"}
+        "inputs", "output", "naming", "report", "executor", "timeout", "resume", "overrides",
+        "strict"}
 
 
 @pytest.mark.parametrize("cls", [ImportSettings, LoadSpec, SolveOptions, PlateOptions,
@@ -178,17 +179,39 @@ plate: {clamp: L2, clamp_envelope: [30, 10], margin: 5, rotation: auto, thicknes
 """
 
 
-def test_settings_hash_of_existing_runs_is_unchanged():
+def test_settings_hash_of_existing_runs_is_unchanged(monkeypatch):
     """--resume compares this hash with the one in each result: the values were
     computed by the code before the options were declared once and must stay
-    while the outputs do (they changed with the catalogue clamps, the corner holes
-    and part.thickness of the plate: results from before are solved again)."""
-    assert settings_hash(default_part_settings(), ("json",), "X") == (
-        "f7c2bf81c113c868fe24e2d65b0c9c66179eb76770cc4919ebf4a8c8af9ed59a")
+    while the outputs do (they changed with the buildable optimum, the catalogue
+    clamps, the corner holes and the part: section: results from before are
+    solved again). The hash also holds the numerics libraries' versions (an
+    upgrade redoes a part): the values are those of its document without them."""
+    import hashlib
+    import json
+
+    from fixturegen.config import settings as settings_module
+
+    seen: list[str] = []
+    real_sha256 = hashlib.sha256
+
+    def spy(data: bytes = b""):
+        seen.append(data.decode())
+        return real_sha256(data)
+
+    monkeypatch.setattr(settings_module.hashlib, "sha256", spy)
+    settings_hash(default_part_settings(), ("json",), "X")
     cfg = parse_config(COMPLEX, base_dir=SAMPLES)
     (part,) = cfg.inputs
-    assert settings_hash(cfg.parts[part], cfg.formats, "X") == (
-        "0e824f96fd971a4354feb74c45d7af6a7061af0a86a0ee87a90fc424385058eb")
+    settings_hash(cfg.parts[part], cfg.formats, "X")
+    monkeypatch.undo()
+    docs = [json.loads(t) for t in seen[-2:]]
+    assert all(set(d.pop("numerics")) == {"numpy", "scipy", "highspy", "shapely"} for d in docs)
+    assert docs[1]["formats"] == ["json", "dxf", "pdf", "plate", "template", "holes",
+                                  "preview"]
+    assert [real_sha256(json.dumps(d, sort_keys=True, default=str, separators=(",", ":"))
+                        .encode()).hexdigest() for d in docs] == [
+        "9555235a4f84d6c0ca36710002220f369a6585397daaf31a0b99a98b22651f8f",
+        "8d4f720dd25182122a26f08f83a819340db1176c5053d9d61a31b9aa8697029e"]
 
 
 def test_the_declarations_need_no_pydantic_or_yaml():

@@ -77,6 +77,7 @@ def test_solve_defaults_beside_the_input(tmp_path, capsys):
     assert status == 0, err
     assert sorted(p.name for p in tmp_path.glob("laptop.*")) == [
         "laptop.dxf", "laptop.fixture.dxf", "laptop.holes.csv", "laptop.plate.dxf",
+        "laptop.preview.svg",
         "laptop.report.pdf", "laptop.result.json", "laptop.template.pdf"]
 
 

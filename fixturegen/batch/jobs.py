@@ -73,6 +73,7 @@ class Outcome:
     parts: tuple[Outcome, ...] = ()  # a sheet read with parts: each: one per part
     buildable: bool | None = None  # the design meets the process (docs/plate.md)
     not_buildable: tuple[str, ...] = ()  # why not: rule and contact per reason
+    facts: dict[str, Any] | None = None  # what the summaries show (summary.part_facts)
 
 
 Work = Callable[[Job], Outcome]

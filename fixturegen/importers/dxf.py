@@ -20,6 +20,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from .._text import plural
 from ..errors import (
     ChainError,
     FixturegenError,
@@ -36,6 +37,7 @@ from ._chain import (
     LinkInfo,
     chain_order,
     groups_of,
+    hinge_hint,
     hinges_from_holes,
     hinges_from_marks,
     merge_marks,
@@ -291,7 +293,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
         warnings.append(f"{dups} duplicate or overlapping entities or loops merged")
     warnings.extend(borders)
     for why, count in sorted(got.skipped.items()):
-        warnings.append(f"{count} entities ignored: {why}")
+        warnings.append(f"{plural(count, 'entity')} ignored: {why}")
     if got.problems:
         more = f" (and {len(got.problems) - 3} more)" if len(got.problems) > 3 else ""
         warnings.append("; ".join(got.problems[:3]) + more)
@@ -483,7 +485,7 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
         infos.append(LinkInfo(nm, loops[o.outer].polygon, area, cen))
         kept.append(o)
     if flat:
-        extra.append(f"{len(flat)} outlines without material area ignored "
+        extra.append(f"{plural(len(flat), 'outline')} without material area ignored "
                      f"({', '.join(flat[:3])}{' ...' if len(flat) > 3 else ''})")
     if discs:
         extra.append(f"{discs} plain round outline{'s' if discs > 1 else ''} (no holes) "
@@ -495,13 +497,13 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
         raise ZeroArea(f"no outline with material area (of {len(outs)})", source=name)
     outs = kept
     problems: list[str] | None = [] if each else None
+    holes = []
+    for k, o in enumerate(outs):
+        for h in o.holes:
+            c = circle_of(out.loops[o.layer][h])
+            if c is not None:
+                holes.append((k, c[0]))
     if settings.hinge_source == "holes":
-        holes = []
-        for k, o in enumerate(outs):
-            for h in o.holes:
-                c = circle_of(out.loops[o.layer][h])
-                if c is not None:
-                    holes.append((k, c[0]))
         hinges = hinges_from_holes(holes, infos, settings.hole_tol, name, problems)
     elif settings.hinge_source == "layer":
         hinges = hinges_from_marks(merge_marks(out.marks, out.join_tol), infos, name,
@@ -534,6 +536,10 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
                                            else None, name)
         except ImportFailure as exc:
             if not each:
+                hint = hinge_hint(hinges, holes, infos, settings.hinges, settings.hinge_source,
+                                   settings.hole_tol, name)
+                if hint:
+                    raise type(exc)(f"{hint}; {exc.detail}", source=name) from None
                 raise
             sheet.append(f"links {', '.join(infos[i].name for i in g[:6])}"
                          f"{' ...' if len(g) > 6 else ''} not fixtured: {exc.detail}")

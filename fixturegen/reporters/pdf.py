@@ -13,7 +13,6 @@ import functools
 import hashlib
 import math
 from pathlib import Path
-from xml.sax.saxutils import escape
 
 import numpy as np
 from shapely.geometry import Point as ShapelyPoint
@@ -38,6 +37,8 @@ from ._draw import (
     ticks,
 )
 from ._labels import Space
+from ._fonts import fonts, fonts_for, pdf_escape, pdf_text
+from ._layout import CELL_CHARS, label, short, side_by_side
 
 __all__ = ["PdfReporter", "sheet_drawing", "footer_painter", "MM", "LINK_FILLS"]
 
@@ -61,14 +62,14 @@ class PdfReporter:
         page = landscape(A4)
         margin = 12 * MM
         source = _source_name(result, context)
-        with atomic_path(out_path) as tmp:
+        with fonts_for(*_texts(result, context)), atomic_path(out_path) as tmp:
             doc = SimpleDocTemplate(str(tmp), pagesize=page, leftMargin=margin,
                                     rightMargin=margin, topMargin=margin,
                                     bottomMargin=margin + 6 * MM,
                                     title=f"Fixture report: {source}", author="fixturegen",
                                     subject="force-closure fixture", creator="fixturegen")
             story = _first_page(result, context, doc.width, doc.height)
-            story += [PageBreak()] + _second_page(result, context, doc.width)
+            story += [PageBreak()] + _second_page(result, context, doc.width, doc.height)
             if result.plate is not None:
                 story += [PageBreak()] + plate_page(result, doc.width, doc.height)
             extra = buildable_page(result, doc.width)
@@ -76,6 +77,17 @@ class PdfReporter:
                 story += [PageBreak()] + extra
             paint = footer_painter(_footer_text(result, context))
             doc.build(story, onFirstPage=paint, onLaterPages=paint)
+
+
+def _texts(result: Result, context: ReportContext) -> list[str]:
+    """Every text of a report that a user or a drawing gave (for the font choice)."""
+    import json
+
+    plate = result.plate
+    return [_source_name(result, context), json.dumps(result.to_json(), ensure_ascii=False),
+            *(() if plate is None else (json.dumps(plate.to_json(), ensure_ascii=False),
+                                        plate.options.material, plate.options.pin,
+                                        plate.options.clamp_designation, plate.options.fit))]
 
 
 def _source_name(result: Result, context: ReportContext) -> str:
@@ -100,10 +112,10 @@ def footer_painter(text: str):
 
     def paint(canvas, doc) -> None:
         canvas.saveState()
-        canvas.setFont("Helvetica", 6.5)
+        canvas.setFont(fonts()[0], 6.5)
         canvas.setFillColorRGB(0.3, 0.3, 0.3)
         y = doc.bottomMargin - 6 * MM
-        canvas.drawString(doc.leftMargin, y, text)
+        canvas.drawString(doc.leftMargin, y, pdf_text(text))
         canvas.drawRightString(doc.leftMargin + doc.width, y, f"page {doc.page}")
         canvas.setStrokeColorRGB(0.6, 0.6, 0.6)
         canvas.setLineWidth(0.4)
@@ -113,21 +125,30 @@ def footer_painter(text: str):
     return paint
 
 
-@functools.cache
 def _styles():
-    """Paragraph styles, made once per process (building reads them, never changes them)."""
+    """Paragraph styles in the document's fonts."""
+    return _styles_in(fonts())
+
+
+@functools.cache
+def _styles_in(names: tuple[str, str, str]):
+    """Paragraph styles, made once per process and font set (building reads them,
+    never changes them)."""
     from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
 
     base = getSampleStyleSheet()
+    regular, bold, _ = names
     return {
-        "title": ParagraphStyle("t", parent=base["Title"], fontSize=15, leading=18,
+        "title": ParagraphStyle("t", parent=base["Title"], fontSize=15, leading=18, fontName=bold,
                                 alignment=0, spaceAfter=2),
-        "h": ParagraphStyle("h", parent=base["Heading3"], fontSize=10.5, leading=13,
+        "h": ParagraphStyle("h", parent=base["Heading3"], fontSize=10.5, leading=13, fontName=bold,
                             spaceBefore=6, spaceAfter=3, keepWithNext=1),
-        "cell": ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=10),
+        "cell": ParagraphStyle("c", parent=base["BodyText"], fontSize=8, leading=10,
+                               fontName=regular),
         "key": ParagraphStyle("k", parent=base["BodyText"], fontSize=8, leading=10,
-                              fontName="Helvetica-Bold"),
+                              fontName=bold),
         "small": ParagraphStyle("s", parent=base["BodyText"], fontSize=7, leading=8.5,
+                                fontName=regular,
                                 textColor="#444444"),
     }
 
@@ -137,7 +158,7 @@ def _first_page(result: Result, context: ReportContext, width: float, height: fl
     from reportlab.platypus import Paragraph
 
     st = _styles()
-    title = Paragraph(escape(f"Fixture report: {_source_name(result, context)}"), st["title"])
+    title = Paragraph(pdf_escape(f"Fixture report: {_source_name(result, context)}"), st["title"])
     drawing, scale = sheet_drawing(scene(result), width, height - 22 * MM, pad=10 * MM)
     legend = Paragraph(
         f"Scale {scale_label(scale)} on A4, print at 100 %; lengths in mm. "
@@ -154,7 +175,7 @@ def _metrics(result: Result, context: ReportContext, width: float):
     from reportlab.platypus import Paragraph, Table, TableStyle
 
     st = _styles()
-    rows = [[Paragraph(escape(f.label), st["key"]), Paragraph(escape(f.value), st["cell"])]
+    rows = [[Paragraph(pdf_escape(f.label), st["key"]), Paragraph(pdf_escape(f.value), st["cell"])]
             for f in facts(result, context.version)]
     metrics = Table(rows, colWidths=[34 * MM, width - 34 * MM], hAlign="LEFT")
     metrics.setStyle(TableStyle([
@@ -173,8 +194,8 @@ def _table(rows: list[list], widths: list[float], text_cols: tuple[int, ...] = (
 
     t = Table(rows, colWidths=widths, repeatRows=1, hAlign="LEFT")
     t.setStyle(TableStyle([
-        ("FONT", (0, 0), (-1, 0), "Helvetica-Bold", 8),
-        ("FONT", (0, 1), (-1, -1), "Helvetica", 8),
+        ("FONT", (0, 0), (-1, 0), fonts()[1], 8),
+        ("FONT", (0, 1), (-1, -1), fonts()[0], 8),
         ("BACKGROUND", (0, 0), (-1, 0), "#e6e6e6"),
         ("GRID", (0, 0), (-1, -1), 0.3, "#999999"),
         ("ALIGN", (0, 1), (-1, -1), "RIGHT"),
@@ -184,31 +205,33 @@ def _table(rows: list[list], widths: list[float], text_cols: tuple[int, ...] = (
     return t
 
 
-def _second_page(result: Result, context: ReportContext, width: float) -> list:
+def _second_page(result: Result, context: ReportContext, width: float, height: float
+                 ) -> list:
     """Metrics and convergence plot, locator table, links and hinges."""
     from reportlab.platypus import Paragraph, Spacer
 
     st = _styles()
     doc = result.to_json()
     rows = [["id", "link", "x (mm)", "y (mm)", "normal (deg)", "pin centre (mm)",
-             "pin dia.", "tolerance -/+ (mm)", "force"]]
+             "pin dia. (mm)", "tolerance -/+ (mm)", "force (N)"]]
     for lc in doc["locators"]:
         x, y = lc["point"]
         nx, ny = lc["normal"]
         pc = lc.get("pin_center")
         tol = lc.get("tolerance_mm")
-        rows.append([lc["id"], f"{lc['link']}", f"{x}", f"{y}",
+        rows.append([lc["id"], f"{lc['link']}", f"{x:.3f}", f"{y:.3f}",
                      f"{math.degrees(math.atan2(ny, nx)):.3f}",
-                     f"({pc[0]}, {pc[1]})" if pc else "",
-                     f"{lc['pin_diameter']}" if "pin_diameter" in lc else "",
-                     f"-{tol[0]} / +{tol[1]}" if tol else "",
-                     f"{lc['force']}" if "force" in lc else ""])
+                     f"({pc[0]:.3f}, {pc[1]:.3f})" if pc else "",
+                     f"{lc['pin_diameter']:.3f}" if "pin_diameter" in lc else "",
+                     f"-{tol[0]:.3f} / +{tol[1]:.3f}" if tol else "",
+                     f"{lc['force']:.3f}" if "force" in lc else ""])
     widths = [m * MM for m in (12, 12, 33, 33, 24, 58, 16, 38, 28)]
     metrics_w = 125 * MM
     story: list = [
-        _side_by_side([Paragraph("Metrics", st["h"]), _metrics(result, context, metrics_w)],
-                      [Paragraph("Convergence", st["h"]),
-                       convergence_plot(result.history, width - metrics_w - 8 * MM, 58 * MM)]),
+        *side_by_side([Paragraph("Metrics", st["h"]), _metrics(result, context, metrics_w)],
+                       [Paragraph("Convergence", st["h"]),
+                        convergence_plot(result.history, width - metrics_w - 8 * MM, 58 * MM)],
+                       width, height),
         Paragraph("Locators", st["h"]), _table(rows, widths)]
     notes = ("Point: contact on the outline; normal: direction into the material; the pin "
              "centre sits one pin radius outside along the normal. Tolerance: how far the "
@@ -217,36 +240,30 @@ def _second_page(result: Result, context: ReportContext, width: float) -> list:
     if result.tolerance_alpha is not None:
         notes += f" while Q1 stays at least {result.tolerance_alpha} x the final Q1"
     notes += ". Force: locator force for the load of the load check (metrics)."
-    story += [Paragraph(escape(notes), st["small"]), Spacer(1, 3 * MM)]
+    story += [Paragraph(pdf_escape(notes), st["small"]), Spacer(1, 3 * MM)]
+    long_names = [lk for lk in doc["links"] if len(lk["name"]) > CELL_CHARS]
     links = [["link", "name", "area (mm2)", "centroid (mm)", "holes"]]
-    links += [[f"{lk['index']}", lk["name"], f"{lk['area']}",
-               f"({lk['centroid'][0]}, {lk['centroid'][1]})", f"{lk['holes']}"]
+    links += [[f"{lk['index']}", Paragraph(pdf_escape(short(lk["name"])), st["cell"]),
+               f"{lk['area']:.3f}", f"({lk['centroid'][0]:.3f}, {lk['centroid'][1]:.3f})",
+               f"{lk['holes']}"]
               for lk in doc["links"]]
     hinges = [["hinge", "links", "point (mm)"]]
     hinges += [[f"{h['index']}", f"{h['links'][0]} - {h['links'][1]}",
-                f"({h['point'][0]}, {h['point'][1]})"] for h in doc["hinges"]]
+                f"({h['point'][0]:.3f}, {h['point'][1]:.3f})"] for h in doc["hinges"]]
     story += [Paragraph("Links and hinges", st["h"]),
-              _side_by_side(_table(links, [m * MM for m in (12, 40, 28, 58, 14)], (0, 1)),
-                            _table(hinges, [m * MM for m in (14, 16, 58)])
-                            if doc["hinges"] else Spacer(1, 1))]
+              *side_by_side(_table(links, [m * MM for m in (12, 40, 28, 58, 14)], (0, 1)),
+                             _table(hinges, [m * MM for m in (14, 16, 58)])
+                             if doc["hinges"] else Spacer(1, 1), width, height)]
+    story += [Paragraph(pdf_escape(f"link {lk['index']}: {lk['name']}"), st["small"])
+              for lk in long_names]
     warns = doc.get("import", {}).get("warnings", [])
     if warns:  # what the import repaired or left out: the shop should know
         story += [Paragraph("Import warnings", st["h"])]
-        story += [Paragraph(escape(f"- {w}"), st["small"]) for w in warns[:40]]
+        story += [Paragraph(pdf_escape(f"- {w}"), st["small"]) for w in warns[:40]]
         if len(warns) > 40:
-            story.append(Paragraph(escape(f"... and {len(warns) - 40} more "
+            story.append(Paragraph(pdf_escape(f"... and {len(warns) - 40} more "
                                           "(result.json)"), st["small"]))
     return story
-
-
-def _side_by_side(left, right):
-    from reportlab.platypus import Table, TableStyle
-
-    t = Table([[left, right]], hAlign="LEFT")
-    t.setStyle(TableStyle([("VALIGN", (0, 0), (-1, -1), "TOP"),
-                           ("LEFTPADDING", (0, 0), (-1, -1), 0),
-                           ("RIGHTPADDING", (0, 0), (0, -1), 8 * MM)]))
-    return t
 
 
 def convergence_plot(history, width: float, height: float):
@@ -393,7 +410,7 @@ class _Sheet:
         for lk, poly in zip(self.sc.links, self.sc.polygons(), strict=True):
             p = polylabel(poly, tolerance=max(poly.length * 1e-3, 1e-6))
             x, y = self.to_pt((p.x, p.y))
-            self.d.add(String(x, y - 3, lk.name, fontSize=7, fontName="Helvetica-Oblique",
+            self.d.add(String(x, y - 3, pdf_text(label(lk.name)), fontSize=7, fontName=fonts()[2],
                               textAnchor="middle", fillColor="#333333"))
 
     def _labels(self, width: float, height: float) -> None:
@@ -402,7 +419,7 @@ class _Sheet:
         from reportlab.pdfbase.pdfmetrics import stringWidth
 
         sc, k = self.sc, self.k
-        font, size = "Helvetica-Bold", 8.5
+        font, size = fonts()[1], 8.5
         sizes = [((stringWidth(m.id, font, size) + 3) / k, (size + 2) / k)
                  for m in sc.locators]
         obstacles = sc.polygons() + [ShapelyPoint(m.pin_center).buffer(m.pin_radius)
@@ -446,7 +463,7 @@ class _Sheet:
         self.d.add(String(x + 4 * seg, y + 2.4 * MM, f"{length:g} mm", fontSize=7,
                           textAnchor="middle"))
         self.d.add(String(x + 4 * seg + 6 * MM, y + 0.3 * MM, f"scale {scale_label(scale)}",
-                          fontSize=8, fontName="Helvetica-Bold"))
+                          fontSize=8, fontName=fonts()[1]))
 
 
 def plate_page(result: Result, width: float, height: float) -> list:
@@ -464,7 +481,7 @@ def plate_page(result: Result, width: float, height: float) -> list:
     cl = plate.clamp
     left: list = [Paragraph("Holes (mm; X from datum C, the left edge, Y from datum B, the "
                             "lower edge; position zones are diameters, datums A B C)", st["h"]),
-                  _table([[Paragraph(escape(c.replace("\u2300", "\u00d8")), st["cell"])
+                  _table([[Paragraph(pdf_escape(c.replace("\u2300", "\u00d8")), st["cell"])
                            for c in r] for r in hole_rows(plate)],
                          [width * m for m in (0.06, 0.1, 0.1, 0.4, 0.14, 0.2)], (0, 3, 4, 5))]
     if cl is not None:
@@ -472,8 +489,8 @@ def plate_page(result: Result, width: float, height: float) -> list:
         e = cl.entry
         what = f"{e.id} ({e.kind}, {e.force[0]:g} to {e.force[1]:g} N)" if e is not None \
             else "clamp"
-        left += [Paragraph(escape(f"Clamp {what} at {cl.locator}"), st["h"]),
-                 Paragraph(escape(f"{set_text(plate)[0].upper()}{set_text(plate)[1:]}. "
+        left += [Paragraph(pdf_escape(f"Clamp {what} at {cl.locator}"), st["h"]),
+                 Paragraph(pdf_escape(f"{set_text(plate)[0].upper()}{set_text(plate)[1:]}. "
                                   + _preload_words(cl, kind)
                                   + f" Pushes along ({cl.direction[0]:.4f}, "
                                   f"{cl.direction[1]:.4f}) through ({cl.center[0]:.3f}, "
@@ -484,18 +501,20 @@ def plate_page(result: Result, width: float, height: float) -> list:
     else:
         left += [Paragraph("No clamp: every locator is a fixed pin.", st["cell"])]
     right: list = [Paragraph("Bill of materials", st["h"]),
-                   _table([[Paragraph(escape(c), st["cell"]) for c in r]
+                   _table([[Paragraph(pdf_escape(short(c)), st["cell"]) for c in r]
                            for r in bom_rows(plate)],
                           [width * m for m in (0.07, 0.07, 0.12, 0.74)],
                           (0, 1, 2, 3))]
+    right += [Paragraph(pdf_escape(f"{r[0]} {r[2]}: {r[3]}"), st["small"])
+              for r in bom_rows(plate)[1:] if len(r[3]) > CELL_CHARS]
     for w in plate.warnings:
-        right.append(Paragraph(escape(f"Warning: {w}"), st["small"]))
+        right.append(Paragraph(pdf_escape(f"Warning: {w}"), st["small"]))
     W, H = plate.size
-    title = Paragraph(escape(f"Fixture plate: {W:g} x {H:g} x {plate.thickness:g} mm"),
+    title = Paragraph(pdf_escape(f"Fixture plate: {W:g} x {H:g} x {plate.thickness:g} mm"),
                       st["title"])
     legend = Paragraph(
         f"Scale {scale_label(scale)}, lengths in mm, datum at the lower-left corner. "
-        f'<font color="{PIN}">Red</font>: reamed pin holes {escape(plate.options.fit)}; '
+        f'<font color="{PIN}">Red</font>: reamed pin holes {pdf_escape(plate.options.fit)}; '
         f'<font color="{NORMAL}">blue</font>: clamp body, pressure pad and tapped mounting '
         "holes; grey: the part and the counterbored corner holes. Position zone: the "
         "DIAMETER of the circle the hole centre must lie in (ISO 1101). The 1:1 template "
@@ -557,12 +576,12 @@ def plate_sheet(result: Result, width: float, height: float):
         arm = h.diameter / 2 * k + 2.5
         d.add(Line(x - arm, y, x + arm, y, strokeColor=red, strokeWidth=0.3))
         d.add(Line(x, y - arm, x, y + arm, strokeColor=red, strokeWidth=0.3))
-        size = (stringWidth(h.id, "Helvetica-Bold", 7.5) + 1.0, 7.5)
+        size = (stringWidth(h.id, fonts()[1], 7.5) + 1.0, 7.5)
         got = space.place((x, y), arm + 0.5, size, shapely_box(0, 0, width, height), rings=6,
                           step=4.0, leader=False)
         (lx, ly) = got[0] if got is not None else (x + arm, y + 2)
         space.take(shapely_box(lx, ly, lx + size[0], ly + size[1]))
-        d.add(String(lx + 0.5, ly + 1.5, h.id, fontSize=7.5, fontName="Helvetica-Bold",
+        d.add(String(lx + 0.5, ly + 1.5, h.id, fontSize=7.5, fontName=fonts()[1],
                      fillColor=red))
     if plate.clamp is not None:
         cl = plate.clamp

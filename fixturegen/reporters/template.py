@@ -25,6 +25,7 @@ from ..plate import Plate
 from ..result import Result
 from ..threads import parse_thread
 from . import ReportContext
+from ._fonts import fonts, fonts_for, pdf_text
 
 __all__ = ["TemplateReporter", "MM", "CHECK_LINE_MM", "OVERLAP", "tiles"]
 
@@ -80,11 +81,15 @@ class TemplateReporter:
     suffix = ".template.pdf"
 
     def write(self, result: Result, out_path: Path, context: ReportContext) -> None:
+        with fonts_for(result.part.source or result.part.name):
+            self._write(result, out_path, context)
+
+    def _write(self, result: Result, out_path: Path, context: ReportContext) -> None:
         from reportlab.lib.pagesizes import A4, landscape
         from reportlab.pdfgen.canvas import Canvas
 
         plate = result.plate
-        name = result.part.source or result.part.name
+        name = pdf_text(result.part.source or result.part.name)
         if plate is None:  # say why, keep the part's other outputs
             with atomic_path(out_path) as tmp:
                 c = Canvas(str(tmp), pagesize=A4)
@@ -193,8 +198,8 @@ def _label(c, text: str, at, gap: float, plate: Plate, win) -> None:
     x, y = float(at[0]), float(at[1])
     if not (win[0] <= x <= win[2] and win[1] <= y <= win[3]):
         return
-    c.setFont("Helvetica", 2.5)
-    w = c.stringWidth(text, "Helvetica", 2.5)
+    c.setFont(fonts()[0], 2.5)
+    w = c.stringWidth(text, fonts()[0], 2.5)
     W, H = plate.size
     x0 = x + gap if x <= W / 2 else x - gap - w
     y0 = y + gap if y <= H / 2 else y - gap - 2.5
@@ -212,7 +217,7 @@ def _alignment_marks(c, org, ww: float, wh: float, total: int) -> None:
     c.setStrokeColorRGB(0, 0, 0)
     c.setFillColorRGB(0, 0, 0)
     c.setLineWidth(0.2)
-    c.setFont("Helvetica", 2.2)
+    c.setFont(fonts()[0], 2.2)
     i0 = math.floor((org[0] + 5.0) / step[0])
     j0 = math.floor((org[1] + 5.0) / step[1])
     for i in range(i0 - 1, i0 + 3):
@@ -244,10 +249,10 @@ def _strip(c, wx: float, number: int, total: int, name: str, plate: Plate,
     c.saveState()
     c.translate(xv - 0.5 * MM, yv + 8 * MM)
     c.rotate(90)
-    c.setFont("Helvetica", 5)
+    c.setFont(fonts()[0], 5)
     c.drawString(0, 0, f"check: {CHECK_LINE_MM:g} mm")
     c.restoreState()
-    c.setFont("Helvetica", 7)
+    c.setFont(fonts()[0], 7)
     c.drawString(x0 + (CHECK_LINE_MM + 3) * MM, y - 1 * MM,
                  f"check: this line and the upright one must measure {CHECK_LINE_MM:g} mm")
     yb = (_MARGIN + 5.0) * MM
@@ -255,7 +260,7 @@ def _strip(c, wx: float, number: int, total: int, name: str, plate: Plate,
         c.setFillColorRGB(*((0, 0, 0) if i % 2 == 0 else (1, 1, 1)))
         c.rect(x0 + i * 10 * MM, yb, 10 * MM, 2 * MM, stroke=1, fill=1)
     c.setFillColorRGB(0, 0, 0)
-    c.setFont("Helvetica", 6.5)
+    c.setFont(fonts()[0], 6.5)
     c.drawString(x0 + 52 * MM, yb + 0.3 * MM, "50 mm   scale 1:1, print at 100 % (no fit "
                                               "to page)")
     c.drawString(x0, _MARGIN * MM + 1, f"plate template {name}  {plate.size[0]:g} x "
