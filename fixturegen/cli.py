@@ -195,7 +195,7 @@ def _drawing_file(part: Path) -> None:
 def _cmd_solve(args, out) -> int:
     import dataclasses
 
-    from .batch import Job, run_part
+    from .batch import Job
     from .config import settings_hash
 
     part: Path = args.part
@@ -213,7 +213,6 @@ def _cmd_solve(args, out) -> int:
         settings = dataclasses.replace(
             settings, solve_options=settings.solve_options.with_changes(budget_s=args.budget))
     out_dir: Path = args.out if args.out is not None else part.parent
-    from .atomic import write_bytes
     from .batch import check_output_folder
 
     limit = _time_limit(args, cfg)
@@ -234,30 +233,55 @@ def _cmd_solve(args, out) -> int:
         raise _Usage(f"{part}: cannot read ({exc.strerror})") from None
     except ImportFailure as exc:
         raise ImportFailure(exc.detail, source=str(part)) from None
-    from .errors import PartTimeout
+    return _solve_parts(args, dataclasses.replace(job, data=data), limit, out_dir, out)
 
-    try:
-        with _deadline(limit, str(part)):
-            outcome = run_part(dataclasses.replace(job, data=data))
-    except PartTimeout as exc:  # the alarm rang just outside the part's own handler
-        raise PartTimeout(f"{part}: {exc}") from None
-    if not outcome.ok:
-        if args.debug and outcome.trace:
-            print(outcome.trace.rstrip(), file=sys.stderr)
-        print(f"{part}: {outcome.error}", file=sys.stderr)
-        return EXIT_FAILED
-    status = EXIT_OK
-    for sub in outcome.parts or (outcome,):
-        for name, content in sub.files:
-            write_bytes(out_dir / name, content)
-        label = f"{part} part {sub.part}" if sub.part is not None else f"{part}"
+
+def _solve_parts(args, job, limit: float | None, out_dir: Path, out) -> int:
+    """Run the job (a sheet: each of its parts, each with the time limit) and
+    write each part's outputs as it is done, all of a part's or none."""
+    import dataclasses
+
+    from .batch import run_part
+    from .batch.executors import EXECUTORS, Resources
+    from .batch.jobs import pieces_of
+    from .batch.output import OutputWriteError, remove_unwritten, write_outputs
+    from .config import printable
+    from .errors import PartTimeout
+    from .plugins import output_suffixes
+
+    part, status = printable(str(args.part)), EXIT_OK
+
+    def done(sub):
+        nonlocal status
+        if sub.is_split:
+            return pieces_of(job, sub)
+        label = f"{part} part {sub.part}" if sub.part is not None else part
+        if sub.ok:
+            try:
+                write_outputs(out_dir, sub.files)
+                remove_unwritten(out_dir, job if sub.part is None else job.sheet_part(sub.part),
+                                 output_suffixes(job.formats))
+            except OutputWriteError as exc:
+                where = printable(str(out_dir / exc.name))
+                sub = dataclasses.replace(sub, ok=False, trace=None,
+                                          error=f"{where}: cannot write ({exc.strerror})")
+                label = ""
         if not sub.ok:
-            print(f"{label}: {sub.error}", file=sys.stderr)
+            if args.debug and sub.trace:
+                print(sub.trace.rstrip(), file=sys.stderr)
+            print(f"{label}: {printable(sub.error or '')}" if label else sub.error,
+                  file=sys.stderr)
             status = EXIT_FAILED
         elif not args.quiet:
-            files = ", ".join(str(out_dir / n) for n, _ in sub.files)
+            files = ", ".join(printable(str(out_dir / n)) for n, _ in sub.files)
             print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
                   f"{sub.links} links; wrote {files}", file=out)
+        return None
+
+    try:
+        EXECUTORS["serial"]([job], run_part, limit, done, Resources())
+    except PartTimeout as exc:  # the alarm rang just outside the part's own handler
+        raise PartTimeout(f"{part}: {exc}") from None
     return status
 
 

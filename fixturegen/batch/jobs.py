@@ -9,7 +9,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -41,10 +41,22 @@ class Job:
     want_result: bool = False
     data: bytes | None = None
     scratch: str | None = None  # private folder of this part, owned (and removed) by the run
+    #: One part of a sheet (``parts: each``), run as a job of its own: ``piece``
+    #: is the imported part (or, from an importer that reports a failed group
+    #: apart, the ImportFailure of that group), ``part`` its k of ``{stem}-{k}``
+    #: and ``sheet_parts`` how many parts the sheet has.
+    piece: Any = None
+    part: int | None = None
+    sheet_parts: int | None = None
 
     def sheet_part(self, k: int) -> Job:
         """The job of part ``k`` of a sheet (``parts: each``): outputs ``{stem}-{k}.*``."""
         return dataclasses.replace(self, stem=f"{self.stem}-{k}")
+
+    @property
+    def is_sheet(self) -> bool:
+        """A sheet to split into its parts (not yet one of its parts)."""
+        return self.settings.import_settings.parts == "each" and self.part is None
 
 
 @dataclass(frozen=True)
@@ -70,11 +82,37 @@ class Outcome:
     clamp: str | None = None  # the clamp locator and its preload (N), docs/plate.md
     preload: float | None = None
     part: int | None = None  # k of ``{stem}-{k}`` for one part of a sheet (parts: each)
-    parts: tuple[Outcome, ...] = ()  # a sheet read with parts: each: one per part
+    #: A sheet read with ``parts: each``: its parts, (k, imported part or a
+    #: :class:`FailedPiece`), each then run as a job of its own
+    #: (:func:`pieces_of`), so each has its own timeout, outputs and failure.
+    pieces: tuple[tuple[int, Any], ...] = ()
+
+    @property
+    def is_split(self) -> bool:
+        return self.ok and bool(self.pieces)
+
+
+@dataclass(frozen=True)
+class FailedPiece:
+    """A group of a sheet that could not be read (an open outline, a crossing):
+    it fails as its own part while the sheet's other parts are solved."""
+
+    kind: str
+    message: str
 
 
 Work = Callable[[Job], Outcome]
-Done = Callable[[Outcome], None]
+#: Called once per outcome; may return more jobs to run (the parts of a sheet).
+Done = Callable[[Outcome], "Sequence[Job] | None"]
+
+
+def pieces_of(job: Job, out: Outcome) -> list[Job]:
+    """The jobs of a sheet's parts, from the outcome that split it; they share
+    the sheet's drawing bytes (the parts were read from exactly those)."""
+    count = len(out.pieces)
+    return [dataclasses.replace(job.sheet_part(k), piece=piece, part=k, sheet_parts=count,
+                                scratch=f"{job.scratch}-{k}" if job.scratch else None)
+            for k, piece in out.pieces]
 
 
 def sha256(data: bytes) -> str:
@@ -82,7 +120,8 @@ def sha256(data: bytes) -> str:
 
 
 def failed(job: Job, kind: str, message: str, seconds: float) -> Outcome:
-    return Outcome(index=job.index, ok=False, seconds=seconds, error=message, kind=kind)
+    return Outcome(index=job.index, ok=False, seconds=seconds, error=message, kind=kind,
+                   part=job.part)
 
 
 def unreadable(exc: OSError) -> str:
@@ -105,7 +144,10 @@ def read_drawing(path: str | os.PathLike) -> bytes:
 
 def with_data(job: Job, done: Done) -> Job | None:
     """The job with its drawing's bytes; None (the part recorded as failed) when the
-    drawing cannot be read any more (unreadable, vanished, a folder now)."""
+    drawing cannot be read any more (unreadable, vanished, a folder now). A part
+    of a sheet keeps the bytes its sheet was split from."""
+    if job.data is not None:
+        return job
     try:
         return dataclasses.replace(job, data=read_drawing(job.path))
     except OSError as exc:

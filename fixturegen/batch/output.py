@@ -107,3 +107,84 @@ def remove_stale_sheet_parts(output: Path, job: Job, suffixes: dict[str, str],
         if isinstance(doc, dict) and doc.get("part") == int(k):
             remove_stale(output, job.sheet_part(int(k)), suffixes)
 
+
+
+class OutputWriteError(OSError):
+    """An output could not be written (disk full, a name the file system
+    refuses); ``name`` is the file. Nothing of the part was left half-done."""
+
+    def __init__(self, name: str, exc: OSError) -> None:
+        super().__init__(exc.errno, exc.strerror or type(exc).__name__)
+        self.name = name
+
+
+def write_outputs(folder: Path, files) -> None:
+    """Write every ``(name, bytes)`` of one part, all or none: each into a
+    temporary file beside its target first, then each renamed into place in
+    order (``result.json``, last, says the part is finished). When any write
+    fails, the temporary files and the outputs already renamed are removed,
+    and :class:`OutputWriteError` names the file."""
+    from ..atomic import _new_temp
+
+    temps: list[tuple[Path, Path]] = []
+    name = ""
+    try:
+        for name, content in files:
+            tmp = _new_temp(folder, name)
+            temps.append((tmp, folder / name))
+            _write_fully(tmp, content)
+        placed: list[Path] = []
+        try:
+            for tmp, target in temps:
+                name = target.name
+                os.replace(tmp, target)
+                placed.append(target)
+        except OSError:
+            for target in reversed(placed):  # result.json, if placed, goes first
+                with contextlib.suppress(OSError):
+                    target.unlink()
+            raise
+    except OSError as exc:
+        for tmp, _ in temps:
+            with contextlib.suppress(OSError):
+                tmp.unlink()
+        raise OutputWriteError(name, exc) from None
+
+
+def _write_fully(path: Path, content: bytes) -> None:
+    fd = os.open(path, os.O_WRONLY | os.O_TRUNC | getattr(os, "O_CLOEXEC", 0))
+    try:
+        view = memoryview(content)
+        while view:
+            view = view[os.write(fd, view):]
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def remove_unwritten(output: Path, job: Job, written: dict[str, str]) -> None:
+    """A finished part keeps no outputs of an earlier run in formats this run
+    does not write (``report.formats`` shrank): the built-in reporters' files
+    ``{stem}{suffix}`` that are not among ``written`` are removed, when they
+    carry fixturegen's mark (every built-in report names fixturegen): a
+    user's file of the same name is left alone."""
+    from ..plugins import BUILTIN_SUFFIXES
+
+    kept = set(written.values())
+    for suffix in BUILTIN_SUFFIXES.values():
+        path = output / (job.stem + suffix)
+        if suffix in kept or not _ours(path):
+            continue
+        with contextlib.suppress(OSError):
+            path.unlink()
+
+
+def _ours(path: Path) -> bool:
+    """Is ``path`` a regular file that a fixturegen reporter wrote?"""
+    try:
+        if not path.is_file() or path.is_symlink() or path.stat().st_size > 500_000_000:
+            return False
+        data = path.read_bytes()
+        return b"fixturegen" in data or b"input_sha256" in data
+    except OSError:
+        return False

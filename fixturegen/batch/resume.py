@@ -37,22 +37,22 @@ def resumable(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, ..
     if "json" not in suffixes:
         return None
     if job.settings.import_settings.parts != "each":
-        one = _done(job, output, suffixes)
+        one = part_done(job, output, suffixes)
         return None if one is None else (one[0],)
-    first = _done(job.sheet_part(1), output, suffixes)
+    first = part_done(job.sheet_part(1), output, suffixes)
     count = first[1] if first is not None else None
     if count is None:
         return None
     rows = []
     for k in range(1, count + 1):
-        got = first if k == 1 else _done(job.sheet_part(k), output, suffixes)
+        got = first if k == 1 else part_done(job.sheet_part(k), output, suffixes)
         if got is None or got[1] != count:
             return None
         rows.append(dataclasses.replace(got[0], part=k))
     return tuple(rows)
 
 
-def _done(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, int | None] | None:
+def part_done(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, int | None] | None:
     """The row of the outputs ``{job.stem}.*`` when they were made from the same
     drawing and settings, with the sheet's part count if they are a sheet
     part's; else None."""

@@ -18,21 +18,25 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from ..atomic import write_bytes, write_text
+from ..atomic import write_text
 from ..config import RunConfig, printable
+from ..errors import LimitExceeded
 from ..plugins import output_suffixes as suffixes
 from .executors import EXECUTORS, Resources
-from .jobs import Job, Outcome, Work, failed, plan
+from .jobs import Job, Outcome, Work, failed, pieces_of, plan, read_drawing, sha256
 from .output import (
+    OutputWriteError,
     check_output_folder,
     output_lock,
     remove_stale,
     remove_stale_sheet_parts,
+    remove_unwritten,
     sweep_temporaries,
+    write_outputs,
 )
 from .progress import Progress
-from .resume import check_resumable, resumable
-from .summary import Row, row_of, summary_csv, summary_json, summary_pdf
+from .resume import check_resumable, part_done, resumable
+from .summary import NOT_RUN, Row, not_run, row_of, summary_csv, summary_json, summary_pdf
 from .worker import run_part
 
 
@@ -66,7 +70,8 @@ class BatchReport:
 
 def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | None = None,
               executor: str | None = None, stream: TextIO | None = None, quiet: bool = False,
-              verbose: bool = False, debug: bool = False, work: Work = run_part) -> BatchReport:
+              verbose: bool = False, debug: bool = False, work: Work | None = None
+              ) -> BatchReport:
     """Run every input of ``config``; write the per-part outputs and the summaries.
 
     ``resume``, ``workers`` and ``executor`` override the config. ``work`` is the
@@ -89,7 +94,7 @@ def run_batch(config: RunConfig, *, resume: bool | None = None, workers: int | N
         return _run_locked(config, jobs, output, resume=resume, kind=kind,
                            resources=resources, progress=Progress(len(jobs), stream, quiet,
                                                                   verbose),
-                           debug=debug, work=work, t0=t0)
+                           debug=debug, work=work or run_part, t0=t0)
 
 
 def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: bool, kind: str,
@@ -100,66 +105,158 @@ def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: boo
     scratch_root = Path(tempfile.mkdtemp(prefix="fixturegen-run-"))
     jobs = [dataclasses.replace(j, scratch=str(scratch_root / f"part-{j.index}"))
             for j in jobs]
-    rows: dict[int, tuple[Row, ...]] = {}
+    book = _Book(output, by_name, progress, debug, resume)
     todo = []
     for job in jobs:
         done_rows = resumable(job, output, by_name) if resume else None
         if done_rows is not None:
-            rows[job.index] = done_rows
-            for k, row in enumerate(done_rows):
-                progress.part(row, last=k == len(done_rows) - 1)
+            book.resumed(job, done_rows)
         else:
             todo.append(job)
-    by_index = {j.index: j for j in jobs}
-
-    def done(out: Outcome) -> None:
-        job = by_index[out.index]
-        if job.scratch:  # a killed worker cannot remove its own
-            shutil.rmtree(job.scratch, ignore_errors=True)
-        got = []
-        subs = out.parts or (out,)
-        for k, sub in enumerate(subs):  # a sheet (parts: each): one row per part
-            row = _write_part(output, job if sub.part is None else job.sheet_part(sub.part),
-                              sub, by_name)
-            got.append(row)
-            progress.part(row, last=k == len(subs) - 1)
-            if debug and row.trace:
-                progress.log(row.trace.rstrip())
-        if job.settings.import_settings.parts == "each":
-            remove_stale_sheet_parts(output, job, by_name, len(out.parts))
-        rows[job.index] = tuple(got)
-
+    book.by_index = {j.index: j for j in jobs}
+    interrupted = False
     try:
-        EXECUTORS[kind](todo, work, config.timeout, done, resources)
+        EXECUTORS[kind](todo, work, config.timeout, book.done, resources)
+    except KeyboardInterrupt:  # Ctrl-C, SIGTERM: summarise what was done, then stop
+        interrupted = True
     finally:
         progress.close()
         shutil.rmtree(scratch_root, ignore_errors=True)
-    ordered = tuple(r for j in jobs for r in rows[j.index])
+    ordered = book.ordered(jobs)
     seconds = time.perf_counter() - t0
-    write_text(output / "summary.json", summary_json(ordered, seconds, config))
-    write_text(output / "summary.csv", summary_csv(ordered))
-    if config.summary_pdf:
-        try:
-            summary_pdf(ordered, output / "summary.pdf", config)
-        except Exception as exc:  # noqa: BLE001 - the per-part outputs are what matter
-            progress.log(f"summary.pdf not written: {type(exc).__name__}: {exc}")
+    _write_summaries(output, ordered, seconds, config, progress)
+    if interrupted:
+        left = sum(r.status == NOT_RUN for r in ordered)
+        progress.log(f"interrupted: {left} part{'s' if left != 1 else ''} not run; summary: "
+                     f"{output / 'summary.json'}")
+        raise KeyboardInterrupt
     return BatchReport(ordered, output, seconds, resumed=len(jobs) - len(todo),
                        ran=len(todo))
 
 
+def _write_summaries(output: Path, rows: tuple[Row, ...], seconds: float, config: RunConfig,
+                     progress: Progress) -> None:
+    """summary.json, .csv and .pdf; one that cannot be written (disk full) is
+    named in one line, and the others are still tried."""
+    for name, text in (("summary.json", lambda: summary_json(rows, seconds, config)),
+                       ("summary.csv", lambda: summary_csv(rows))):
+        try:
+            write_text(output / name, text())
+        except OSError as exc:
+            progress.log(f"{output / name}: cannot write "
+                         f"({exc.strerror or type(exc).__name__})")
+    if config.summary_pdf:
+        try:
+            summary_pdf(rows, output / "summary.pdf", config)
+        except Exception as exc:  # noqa: BLE001 - the per-part outputs are what matter
+            progress.log(f"summary.pdf not written: {type(exc).__name__}: {exc}")
+
+
+class _Book:
+    """The rows of a run as its outcomes come in, written part by part: a
+    sheet (``parts: each``) is split into its parts, each a job of its own
+    (its own timeout, outputs and failure)."""
+
+    def __init__(self, output: Path, by_name: dict[str, str], progress: Progress,
+                 debug: bool, resume: bool) -> None:
+        self.output, self.by_name, self.progress = output, by_name, progress
+        self.debug, self.resume = debug, resume
+        self.by_index: dict[int, Job] = {}
+        self.rows: dict[int, dict[int | None, Row]] = {}
+        self.left: dict[int, int] = {}  # a sheet's parts still to come
+        self.pieces: dict[int, list[Job]] = {}
+
+    def resumed(self, job: Job, done_rows: tuple[Row, ...]) -> None:
+        self.rows[job.index] = {r.part: r for r in done_rows}
+        for k, row in enumerate(done_rows):
+            self.progress.part(row, last=k == len(done_rows) - 1)
+
+    def done(self, out: Outcome) -> list[Job] | None:
+        job = self.by_index[out.index]
+        if out.is_split:
+            return self._split(job, out)
+        if out.part is not None:
+            piece = job.sheet_part(out.part)
+            if job.scratch:
+                shutil.rmtree(f"{job.scratch}-{out.part}", ignore_errors=True)
+            row = _write_part(self.output, piece, out, self.by_name)
+            self.rows[job.index][out.part] = row
+            self.left[job.index] -= 1
+            self._show(row, last=self.left[job.index] == 0)
+            return None
+        if job.scratch:  # a killed worker cannot remove its own
+            shutil.rmtree(job.scratch, ignore_errors=True)
+        row = _write_part(self.output, job, out, self.by_name)
+        if job.is_sheet:  # the sheet failed as a whole (it could not be read)
+            remove_stale_sheet_parts(self.output, job, self.by_name, 0)
+        self.rows[job.index] = {None: row}
+        self._show(row, last=True)
+        return None
+
+    def _show(self, row: Row, last: bool) -> None:
+        self.progress.part(row, last=last)
+        if self.debug and row.trace:
+            self.progress.log(row.trace.rstrip())
+
+    def _split(self, job: Job, out: Outcome) -> list[Job]:
+        """The jobs of a sheet's parts; those done by an earlier run with the
+        same drawing and settings are kept (``--resume``)."""
+        if job.scratch:
+            shutil.rmtree(job.scratch, ignore_errors=True)
+        count = len(out.pieces)
+        remove_stale_sheet_parts(self.output, job, self.by_name, count)
+        try:
+            data = read_drawing(job.path)
+        except (OSError, LimitExceeded):
+            data = None
+        if data is None or sha256(data) != out.input_sha256:
+            self.done(failed(job, "input", "the drawing changed or vanished while the run "
+                                           "read it", out.seconds))
+            return []
+        pieces = pieces_of(dataclasses.replace(job, data=data), out)
+        self.rows[job.index] = {}
+        self.pieces[job.index] = pieces
+        todo = []
+        for piece in pieces:
+            got = part_done(piece, self.output, self.by_name) if self.resume else None
+            if got is not None and got[1] == count:
+                self.rows[job.index][piece.part] = dataclasses.replace(got[0], part=piece.part)
+            else:
+                todo.append(piece)
+        self.left[job.index] = len(todo)
+        for k, row in enumerate(self.rows[job.index].values()):
+            self.progress.part(row, last=not todo and k == count - 1)
+        return todo
+
+    def ordered(self, jobs: list[Job]) -> tuple[Row, ...]:
+        """Every row in input order (a sheet's by part); a part that never ran
+        (the run was interrupted) is ``not run``."""
+        out: list[Row] = []
+        for job in jobs:
+            got = self.rows.get(job.index)
+            if got is None:
+                out.append(not_run(job))
+                continue
+            for piece in self.pieces.get(job.index, ()):
+                if piece.part not in got:
+                    got[piece.part] = dataclasses.replace(not_run(piece), part=piece.part)
+            out.extend(got[k] for k in sorted(got, key=lambda k: -1 if k is None else k))
+        return tuple(out)
+
+
 def _write_part(output: Path, job: Job, sub: Outcome, by_name: dict[str, str]) -> Row:
-    """Write one part's files (``result.json`` last) and return its row; a part
-    that failed, or whose files cannot be written, keeps no stale outputs."""
+    """Write one part's files, all or none (``result.json`` last), and return
+    its row; a part that failed, or whose files cannot be written, keeps no
+    stale outputs, and a finished one none in formats no longer written."""
     row = dataclasses.replace(row_of(job, sub, by_name), part=sub.part)
     if sub.ok:
         try:
-            for name, content in sub.files:  # result.json comes last
-                write_bytes(output / name, content)
-        except OSError as exc:  # disk full, a name the file system refuses, ...
+            write_outputs(output, sub.files)
+            remove_unwritten(output, job, by_name)
+        except OutputWriteError as exc:  # disk full, a name the file system refuses, ...
             sub = dataclasses.replace(
-                failed(job, "output", f"cannot write {printable(name)}: "
-                       f"{exc.strerror or type(exc).__name__}", sub.seconds),
-                part=sub.part)
+                failed(job, "output", f"cannot write {printable(exc.name)}: "
+                       f"{exc.strerror}", sub.seconds), part=sub.part)
             row = dataclasses.replace(row_of(job, sub, by_name), part=sub.part)
     if not sub.ok:
         remove_stale(output, job, by_name)

@@ -19,6 +19,8 @@ from ..config import RunConfig, printable
 from .jobs import Job, Outcome
 
 SUMMARY_SCHEMA = "fixturegen.summary/1"
+#: The status of a part an interrupted run never got to (Ctrl-C, SIGTERM).
+NOT_RUN = "not run"
 CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "seconds", "error",
                "clamp", "preload", "part")
 #: Fields that measure time and differ from run to run (everything else is
@@ -80,6 +82,14 @@ def row_of(job: Job, out: Outcome, suffixes: dict[str, str]) -> Row:
 
 
 
+def not_run(job: Job) -> Row:
+    """The row of a part the run was stopped before (its outputs, if any, are
+    an earlier run's)."""
+    return Row(source=job.source, status=NOT_RUN, result=None, quality=None, seconds=0.0,
+               error="the run was interrupted before this part", links=None, quality_initial=None,
+               error_kind="not_run", config_hash=job.config_hash, part=job.part)
+
+
 def _num(v: float | None) -> str:
     return "" if v is None else repr(v) if not isinstance(v, float) else f"{v:.9g}"
 
@@ -88,7 +98,8 @@ def summary_json(rows: Sequence[Row], seconds: float, config: RunConfig) -> str:
     doc = {"schema": SUMMARY_SCHEMA, "version": __version__,
            "config": printable(config.path.name) if config.path else None,
            "counts": {"parts": len(rows), "ok": sum(r.status == "ok" for r in rows),
-                      "failed": sum(r.status != "ok" for r in rows)},
+                      "failed": sum(r.status not in ("ok", NOT_RUN) for r in rows),
+                      "not_run": sum(r.status == NOT_RUN for r in rows)},
            "seconds": round(seconds, 3), "parts": [r.to_json() for r in rows]}
     return json.dumps(doc, indent=2, ensure_ascii=False) + "\n"
 

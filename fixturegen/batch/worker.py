@@ -27,7 +27,7 @@ from ..errors import (
     PartTimeout,
     SolverError,
 )
-from .jobs import Job, Outcome, failed, read_drawing, sha256, unreadable
+from .jobs import FailedPiece, Job, Outcome, failed, read_drawing, sha256, unreadable
 
 #: Memory limit of this worker process in MB (set by the parent's executor), for messages.
 _MEMORY_LIMIT_MB: int | None = None
@@ -86,7 +86,10 @@ def part_scratch(job: Job):
 
 
 def run_part(job: Job) -> Outcome:
-    """Import, solve and report one part; never raises (the outcome says why)."""
+    """Import, solve and report one part; never raises (the outcome says why).
+
+    A sheet (``parts: each``) is only imported here: the outcome lists its parts
+    (``pieces``), and each is then run as a job of its own (``job.piece``)."""
     t0 = time.perf_counter()
     try:
         data = job.data if job.data is not None else read_drawing(job.path)
@@ -97,15 +100,16 @@ def run_part(job: Job) -> Outcome:
     sha = sha256(data)
     try:
         with part_scratch(job) as scratch:
-            return _pipeline(job, data, sha, scratch, t0)
+            out = _pipeline(job, data, sha, scratch, t0)
     except MemoryError:
-        return out_of_memory(job, time.perf_counter() - t0, sha)
+        out = out_of_memory(job, time.perf_counter() - t0, sha)
+    return dataclasses.replace(out, part=job.part) if job.part is not None else out
 
 
 def out_of_memory(job: Job, seconds: float, sha: str = "") -> Outcome:
     limit = f" (worker limit {_MEMORY_LIMIT_MB} MB)" if _MEMORY_LIMIT_MB else ""
     return Outcome(index=job.index, ok=False, seconds=seconds, error=f"out of memory{limit}",
-                   kind="memory", input_sha256=sha)
+                   kind="memory", input_sha256=sha, part=job.part)
 
 
 def _pipeline(job: Job, data: bytes, sha: str, scratch: Path, t0: float) -> Outcome:
@@ -116,18 +120,18 @@ def _pipeline(job: Job, data: bytes, sha: str, scratch: Path, t0: float) -> Outc
         # as \xNN), so every report can show it
         src = scratch / printable(Path(job.path).name)
         src.write_bytes(data)
-        if job.settings.import_settings.parts == "each":
+        if job.piece is not None:
+            if isinstance(job.piece, FailedPiece):  # this group alone could not be read
+                return failed(job, job.piece.kind, job.piece.message, 0.0)
+            return _of_sheet(job, _solve_and_report(job, job.piece, src, scratch, sha, t0))
+        if job.is_sheet:
             from ..importers import load_parts
 
-            subs: list[Outcome] = []
-            for sheet_part in load_parts(src, job.settings.import_settings):
-                k = sheet_part.index or len(subs) + 1
-                subs.append(dataclasses.replace(
-                    _solve_and_report(job.sheet_part(k), sheet_part, src, scratch / str(k),
-                                      sha, t0), part=k))
+            found = load_parts(src, job.settings.import_settings)
+            pieces = tuple((getattr(p, "index", None) or k, _piece(p))
+                           for k, p in enumerate(found, start=1))
             return Outcome(index=job.index, ok=True, seconds=time.perf_counter() - t0,
-                           input_sha256=sha,
-                           parts=tuple(_of_sheet(job, s, len(subs)) for s in subs))
+                           input_sha256=sha, pieces=pieces)
         part = load_part(src, job.settings.import_settings)
         return _solve_and_report(job, part, src, scratch, sha, t0)
     except MemoryError:
@@ -136,6 +140,17 @@ def _pipeline(job: Job, data: bytes, sha: str, scratch: Path, t0: float) -> Outc
         return _error(job, exc, sha, t0)
     except Exception as exc:  # noqa: BLE001 - one part's bug must not stop the run
         return _internal(job, exc, sha, t0)
+
+
+def _piece(found):
+    """A part of a sheet as its job carries it. The seam for per-group import
+    failures: an importer's ``load_parts`` may list an ImportFailure in place
+    of a group it could not read, and only that part fails."""
+    if isinstance(found, FixturegenError):
+        kind = "import" if isinstance(found, ImportFailure) else "error"
+        detail = found.detail if isinstance(found, ImportFailure) else str(found)
+        return FailedPiece(kind, detail.splitlines()[0] if detail else type(found).__name__)
+    return found
 
 
 def _internal(job: Job, exc: Exception, sha: str, t0: float) -> Outcome:
@@ -165,7 +180,7 @@ def _check_links(job: Job, n_links: int) -> None:
                               f"{n_links} link{'s' if n_links != 1 else ''})")
 
 
-def _of_sheet(job: Job, sub: Outcome, count: int) -> Outcome:
+def _of_sheet(job: Job, sub: Outcome) -> Outcome:
     """A sheet part's outcome, its ``result.json`` told how many parts the
     sheet has (``sheet_parts``): resume needs to know that all are done.
     Without the json report there is nothing to tell (another reporter's
@@ -174,7 +189,8 @@ def _of_sheet(job: Job, sub: Outcome, count: int) -> Outcome:
         return sub
     name, content = sub.files[-1]
     return dataclasses.replace(
-        sub, files=sub.files[:-1] + ((name, _with_keys(content, sheet_parts=count)),))
+        sub, files=sub.files[:-1] + ((name, _with_keys(content,
+                                                       sheet_parts=job.sheet_parts)),))
 
 
 def _stamp(doc_bytes: bytes, job: Job, sha: str, seconds: float) -> bytes:
@@ -215,7 +231,8 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
                 json_file = (name, content)
             else:
                 files.append((name, content))
-        seconds = time.perf_counter() - (t0 if part.index is None else t_part)
+        seconds = time.perf_counter() - t_part if job.piece is not None else \
+            time.perf_counter() - t0
         if json_file is not None:
             files.append((json_file[0], _stamp(json_file[1], job, sha, seconds)))
         clamp = result.plate.clamp if result.plate is not None else None
@@ -229,7 +246,7 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         raise
     except FixturegenError as exc:
         if isinstance(exc, PartTimeout):
-            raise  # the whole drawing's time is up
+            raise  # the part's time is up: the executor records it
         return _error(job, exc, sha, t0)
     except Exception as exc:  # noqa: BLE001 - one part's bug must not stop the run
         return _internal(job, exc, sha, t0)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import fnmatch
 import glob
 import os
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -43,12 +44,27 @@ def _importer_suffixes() -> tuple[str, ...]:
         return (".dxf",)
 
 
+#: Characters that would act on a terminal or break a line instead of showing:
+#: C0/C1 controls (ESC of an ANSI sequence, newline, TAB, NUL, DEL) and the
+#: bidirectional overrides that reorder what follows them.
+_CONTROLS = re.compile("[\x00-\x1f\x7f-\x9f\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+_NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
+
+
+def _escape(m: re.Match) -> str:
+    c = m.group()
+    return _NAMED.get(c) or (f"\\x{ord(c):02x}" if ord(c) < 0x100 else f"\\u{ord(c):04x}")
+
+
 def printable(text: str) -> str:
-    """``text`` as valid Unicode: a file name that is not valid UTF-8 (held by
-    Python with surrogate escapes) shows its bad bytes as ``\\xNN``, so it can be
-    printed and written into UTF-8 summaries."""
-    return os.fsencode(text).decode("utf-8", "backslashreplace") if any(
-        "\udc80" <= c <= "\udcff" for c in text) else text
+    """``text`` as one line of valid Unicode that shows as it is: a file name
+    that is not valid UTF-8 (held by Python with surrogate escapes) shows its
+    bad bytes as ``\\xNN``, and control characters (an ANSI escape in a layer
+    name, a newline in a file name) show escaped (``\\x1b``, ``\\n``), so it can
+    be printed, one line per problem, and written into UTF-8 summaries."""
+    if any("\udc80" <= c <= "\udcff" for c in text):
+        text = os.fsencode(text).decode("utf-8", "backslashreplace")
+    return _CONTROLS.sub(_escape, text)
 
 
 def display_path(path: Path, base: Path) -> str:

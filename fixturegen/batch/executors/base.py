@@ -30,7 +30,8 @@ class Resources:
 
 class Executor(Protocol):
     """Runs ``work`` on every job and calls ``done`` once per job, from this
-    thread, in any order; a part past ``timeout`` seconds is recorded failed."""
+    thread, in any order; a part past ``timeout`` seconds is recorded failed.
+    The jobs ``done`` returns (the parts of a sheet) are run too, first."""
 
     def __call__(self, jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
                  resources: Resources) -> None: ...

@@ -81,7 +81,7 @@ def run_dask(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
                 if fut.done():
                     del running[fut]
                     try:
-                        done(fut.result())
+                        pending.extendleft(reversed(done(fut.result()) or ()))
                     except Exception as exc:  # noqa: BLE001 - KilledWorker and the like
                         kind = "crash" if type(exc).__name__ == "KilledWorker" else "internal"
                         msg = ("worker crashed while processing this part (dask: "

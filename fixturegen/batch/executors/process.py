@@ -166,7 +166,10 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
         return
     ctx = _mp_context()
     memory_mb = resources.memory_per_worker()
-    n = max(1, min(resources.workers or cores(), len(pending)))
+    n = resources.workers or cores()
+    if not any(j.is_sheet for j in pending):  # a sheet becomes a job per part
+        n = min(n, len(pending))
+    n = max(1, n)
     with _one_blas_thread():  # the forkserver (and so every worker) inherits it
         pool = [_Worker(ctx, work, memory_mb) for _ in range(n)]
     dead_at_start = 0
@@ -216,7 +219,7 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
                         outcome = None
                 if outcome is not None:
                     w.job = None
-                    done(outcome)
+                    pending.extendleft(reversed(done(outcome) or ()))
                     continue
                 if w.conn in ready or w.proc.sentinel in ready:
                     w.proc.join(timeout=5)

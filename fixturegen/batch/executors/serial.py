@@ -10,6 +10,7 @@ from __future__ import annotations
 import signal
 import threading
 import time
+from collections import deque
 from collections.abc import Sequence
 
 from ...errors import PartTimeout
@@ -26,7 +27,9 @@ def run_serial(jobs: Sequence[Job], work: Work, timeout: float | None, done: Don
     def on_alarm(signum, frame):
         raise PartTimeout(f"timed out after {timeout:g} s")
 
-    for queued in jobs:
+    pending = deque(jobs)
+    while pending:
+        queued = pending.popleft()
         t0 = time.perf_counter()
         job = with_data(queued, done)
         if job is None:
@@ -43,4 +46,4 @@ def run_serial(jobs: Sequence[Job], work: Work, timeout: float | None, done: Don
             if use_alarm:
                 signal.setitimer(signal.ITIMER_REAL, 0)
                 signal.signal(signal.SIGALRM, old)
-        done(outcome)
+        pending.extendleft(reversed(done(outcome) or ()))

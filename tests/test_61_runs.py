@@ -1,0 +1,254 @@
+"""Runs that lose no work: a sheet's parts each on their own (timeout, outputs,
+failure), an interrupted run's summary, outputs all or none on a full disk,
+no outputs left over from formats a run no longer writes, odd result.json
+files on resume."""
+
+from __future__ import annotations
+
+import errno
+import json
+import os
+import signal
+import time
+from pathlib import Path
+
+import ezdxf
+import pytest
+
+import fixturegen.batch.run as batch_run
+from fixturegen.batch import Job, Outcome, run_batch, run_part
+from fixturegen.cli import main
+from fixturegen.config import parse_config
+from fixturegen.errors import OpenOutline
+
+ROOT = Path(__file__).resolve().parents[1]
+SAMPLES = ROOT / "samples"
+FAST = "solver: {candidates: 300, restarts: 1, starts: 4, kicks: 0, tolerances: false}\n"
+QUICK = "report: {summary_pdf: false}\n"
+
+
+def cli(capsys, *args) -> tuple[int, str, str]:
+    status = main([str(a) for a in args])
+    cap = capsys.readouterr()
+    assert "Traceback" not in cap.err
+    return status, cap.out, cap.err
+
+
+def sheet(path: Path, groups: int = 3) -> Path:
+    """``groups`` hinged pairs of bars side by side, 40 mm apart."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    for g in range(groups):
+        o = 40.0 * g
+        msp.add_lwpolyline([(o, 0), (o + 12, 0), (o + 12, 10), (o, 10)], close=True,
+                           dxfattribs={"layer": f"LINK-{2 * g + 1}"})
+        msp.add_lwpolyline([(o + 8, 0), (o + 30, 0), (o + 30, 10), (o + 8, 10)], close=True,
+                           dxfattribs={"layer": f"LINK-{2 * g + 2}"})
+        msp.add_circle((o + 20, 5), 2, dxfattribs={"layer": f"LINK-{2 * g + 2}"})
+        msp.add_point((o + 10, 5), dxfattribs={"layer": "HINGE"})
+    doc.saveas(path)
+    return path
+
+
+def sheet_config(tmp_path: Path, extra: str = "", inputs: str = "[sheet.dxf]"):
+    text = f"inputs: {inputs}\nparts: each\n" + FAST + QUICK + extra
+    return parse_config(text, base_dir=tmp_path, path=tmp_path / "production.yaml")
+
+
+def slow_second_part(job: Job) -> Outcome:
+    """Part 2 of a sheet never ends (a timeout must stop it alone)."""
+    if job.part == 2:
+        time.sleep(3600)
+    return run_part(job)
+
+
+# ---------------------------------------------------------------- sheets, part by part
+
+@pytest.mark.parametrize("executor", ["serial", "process"])
+def test_a_part_of_a_sheet_that_times_out_fails_alone(tmp_path, executor):
+    """A sheet was one task: its timeout discarded every part already solved."""
+    sheet(tmp_path / "sheet.dxf")
+    cfg = sheet_config(tmp_path, f"timeout: 4\nexecutor: {{kind: {executor}, workers: 1}}\n")
+    report = run_batch(cfg, quiet=True, work=slow_second_part)
+    assert [(r.part, r.status) for r in report.rows] == [(1, "ok"), (2, "failed"), (3, "ok")]
+    assert report.rows[1].error_kind == "timeout"
+    out = cfg.output
+    assert (out / "sheet-1.result.json").is_file() and (out / "sheet-3.result.json").is_file()
+    assert not (out / "sheet-2.result.json").exists()
+    doc = json.loads((out / "sheet-3.result.json").read_text())
+    assert doc["sheet_parts"] == 3 and doc["part"] == 3
+
+
+def dies_on_second_part(job: Job) -> Outcome:
+    if job.part == 2:
+        os._exit(9)  # as a worker killed for its memory would
+    return run_part(job)
+
+
+def test_a_part_of_a_sheet_whose_worker_dies_fails_alone(tmp_path):
+    sheet(tmp_path / "sheet.dxf")
+    cfg = sheet_config(tmp_path, "executor: {kind: process, workers: 2}\n")
+    report = run_batch(cfg, quiet=True, work=dies_on_second_part)
+    assert [(r.part, r.status, r.error_kind) for r in report.rows] == [
+        (1, "ok", None), (2, "failed", "crash"), (3, "ok", None)]
+
+
+def test_each_part_of_a_sheet_is_written_when_it_is_done(tmp_path, monkeypatch):
+    """Outputs of part 1 are on disk before part 2 starts (a run stopped then
+    keeps part 1)."""
+    sheet(tmp_path / "sheet.dxf")
+    cfg = sheet_config(tmp_path, "executor: serial\n")
+    seen = []
+
+    def work(job):
+        seen.append((job.part, sorted(p.name for p in cfg.output.glob("*.result.json"))))
+        return run_part(job)
+
+    run_batch(cfg, quiet=True, work=work)
+    assert seen[2] == (2, ["sheet-1.result.json"]), seen  # seen[0]: the sheet being read
+
+
+def test_a_sheet_group_that_cannot_be_read_fails_alone(tmp_path, monkeypatch):
+    """The seam for per-group import failures: an importer that lists the
+    ImportFailure of one group fails that part only."""
+    from fixturegen import importers
+
+    sheet(tmp_path / "sheet.dxf")
+    real = importers.load_parts
+
+    def with_a_bad_group(path, settings=None):
+        parts = real(path, settings)
+        return [parts[0], OpenOutline("LINK-3: the outline is open at (40, 0)"), parts[2]]
+
+    monkeypatch.setattr(importers, "load_parts", with_a_bad_group)
+    cfg = sheet_config(tmp_path, "executor: serial\n")
+    report = run_batch(cfg, quiet=True)
+    assert [(r.part, r.status) for r in report.rows] == [(1, "ok"), (2, "failed"), (3, "ok")]
+    assert report.rows[1].error_kind == "import"
+    assert report.rows[1].error == "LINK-3: the outline is open at (40, 0)"
+
+
+def test_solve_each_gives_each_part_its_own_timeout(tmp_path, capsys, monkeypatch):
+    import fixturegen.batch as batch
+
+    sheet(tmp_path / "sheet.dxf")
+    monkeypatch.setattr(batch, "run_part", slow_second_part, raising=False)
+    status, out, err = cli(capsys, "solve", tmp_path / "sheet.dxf", "--each", "--timeout", "4",
+                           "--out", tmp_path / "out")
+    assert status == 1
+    assert err.strip() == f"{tmp_path / 'sheet.dxf'} part 2: timed out after 4 s"
+    assert sorted(p.name for p in (tmp_path / "out").glob("*.result.json")) == [
+        "sheet-1.result.json", "sheet-3.result.json"]
+    assert "part 1: Q1" in out and "part 3: Q1" in out
+
+
+def test_resume_keeps_the_finished_parts_of_a_sheet(tmp_path):
+    sheet(tmp_path / "sheet.dxf")
+    cfg = sheet_config(tmp_path, "timeout: 4\nexecutor: serial\n")
+    run_batch(cfg, quiet=True, work=slow_second_part)
+    ran = []
+
+    def work(job):
+        ran.append(job.part)
+        return run_part(job)
+
+    report = run_batch(cfg, quiet=True, resume=True, work=work)
+    assert ran == [None, 2]  # the sheet read again, then only its unfinished part
+    assert [(r.part, r.status, r.resumed) for r in report.rows] == [
+        (1, "ok", True), (2, "ok", False), (3, "ok", True)]
+
+
+# ---------------------------------------------------------------- interrupted runs
+
+def _interrupt_on(stem: str):
+    def work(job: Job) -> Outcome:
+        if Path(job.path).stem == stem:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(5)
+        return run_part(job)
+    return work
+
+
+def test_an_interrupted_run_writes_the_summary_of_what_was_done(tmp_path, capsys,
+                                                                  monkeypatch):
+    """SIGTERM mid-run: exit 130 and the previous run's summary.json stayed."""
+    for name in ("a", "b", "c"):
+        (tmp_path / f"{name}.dxf").write_bytes((SAMPLES / "pliers.dxf").read_bytes())
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "summary.json").write_text('{"stale": true}')
+    cfg = tmp_path / "production.yaml"
+    cfg.write_text("inputs: ['*.dxf']\noutput: out\nexecutor: serial\n" + FAST + QUICK)
+    monkeypatch.setattr(batch_run, "run_part", _interrupt_on("b"))
+    status, _, err = cli(capsys, "run", cfg)
+    assert status == 130
+    assert err.strip().splitlines()[-1] == "fixturegen: interrupted"
+    doc = json.loads((out / "summary.json").read_text())
+    assert [(p["source"], p["status"]) for p in doc["parts"]] == [
+        ("a.dxf", "ok"), ("b.dxf", "not run"), ("c.dxf", "not run")]
+    assert doc["counts"] == {"parts": 3, "ok": 1, "failed": 0, "not_run": 2}
+    assert doc["parts"][1]["error_kind"] == "not_run"
+    assert (out / "summary.csv").read_text().count(",not run,") == 2
+
+
+# ---------------------------------------------------------------- disk full
+
+def _full_disk_for(monkeypatch, suffix: str):
+    """os.write fails with ENOSPC on the temporary file of ``*suffix``."""
+    real = os.write
+
+    def write(fd, data):
+        name = os.readlink(f"/proc/self/fd/{fd}") if os.path.exists("/proc/self/fd") else ""
+        if name.endswith(".tmp") and suffix in name:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        return real(fd, data)
+
+    monkeypatch.setattr(os, "write", write)
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/fd"), reason="needs /proc")
+def test_solve_on_a_full_disk_leaves_nothing_half_done(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "out"
+    out.mkdir()
+    _full_disk_for(monkeypatch, ".report.pdf")
+    status, _, err = cli(capsys, "solve", SAMPLES / "pliers.dxf", "--out", out)
+    assert status == 1
+    assert err.strip() == f"{out / 'pliers.report.pdf'}: cannot write (No space left on device)"
+    assert sorted(p.name for p in out.iterdir()) == []
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/fd"), reason="needs /proc")
+def test_a_run_on_a_full_disk_still_writes_its_summary_and_final_line(tmp_path, capsys,
+                                                                       monkeypatch):
+    (tmp_path / "pliers.dxf").write_bytes((SAMPLES / "pliers.dxf").read_bytes())
+    cfg = tmp_path / "production.yaml"
+    cfg.write_text("inputs: [pliers.dxf]\noutput: out\nexecutor: serial\n" + FAST + QUICK)
+    _full_disk_for(monkeypatch, ".fixture.dxf")
+    status, _, err = cli(capsys, "run", cfg)
+    assert status == 1
+    assert "1 parts: 0 ok, 1 failed" in err.strip().splitlines()[-1]
+    doc = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert doc["parts"][0]["error"] == "cannot write pliers.fixture.dxf: No space left on device"
+    assert doc["parts"][0]["error_kind"] == "output"
+    assert not list((tmp_path / "out").glob("pliers.*"))
+
+
+# ---------------------------------------------------------------- formats that shrink
+
+def test_outputs_of_formats_no_longer_written_are_removed(tmp_path):
+    (tmp_path / "pliers.dxf").write_bytes((SAMPLES / "pliers.dxf").read_bytes())
+
+    def run(formats):
+        cfg = parse_config("inputs: [pliers.dxf]\nexecutor: serial\n" + FAST
+                           + f"report: {{formats: {formats}, summary_pdf: false}}\n",
+                           base_dir=tmp_path, path=tmp_path / "production.yaml")
+        assert run_batch(cfg, quiet=True).exit_status == 0
+        return cfg.output
+
+    out = run("[json, dxf, pdf]")
+    (out / "pliers.plate.dxf").write_text("a drawing of the user's own\n")
+    out = run("[json]")
+    assert not (out / "pliers.fixture.dxf").exists() and not (out / "pliers.report.pdf").exists()
+    assert (out / "pliers.result.json").is_file()
+    assert (out / "pliers.plate.dxf").read_text() == "a drawing of the user's own\n"
