@@ -20,7 +20,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import ConfigError, FixturegenError, ImportFailure
-from .limits import budget_fits
+from .limits import budget_fits, finish_room
 from .run_templates import DEFAULT as DEFAULT_TEMPLATE
 
 __all__ = ["main"]
@@ -208,8 +208,11 @@ def _cmd_solve(args, out) -> int:
         settings = dataclasses.replace(
             settings, solve_options=settings.solve_options.with_changes(seed=args.seed))
     if args.budget is not None:
-        if not args.budget > 0 or math.isinf(args.budget):
-            raise _Usage(f"--budget must be a finite number of seconds > 0 (got {args.budget})")
+        from .limits import MAX_TIMEOUT
+
+        if not 0 < args.budget <= MAX_TIMEOUT:
+            raise _Usage(f"--budget must be a finite number of seconds > 0, at most "
+                         f"{MAX_TIMEOUT:g} (got {args.budget})")
         settings = dataclasses.replace(
             settings, solve_options=settings.solve_options.with_changes(budget_s=args.budget))
     out_dir: Path = args.out if args.out is not None else part.parent
@@ -217,9 +220,14 @@ def _cmd_solve(args, out) -> int:
 
     limit = _time_limit(args, cfg)
     budget = settings.solve_options.budget_s
+    if budget is not None and settings.solve_options.strategy == "paper":
+        raise _Usage(f"a search budget ({budget:g} s) does not apply to strategy: paper "
+                     "(Algorithm 1, run once): remove it or use strategy: default")
     if not budget_fits(budget, limit):
+        assert limit is not None and budget is not None
         raise _Usage(f"a search budget of {budget:g} s does not fit the time limit of "
-                     f"{limit:g} s (--timeout): the part would time out with no result")
+                     f"{limit:g} s (--timeout): the finish and the reports need "
+                     f"{finish_room(limit):g} s after the search")
     check_output_folder(out_dir)  # before spending minutes on the part
 
     job = Job(index=0, source=str(part), path=str(part.resolve()), stem=part.stem,

@@ -44,8 +44,22 @@ MAX_TEMPLATE_PAGES = 60
 MAX_CANDIDATES = 200_000
 
 
+#: Share of a part's time limit that a search budget leaves for what follows the
+#: search (tolerance intervals, load check, plate, reports), at least
+#: :data:`FINISH_SECONDS`.
+FINISH_SHARE = 0.2
+FINISH_SECONDS = 1.0
+
+
 # (not a limit itself, so not in __all__, which lists the limits)
+def finish_room(time_limit: float) -> float:
+    """Seconds a budgeted search must leave of ``time_limit`` for the finish."""
+    return max(FINISH_SECONDS, FINISH_SHARE * time_limit)
+
+
 def budget_fits(budget_s: float | None, time_limit: float | None) -> bool:
-    """Can a search budget end before the part's time limit? (Else the part
-    would time out with no result: refused before it runs.)"""
-    return budget_s is None or time_limit is None or budget_s < time_limit
+    """Can a search budget end, and the part be finished and reported, before
+    the part's time limit? (Else the part would time out with no result:
+    refused before it runs.)"""
+    return (budget_s is None or time_limit is None
+            or budget_s + finish_room(time_limit) <= time_limit)

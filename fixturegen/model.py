@@ -444,7 +444,14 @@ class Hinge:
     links: tuple[int, int]
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "point", _ro(self.point))
+        try:
+            point = _ro(self.point)
+        except (TypeError, ValueError):
+            point = None
+        if point is None or point.shape != (2,) or not np.all(np.isfinite(point)):
+            raise ModelError(f"a hinge point must be two finite numbers [x, y] "
+                             f"(got {self.point!r})")
+        object.__setattr__(self, "point", point)
 
 
 @dataclass(frozen=True)
@@ -476,6 +483,21 @@ class Part:
         for j, h in enumerate(self.hinges):
             if tuple(h.links) != (j, j + 1):
                 raise ModelError(f"hinge {j + 1} must join links {j + 1} and {j + 2}")
+            self._check_hinge_on_links(j, h)
+
+    def _check_hinge_on_links(self, j: int, h: Hinge) -> None:
+        """A hinge's pin goes through both links: its point must lie within (or on
+        the outline of) at least one of them, else the part is not what was meant."""
+        from shapely import Point
+
+        a, b = self.links[j], self.links[j + 1]
+        shells = [Polygon(link.polygon.exterior) for link in (a, b)]
+        tol = 1e-3 * max(math.dist(*np.reshape(s.bounds, (2, 2))) for s in shells) + 1e-9
+        pin = Point(h.point)
+        if min(s.distance(pin) for s in shells) > tol:
+            x, y = h.point
+            raise ModelError(f"hinge {j + 1} at ({x:.6g}, {y:.6g}) lies outside both links it "
+                             f"joins ({a.name} and {b.name})")
 
     @property
     def n(self) -> int:

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 from .declare import Options, SimplePolygon, option
 
-__all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PlateOptions"]
+__all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PlateOptions",
+           "solve_options_of"]
 
 STRATEGIES = ("default", "paper")
 UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um")
@@ -37,13 +38,13 @@ class ImportSettings(Options):
                                doc="layer (hinge marks) or holes (coincident pin holes)")
     units: str | None = option(None, choices=UNITS,
                                doc="override of the drawing's $INSUNITS (null: honour it)")
-    join_tol: float | None = option(None, gt=0,
+    join_tol: float | None = option(None, gt=0, le=1e6,
                                     doc="largest gap closed when chaining open pieces, mm "
                                         "(null: 1e-4 of the drawing's extent, at least 0.01)")
     parts: str = option("one", choices=("one", "each"),
                         doc="one (the drawing is one part) or each (every group of "
                             "hinge-joined links is a part of its own)")
-    hole_tol: float = option(0.05, gt=0, doc="largest distance between pin-hole centres "
+    hole_tol: float = option(0.05, gt=0, le=1000, doc="largest distance between pin-hole centres "
                                              "that make a hinge, mm")
     flatten_rel: float = option(1e-5, gt=0, lt=0.1,
                                 doc="curve flattening error relative to the part size")
@@ -55,10 +56,12 @@ class ImportSettings(Options):
 class LoadSpec(Options):
     """An external load on the part, for the load check."""
 
-    force: tuple[float, float] = option((0.0, 0.0),
+    force: tuple[float, float] = option((0.0, 0.0), ge=-1e9, le=1e9,
                                         doc="force [fx, fy] at the reference point, N")
-    moment: float = option(0.0, doc="moment about the reference point, N·mm")
-    hinge_moments: tuple[float, ...] = option((), doc="one moment per hinge, N·mm")
+    moment: float = option(0.0, ge=-1e12, le=1e12,
+                           doc="moment about the reference point, N·mm")
+    hinge_moments: tuple[float, ...] = option((), ge=-1e12, le=1e12,
+                                              doc="one moment per hinge, N·mm")
 
 
 @dataclass(frozen=True)
@@ -83,7 +86,7 @@ class SolveOptions(Options):
     strategy: str = option("default", choices=STRATEGIES,
                            doc="default (restarts + refinement) or paper (Algorithm 1)")
     seed: int = option(0, ge=0, doc="seed of every random choice")
-    budget_s: float | None = option(None, gt=0,
+    budget_s: float | None = option(None, gt=0, le=1e6,
                                     doc="anytime search: seconds per part, best grasp kept "
                                         "(null: fixed, machine-independent effort)")
     restarts: int = option(32, ge=1, doc="grasps that climb to the end (best one kept)")
@@ -91,22 +94,25 @@ class SolveOptions(Options):
     kicks: int = option(32, ge=0, doc="perturbed copies of the best grasps climbed again, "
                                       "per round (three times as many for 7 to 10 links)")
     candidates: int = option(2000, ge=10, doc="target number of candidate contacts")
-    spacing: float | None = option(None, gt=0, doc="candidate spacing along the outline, mm "
-                                                   "(null: outline length / candidates)")
+    spacing: float | None = option(None, gt=0, le=1e6,
+                                   doc="candidate spacing along the outline, mm "
+                                       "(null: outline length / candidates)")
     corner_angle_deg: float = option(20.0, ge=0, le=180,
                                      doc="tangent jump that makes a sharp corner, degrees")
-    corner_clearance: float | None = option(None, ge=0,
+    corner_clearance: float | None = option(None, ge=0, le=1e6,
                                             doc="no contact this close to a sharp corner, mm "
                                                 "(null: 0.5 % of the part size)")
     use_holes: bool = option(False, doc="allow contacts on holes other than pin holes")
     reference_point: tuple[float, float] | None = option(
-        None, doc="override of c [x, y], mm (null: area-weighted centroid)")
-    torque_scale: float | None = option(None, gt=0, doc="override of rho, mm (null: farthest "
-                                                        "outline point from c)")
+        None, ge=-1e12, le=1e12, doc="override of c [x, y], mm (null: area-weighted centroid)")
+    torque_scale: float | None = option(None, ge=1e-6, le=1e12,
+                                        doc="override of rho, mm (null: farthest "
+                                            "outline point from c)")
     max_iterations: int = option(500, ge=1, doc="cap on improvement steps per start")
     refine: bool = option(True, doc="continuous refinement of contacts")
-    pin_diameter: float = option(6.0, ge=0, doc="locator pin diameter, mm")
-    pin_clearance: float = option(0.0, ge=0, doc="gap a pin keeps from the other links, mm")
+    pin_diameter: float = option(6.0, ge=0, le=1000, doc="locator pin diameter, mm")
+    pin_clearance: float = option(0.0, ge=0, le=1000,
+                                  doc="gap a pin keeps from the other links, mm")
     check_pins: bool = option(True, doc="drop contacts whose pin would overlap the part")
     allowed_links: tuple[int, ...] | None = option(
         None, ge=1, min_items=1, doc="1-based links locators may touch (null: all)")
@@ -114,7 +120,7 @@ class SolveOptions(Options):
         None, doc="polygons [[x, y], ...] a contact must lie in (null: anywhere)")
     keepouts: tuple[SimplePolygon, ...] = option(
         (), doc="extra keep-out polygons besides the drawing's")
-    min_pin_gap: float = option(0.0, ge=0, doc="minimum gap between pins, mm")
+    min_pin_gap: float = option(0.0, ge=0, le=10_000, doc="minimum gap between pins, mm")
     tolerances: bool = option(True, doc="compute locator tolerance intervals")
     tolerance_alpha: float = option(0.5, gt=0, lt=1, doc="intervals keep Q1 >= alpha * Q1_opt")
     load: LoadSpec | None = option(None, doc="external load {force, moment, hinge_moments} "
@@ -139,13 +145,26 @@ class PlateOptions(Options):
                            doc="plate material round the part, pins and clamp, mm")
     rotation: str = option("0", choices=("0", "auto"), spellings={0: "0"},
                            doc="0 (plate axes = drawing axes) or auto (the smallest plate)")
-    thickness: float = option(15.0, gt=0, doc="plate thickness, mm")
+    thickness: float = option(15.0, gt=0, le=1000, doc="plate thickness, mm")
     material: str = option("S355J2 steel plate, ground both faces",
                            doc="plate material (bill of materials)")
     fit: str = option("H7", pattern=r"^[A-Za-z]{1,2}[0-9]{1,2}$",
                       pattern_words="an ISO 286 hole fit like H7", doc="ISO fit of the pin holes")
-    fit_play: float = option(0.01, ge=0, doc="pin displacement in its hole besides position "
-                                             "error (fit play + pin radius deviation), mm")
-    min_tolerance: float = option(0.01, ge=0, doc="warn when a hole position tolerance is "
+    fit_play: float = option(0.01, ge=0, le=100,
+                             doc="pin displacement in its hole besides position "
+                                 "error (fit play + pin radius deviation), mm")
+    min_tolerance: float = option(0.01, ge=0, le=100, doc="warn when a hole position tolerance is "
                                                   "below this, mm")
     pin: str = option("ISO 8734 - 6 m6 x 20", doc="dowel pin designation (bill of materials)")
+
+
+def solve_options_of(options: object) -> SolveOptions:
+    """``solve()``'s options argument, checked: a plain dict (a YAML mapping)
+    is not options; say so instead of failing later on a missing attribute."""
+    if options is None:
+        return SolveOptions()
+    if isinstance(options, SolveOptions):
+        return options
+    hint = (" (build them with SolveOptions(**{...}))" if isinstance(options, dict) else "")
+    raise TypeError(f"solve(): options must be a SolveOptions or None, not "
+                    f"{type(options).__name__}{hint}")

@@ -17,7 +17,7 @@ from .fixture import finish
 from .kernels import pins_close
 from .mechanics import fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
-from .options import SolveOptions
+from .options import SolveOptions, solve_options_of
 from .problem import Problem, frame
 from .refine import refine
 from .result import Locator, Result
@@ -33,7 +33,7 @@ def solve(part: Part, options: SolveOptions | None = None) -> Result:
     Raises :class:`NoForceClosure` with an LP certificate when no grasp of the
     candidates can be force closure.
     """
-    options = options or SolveOptions()
+    options = solve_options_of(options)
     t0 = time.perf_counter()
     problem = Problem.of(part, options)  # frame, sample, canonical order
     pool = certify(problem)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import errno
 import json
+import math
 import os
 import signal
 import time
@@ -252,3 +253,42 @@ def test_outputs_of_formats_no_longer_written_are_removed(tmp_path):
     assert not (out / "pliers.fixture.dxf").exists() and not (out / "pliers.report.pdf").exists()
     assert (out / "pliers.result.json").is_file()
     assert (out / "pliers.plate.dxf").read_text() == "a drawing of the user's own\n"
+
+
+# ---------------------------------------------------------------- odd result.json on resume
+
+def _edits():
+    def q(value):
+        return lambda d: {**d, "quality": {**d["quality"], "final": value}}
+
+    return {"a list": lambda d: [], "a string": lambda d: "hello", "null": lambda d: None,
+            "final as a string": q("0.2"), "final null": q(None), "final NaN": q(math.nan),
+            "final 1e999": q(math.inf), "final 99": q(99.0),
+            "plate as a list": lambda d: {**d, "plate": []},
+            "no locators": lambda d: {**d, "locators": []},
+            "a locator moved": lambda d: {**d, "locators": [
+                {**d["locators"][0], "point": [d["locators"][0]["point"][0] + 3.0,
+                                               d["locators"][0]["point"][1]]},
+                *d["locators"][1:]]}}
+
+
+def test_resume_solves_again_a_result_json_it_cannot_trust(tmp_path):
+    """[] / "hello" / null aborted the run; NaN, 1e999, 99 or no locators were
+    trusted (NaN written into summary.json)."""
+    (tmp_path / "pliers.dxf").write_bytes((SAMPLES / "pliers.dxf").read_bytes())
+    cfg = parse_config("inputs: [pliers.dxf]\nexecutor: serial\n" + FAST + QUICK,
+                       base_dir=tmp_path, path=tmp_path / "production.yaml")
+    run_batch(cfg, quiet=True)
+    result = cfg.output / "pliers.result.json"
+    good = json.loads(result.read_text())
+    again = run_batch(cfg, quiet=True, resume=True)
+    assert again.rows[0].resumed, "an untouched result.json is trusted"
+    for what, edit in _edits().items():
+        result.write_text(json.dumps(edit(good)))
+        report = run_batch(cfg, quiet=True, resume=True)
+        row = report.rows[0]
+        assert row.status == "ok" and not row.resumed, what
+        assert row.quality == pytest.approx(good["quality"]["final"], abs=1e-9), what
+        text = (cfg.output / "summary.json").read_text()
+        assert "NaN" not in text and "Infinity" not in text, what
+        assert json.loads(result.read_text())["quality"] == good["quality"], what

@@ -17,7 +17,7 @@ from .. import __version__
 from ..config.inputs import display_path, printable
 from ..config.settings import PartSettings, settings_hash
 from ..errors import ConfigError, LimitExceeded
-from ..limits import budget_fits
+from ..limits import budget_fits, finish_room
 
 if TYPE_CHECKING:
     from ..config import RunConfig
@@ -180,10 +180,16 @@ def plan(config: RunConfig) -> list[Job]:
         seen[stem.lower()] = source
         settings = config.settings_for(path)
         budget = settings.solve_options.budget_s
+        if budget is not None and settings.solve_options.strategy == "paper":
+            raise ConfigError(f"{config.path or 'config'}: solver.budget_s is given for "
+                              f"{source}, whose strategy is paper (Algorithm 1, run once): "
+                              "the budget would be ignored; remove it or use strategy: default")
         if not budget_fits(budget, config.timeout):
+            assert config.timeout is not None and budget is not None
             raise ConfigError(f"{config.path or 'config'}: solver.budget_s of {budget:g} s for "
                               f"{source} does not fit the timeout of {config.timeout:g} s: "
-                              "the part would time out with no result")
+                              f"the finish and the reports need {finish_room(config.timeout):g} "
+                              "s after the search (make budget_s smaller or timeout larger)")
         if settings.import_settings.parts == "each":
             sheets[stem.lower()] = source  # writes {stem}-1.*, {stem}-2.*, ...
         jobs.append(Job(index=i, source=source, path=str(path), stem=stem, settings=settings,

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +60,8 @@ def part_done(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, in
     result_name = job.stem + suffixes["json"]
     try:
         doc = json.loads((output / result_name).read_text(encoding="utf-8"))
+        if not trusted(doc):
+            return None
         if doc.get("config_hash") != job.config_hash:
             return None
         if doc.get("input_sha256") != sha256(read_drawing(job.path)):
@@ -75,8 +78,68 @@ def part_done(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, in
                   **_clamp_of(doc))
         ok_count = isinstance(count, int) and not isinstance(count, bool) and count >= 1
         return row, count if ok_count else None
-    except (OSError, ValueError, KeyError, TypeError):
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, IndexError):
         return None
+
+
+def _real(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _point(v: Any) -> bool:
+    return isinstance(v, list) and len(v) == 2 and all(_real(x) for x in v)
+
+
+def trusted(doc: Any) -> bool:
+    """Is ``doc`` a result.json that a finished part wrote? Its shape is checked
+    and its quality recomputed from its own locators (docs/result-json.md);
+    a file that was edited, truncated or made by something else is doubted,
+    and the part is solved again."""
+    if not isinstance(doc, dict):
+        return False
+    quality, links = doc.get("quality"), doc.get("links")
+    hinges, locators = doc.get("hinges"), doc.get("locators")
+    if not (isinstance(quality, dict) and _real(quality.get("final"))
+            and _real(quality.get("initial")) and isinstance(links, list) and links
+            and isinstance(hinges, list) and isinstance(locators, list) and locators
+            and isinstance(doc.get("plate"), (dict, type(None)))
+            and _point(doc.get("reference_point")) and _real(doc.get("torque_scale"))
+            and doc["torque_scale"] > 0):
+        return False
+    if not all(isinstance(h, dict) and _point(h.get("point")) and _real(h.get("index"))
+               for h in hinges):
+        return False
+    if not all(isinstance(lc, dict) and _point(lc.get("point")) and _point(lc.get("normal"))
+               and _real(lc.get("link")) for lc in locators):
+        return False
+    return _recomputed_quality_agrees(doc)
+
+
+def _recomputed_quality_agrees(doc: dict) -> bool:
+    """The Ferrari-Canny quality of the file's own locators equals its
+    ``quality.final`` (the recipe of docs/result-json.md)."""
+    import numpy as np
+    from scipy.spatial import ConvexHull, QhullError
+
+    c, rho = np.array(doc["reference_point"], float), float(doc["torque_scale"])
+    points = np.array([lc["point"] for lc in doc["locators"]], float)
+    normals = np.array([lc["normal"] for lc in doc["locators"]], float)
+    link = np.array([lc["link"] for lc in doc["locators"]], float)
+    cross = lambda a, n: a[:, 0] * n[:, 1] - a[:, 1] * n[:, 0]  # noqa: E731
+    cols = [normals[:, 0], normals[:, 1], cross(points - c, normals) / rho]
+    for h in doc["hinges"]:
+        beyond = link > float(h["index"])
+        cols.append(np.where(beyond, cross(points - np.array(h["point"], float), normals) / rho,
+                             0.0))
+    W = np.column_stack(cols)
+    if len(W) <= W.shape[1]:
+        return False
+    try:
+        q = float(np.min(-ConvexHull(W).equations[:, -1]))
+    except (QhullError, ValueError):
+        return False
+    final = float(doc["quality"]["final"])
+    return math.isfinite(q) and abs(q - final) <= 1e-6 * max(1.0, abs(final))
 
 
 def _clamp_of(doc: dict) -> dict[str, Any]:

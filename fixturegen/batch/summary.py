@@ -95,11 +95,13 @@ def _num(v: float | None) -> str:
 
 
 def summary_json(rows: Sequence[Row], seconds: float, config: RunConfig) -> str:
+    counts = {"parts": len(rows), "ok": sum(r.status == "ok" for r in rows),
+              "failed": sum(r.status not in ("ok", NOT_RUN) for r in rows)}
+    if any(r.status == NOT_RUN for r in rows):  # an interrupted run
+        counts["not_run"] = sum(r.status == NOT_RUN for r in rows)
     doc = {"schema": SUMMARY_SCHEMA, "version": __version__,
            "config": printable(config.path.name) if config.path else None,
-           "counts": {"parts": len(rows), "ok": sum(r.status == "ok" for r in rows),
-                      "failed": sum(r.status not in ("ok", NOT_RUN) for r in rows),
-                      "not_run": sum(r.status == NOT_RUN for r in rows)},
+           "counts": counts,
            "seconds": round(seconds, 3), "parts": [r.to_json() for r in rows]}
     return json.dumps(doc, indent=2, ensure_ascii=False) + "\n"
 
