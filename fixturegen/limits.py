@@ -9,7 +9,7 @@ from __future__ import annotations
 
 __all__ = ["MAX_DRAWING_BYTES", "MAX_ENTITIES", "MAX_CURVE_SAMPLES", "PART_SECONDS", "MAX_TIMEOUT",
            "MIN_MEMORY_MB", "MAX_ALIAS_VALUES", "MAX_TEMPLATE_PAGES", "MAX_CANDIDATES",
-           "MAX_COORDINATE", "MAX_CONFIG_BYTES", "MAX_YAML_DEPTH"]
+           "MAX_COORDINATE", "MAX_CONFIG_BYTES", "MAX_YAML_DEPTH", "SCHEDULER_SECONDS"]
 
 #: Size of one drawing file (a 50 MB DXF imports in well under 2 GB).
 MAX_DRAWING_BYTES = 100_000_000
@@ -44,6 +44,8 @@ MAX_TEMPLATE_PAGES = 60
 MAX_CANDIDATES = 200_000
 
 
+#: Seconds to wait for a dask scheduler to answer, and for it to have a worker.
+SCHEDULER_SECONDS = 10.0
 #: Share of a part's time limit that a search budget leaves for what follows the
 #: search (tolerance intervals, load check, plate, reports), at least
 #: :data:`FINISH_SECONDS`.
