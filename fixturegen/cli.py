@@ -327,7 +327,7 @@ def _cmd_check(args, out) -> int:
         raise PartTimeout(f"{part_path}: {exc}") from None
     from .importers.describe import describe_all
 
-    print(describe_all(found, verbose=args.verbose), file=out)
+    print(_shown(describe_all(found, verbose=args.verbose)), file=out)
     return EXIT_OK
 
 
@@ -389,6 +389,14 @@ def _cmd_init(args, out) -> int:
     return EXIT_OK
 
 
+def _shown(text: str) -> str:
+    """Text for the terminal, line by line: an ANSI escape or another control
+    character from a drawing (a layer name) shows escaped instead of acting."""
+    from .config.inputs import printable
+
+    return "\n".join(printable(line) for line in text.split("\n"))
+
+
 _COMMANDS = {"solve": _cmd_solve, "run": _cmd_run, "check": _cmd_check, "init": _cmd_init}
 
 
@@ -422,12 +430,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ConfigError, _Usage) as exc:
         if args.debug:
             traceback.print_exc()
-        print(str(exc), file=sys.stderr)
+        print(_shown(str(exc)), file=sys.stderr)
         return EXIT_USAGE
     except FixturegenError as exc:
         if args.debug:
             traceback.print_exc()
-        print(str(exc).splitlines()[0] if str(exc) else type(exc).__name__, file=sys.stderr)
+        print(_shown(str(exc).splitlines()[0]) if str(exc) else type(exc).__name__,
+              file=sys.stderr)
         return EXIT_FAILED
     except Exception as exc:  # noqa: BLE001 - one line for people, traceback on request
         if args.debug:

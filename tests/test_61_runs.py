@@ -292,3 +292,31 @@ def test_resume_solves_again_a_result_json_it_cannot_trust(tmp_path):
         text = (cfg.output / "summary.json").read_text()
         assert "NaN" not in text and "Infinity" not in text, what
         assert json.loads(result.read_text())["quality"] == good["quality"], what
+
+
+# ---------------------------------------------------------------- text that escapes
+
+def test_control_characters_and_percent_codes_are_escaped(tmp_path, capsys):
+    """An ANSI escape in a layer name reached the terminal raw; TAB/NUL went raw
+    into DXF TEXT and %%c%%d in a BOM line turned into the diameter and degree
+    signs."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (10, 0), (10, 5)], dxfattribs={"layer": "LINK-\x1b[31mRED"})
+    doc.saveas(tmp_path / "ansi.dxf")
+    status, out, err = cli(capsys, "check", tmp_path / "ansi.dxf")
+    assert "\x1b" not in out + err and "\\x1b[31mRED" in out + err, (out, err)
+
+    cfg = tmp_path / "p.yaml"
+    cfg.write_text("inputs: [x.dxf]\nreport: {formats: [json, plate]}\n"
+                   "plate: {material: \"steel %%c%%d\\tplate\\u0000\"}\n" + FAST)
+    status, _, err = cli(capsys, "solve", SAMPLES / "pliers.dxf", "--config", cfg, "--out",
+                         tmp_path, "-q")
+    assert status == 0, err
+    plate = ezdxf.readfile(tmp_path / "pliers.plate.dxf")
+    texts = [e.dxf.text for e in plate.modelspace().query("TEXT")]
+    mine = [t for t in texts if "steel" in t]
+    assert mine and all("\t" not in t and "\x00" not in t for t in texts)
+    assert [e.plain_text() for e in plate.modelspace().query("TEXT")
+            if "steel" in e.dxf.text][0].endswith("steel %%c%%d plate\\x00")

@@ -13,12 +13,16 @@ Python set, which changes with the hash seed: they are written sorted.
 from __future__ import annotations
 
 import contextlib
+import re
 import threading
 from pathlib import Path
 
 from ..atomic import atomic_path
 
-__all__ = ["new_drawing", "save_deterministic"]
+__all__ = ["new_drawing", "save_deterministic", "dxf_text"]
+
+#: Characters a one-line TEXT cannot hold as they are: C0/C1 controls and DEL.
+_CONTROLS = re.compile("[\x00-\x1f\x7f-\x9f]")
 
 _LOCK = threading.Lock()
 
@@ -45,8 +49,29 @@ def new_drawing(dxfversion: str = "R2010", setup: bool = False):
         return ezdxf.new(dxfversion, setup=setup)
 
 
+def dxf_text(text: str) -> str:
+    """``text`` as a DXF TEXT value that reads back as written: a TAB or a line
+    break becomes a space, other control characters (NUL, ESC) show as
+    ``\\xNN``, and a percent sign of a text holding ``%%`` is written ``%%%``
+    (else ``%%c``, ``%%d``, ``%%p`` in a name or a BOM line become the
+    diameter, degree and plus-minus signs)."""
+    text = _CONTROLS.sub(lambda m: " " if m.group() in "\t\n\r" else
+                         f"\\x{ord(m.group()):02x}", text)
+    return text.replace("%", "%%%") if "%%" in text else text
+
+
+def _escape_texts(doc) -> None:
+    """Every TEXT (and attribute) of ``doc`` through :func:`dxf_text`, so no
+    reporter can write a raw control character or an unintended %% code."""
+    for entity in doc.entitydb.values():
+        if entity.dxftype() in ("TEXT", "ATTRIB", "ATTDEF") and entity.dxf.hasattr("text"):
+            entity.dxf.text = dxf_text(entity.dxf.text)
+
+
 def save_deterministic(doc, out_path: Path) -> None:
-    """Save ``doc`` to ``out_path`` (temporary file + rename) with fixed metadata."""
+    """Save ``doc`` to ``out_path`` (temporary file + rename) with fixed metadata,
+    every TEXT escaped (:func:`dxf_text`)."""
+    _escape_texts(doc)
     doc.classes.add_required_classes(doc.dxfversion)  # what saveas adds, added first
     classes = doc.classes.classes  # their order does not matter to a reader; bytes do
     ordered = sorted(classes.items())
