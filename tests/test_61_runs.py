@@ -320,3 +320,42 @@ def test_control_characters_and_percent_codes_are_escaped(tmp_path, capsys):
     assert mine and all("\t" not in t and "\x00" not in t for t in texts)
     assert [e.plain_text() for e in plate.modelspace().query("TEXT")
             if "steel" in e.dxf.text][0].endswith("steel %%c%%d plate\\x00")
+
+
+# ---------------------------------------------------------------- kill -9
+
+@pytest.mark.slow
+@pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs kill -9")
+def test_a_run_killed_with_minus_9_leaves_no_pymp_folder(tmp_path):
+    """multiprocessing's $TMPDIR/pymp-* (the forkserver's socket) stayed."""
+    import subprocess
+    import sys
+    import tempfile
+
+    # short: the forkserver's socket path must fit the 108 bytes of AF_UNIX
+    tmp = Path(tempfile.mkdtemp(prefix="k9-", dir="/tmp"))
+    for name in ("a", "b", "c"):
+        (tmp_path / f"{name}.dxf").write_bytes((SAMPLES / "laptop.dxf").read_bytes())
+    cfg = tmp_path / "production.yaml"
+    cfg.write_text("inputs: ['*.dxf']\noutput: out\nexecutor: {kind: process, workers: 1}\n"
+                   + QUICK)
+    env = {**os.environ, "TMPDIR": str(tmp)}
+    run = [sys.executable, "-m", "fixturegen", "run", str(cfg), "-q"]
+    log = (tmp_path / "log").open("w")
+    proc = subprocess.Popen(run, env=env, stdout=log, stderr=log)
+    for _ in range(600):  # until the workers run (their folders exist)
+        if list(tmp.glob("fixturegen-mp-*")) and list(tmp.glob("fixturegen-run-*/part-*")):
+            break
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    time.sleep(1.0)  # the workers and the forkserver follow their parent
+    assert not list(tmp.glob("pymp-*"))
+    left = sorted(p.name for p in tmp.iterdir())
+    assert left and all(n.startswith("fixturegen-") and f"-{proc.pid}-" in n for n in left)
+    cfg.write_text("inputs: [a.dxf]\noutput: out2\nexecutor: {kind: process, workers: 1}\n"
+                   + FAST + QUICK)
+    subprocess.run(run, env=env, check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
+    assert not list(tmp.iterdir()), sorted(p.name for p in tmp.iterdir())
+    tmp.rmdir()

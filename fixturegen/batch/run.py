@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import shutil
 import sys
 import tempfile
@@ -23,6 +24,7 @@ from ..config import RunConfig, printable
 from ..errors import LimitExceeded
 from ..plugins import output_suffixes as suffixes
 from .executors import EXECUTORS, Resources
+from .executors.process import sweep_dead_temp_dirs
 from .jobs import Job, Outcome, Work, failed, pieces_of, plan, read_drawing, sha256
 from .output import (
     OutputWriteError,
@@ -38,6 +40,9 @@ from .progress import Progress
 from .resume import check_resumable, part_done, resumable
 from .summary import NOT_RUN, Row, not_run, row_of, summary_csv, summary_json, summary_pdf
 from .worker import run_part
+
+#: Prefix of a run's scratch folder in $TMPDIR (the run's pid follows it).
+RUN_PREFIX = "fixturegen-run-"
 
 
 @dataclass(frozen=True)
@@ -102,7 +107,8 @@ def _run_locked(config: RunConfig, jobs: list[Job], output: Path, *, resume: boo
                 t0: float) -> BatchReport:
     sweep_temporaries(output)
     by_name = suffixes(config.formats)
-    scratch_root = Path(tempfile.mkdtemp(prefix="fixturegen-run-"))
+    sweep_dead_temp_dirs(RUN_PREFIX)  # a run killed with -9 could not remove its own
+    scratch_root = Path(tempfile.mkdtemp(prefix=f"{RUN_PREFIX}{os.getpid()}-"))
     jobs = [dataclasses.replace(j, scratch=str(scratch_root / f"part-{j.index}"))
             for j in jobs]
     book = _Book(output, by_name, progress, debug, resume)

@@ -84,10 +84,60 @@ def _serve(conn, work: Work) -> None:
             conn.send(dataclasses.replace(outcome, result=None, trace=repr(exc)))
 
 
+#: Prefix of the folders this package's processes keep temporary files in
+#: (multiprocessing's listener socket); the pid of the owner follows it.
+TEMP_PREFIX = "fixturegen-mp-"
+
+
+def sweep_dead_temp_dirs(prefix: str, root: str | None = None) -> None:
+    """Remove ``{prefix}{pid}-*`` folders whose process is gone (killed with -9,
+    it could not remove its own); a live process's folder is left alone."""
+    import shutil
+    import tempfile
+
+    base = Path(root or tempfile.gettempdir())
+    for entry in base.glob(f"{prefix}*-*"):
+        pid = entry.name[len(prefix):].split("-", 1)[0]
+        if not pid.isdigit() or not entry.is_dir() or entry.is_symlink():
+            continue
+        try:
+            if entry.stat().st_uid != os.getuid():
+                continue
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            shutil.rmtree(entry, ignore_errors=True)
+        except OSError:  # alive (another user's) or not ours to judge
+            continue
+
+
+def _own_temp_dir() -> None:
+    """Give multiprocessing a temporary folder named for this process before it
+    makes its own ``$TMPDIR/pymp-*`` (the forkserver's socket lives there): a
+    run killed with -9 leaves a folder the next run recognises as dead and
+    removes. multiprocessing keeps the choice in the process's config, where
+    ``util.get_temp_dir`` looks first."""
+    import shutil
+    import tempfile
+    from multiprocessing import process, util
+
+    config = process.current_process()._config  # type: ignore[attr-defined]
+    if config.get("tempdir"):
+        return
+    sweep_dead_temp_dirs(TEMP_PREFIX)
+    path = tempfile.mkdtemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-")
+    if len(path) > 80:  # a socket path in it would pass the 108 bytes AF_UNIX allows
+        os.rmdir(path)
+        return
+    config["tempdir"] = path
+    util.Finalize(None, shutil.rmtree, args=(path,), kwargs={"ignore_errors": True},
+                  exitpriority=-100)
+
+
 def _mp_context():
     import multiprocessing as mp
 
     methods = mp.get_all_start_methods()
+    _own_temp_dir()
     if "forkserver" in methods:
         ctx = mp.get_context("forkserver")
         # Workers fork from a server that has the heavy modules imported already,
