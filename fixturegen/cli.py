@@ -208,11 +208,8 @@ def _cmd_solve(args, out) -> int:
         settings = dataclasses.replace(
             settings, solve_options=settings.solve_options.with_changes(seed=args.seed))
     if args.budget is not None:
-        from .limits import MAX_TIMEOUT
-
-        if not 0 < args.budget <= MAX_TIMEOUT:
-            raise _Usage(f"--budget must be a finite number of seconds > 0, at most "
-                         f"{MAX_TIMEOUT:g} (got {args.budget})")
+        if not args.budget > 0 or math.isinf(args.budget):
+            raise _Usage(f"--budget must be a finite number of seconds > 0 (got {args.budget})")
         settings = dataclasses.replace(
             settings, solve_options=settings.solve_options.with_changes(budget_s=args.budget))
     out_dir: Path = args.out if args.out is not None else part.parent

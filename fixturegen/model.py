@@ -492,7 +492,9 @@ class Part:
 
         a, b = self.links[j], self.links[j + 1]
         shells = [Polygon(link.polygon.exterior) for link in (a, b)]
-        tol = 1e-3 * max(math.dist(*np.reshape(s.bounds, (2, 2))) for s in shells) + 1e-9
+        # a hinge mark drawn a little off the overlap is still meant; 5 % of the
+        # links' size apart is not
+        tol = 0.05 * max(math.dist(*np.reshape(s.bounds, (2, 2))) for s in shells) + 1e-9
         pin = Point(h.point)
         if min(s.distance(pin) for s in shells) > tol:
             x, y = h.point

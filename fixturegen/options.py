@@ -86,7 +86,7 @@ class SolveOptions(Options):
     strategy: str = option("default", choices=STRATEGIES,
                            doc="default (restarts + refinement) or paper (Algorithm 1)")
     seed: int = option(0, ge=0, doc="seed of every random choice")
-    budget_s: float | None = option(None, gt=0, le=1e6,
+    budget_s: float | None = option(None, gt=0,
                                     doc="anytime search: seconds per part, best grasp kept "
                                         "(null: fixed, machine-independent effort)")
     restarts: int = option(32, ge=1, doc="grasps that climb to the end (best one kept)")

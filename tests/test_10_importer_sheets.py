@@ -320,7 +320,8 @@ def test_corpus_tests_fail_in_ci_and_skip_elsewhere_without_the_corpus(tmp_path)
 
 def test_a_sheet_resumes_only_when_all_its_parts_are_done(sheet, tmp_path):
     """``--resume`` keeps a sheet (``parts: each``) whose parts all exist with the
-    same drawing and settings; one part missing runs the whole sheet again."""
+    same drawing and settings; with one part missing, the sheet is read again
+    and only that part runs (the finished ones are kept)."""
     from fixturegen.batch import run_batch
 
     cfg = _sheet_config(sheet, tmp_path, "parts: each\nreport: {summary_pdf: false}\n"
@@ -337,7 +338,7 @@ def test_a_sheet_resumes_only_when_all_its_parts_are_done(sheet, tmp_path):
     (out / "sheet-3.fixture.dxf").unlink()
     third = run_batch(cfg, quiet=True, resume=True)
     assert (third.resumed, third.ran) == (0, 1)
-    assert [r.resumed for r in third.rows] == [False] * 4
+    assert [r.resumed for r in third.rows] == [True, True, False, True]
     assert (out / "sheet-3.fixture.dxf").is_file()
 
 
@@ -375,7 +376,7 @@ def test_a_sheet_without_the_json_report_leaves_other_json_files_alone(sheet, tm
     file came last without it and was rewritten (a JSON list failed the sheet)."""
     import fixturegen.plugins as plugins
     from fixturegen.batch import run_part
-    from fixturegen.batch.jobs import plan
+    from fixturegen.batch.jobs import pieces_of, plan
 
     class GeoJson:
         name, suffix = "geo", ".geo.json"
@@ -387,7 +388,10 @@ def test_a_sheet_without_the_json_report_leaves_other_json_files_alone(sheet, tm
     monkeypatch.setattr(plugins, "reporters", lambda names=None: real(names) + [GeoJson()])
     cfg = _sheet_config(sheet, tmp_path,
                         "parts: each\nreport: {formats: [dxf], summary_pdf: false}\n", copy=False)
-    out = run_part(plan(cfg)[0])
-    assert out.ok and len(out.parts) == 4 and all(p.ok for p in out.parts)
-    assert [p.files[-1] for p in out.parts] == [(f"sheet-{k}.geo.json", b"[1, 2]")
-                                                for k in range(1, 5)]
+    job = plan(cfg)[0]
+    split = run_part(job)  # a sheet is read first, then each part runs as a job
+    assert split.ok and len(split.pieces) == 4
+    parts = [run_part(piece) for piece in pieces_of(job, split)]
+    assert all(p.ok for p in parts)
+    assert [p.files[-1] for p in parts] == [(f"sheet-{k}.geo.json", b"[1, 2]")
+                                            for k in range(1, 5)]

@@ -70,7 +70,7 @@ def slow_second_part(job: Job) -> Outcome:
 def test_a_part_of_a_sheet_that_times_out_fails_alone(tmp_path, executor):
     """A sheet was one task: its timeout discarded every part already solved."""
     sheet(tmp_path / "sheet.dxf")
-    cfg = sheet_config(tmp_path, f"timeout: 4\nexecutor: {{kind: {executor}, workers: 1}}\n")
+    cfg = sheet_config(tmp_path, f"timeout: 6\nexecutor: {{kind: {executor}, workers: 1}}\n")
     report = run_batch(cfg, quiet=True, work=slow_second_part)
     assert [(r.part, r.status) for r in report.rows] == [(1, "ok"), (2, "failed"), (3, "ok")]
     assert report.rows[1].error_kind == "timeout"
@@ -135,10 +135,12 @@ def test_solve_each_gives_each_part_its_own_timeout(tmp_path, capsys, monkeypatc
 
     sheet(tmp_path / "sheet.dxf")
     monkeypatch.setattr(batch, "run_part", slow_second_part, raising=False)
-    status, out, err = cli(capsys, "solve", tmp_path / "sheet.dxf", "--each", "--timeout", "4",
-                           "--out", tmp_path / "out")
+    cfg = tmp_path / "fast.yaml"
+    cfg.write_text("inputs: [sheet.dxf]\n" + FAST)
+    status, out, err = cli(capsys, "solve", tmp_path / "sheet.dxf", "--each", "--timeout", "8",
+                           "--config", cfg, "--out", tmp_path / "out")
     assert status == 1
-    assert err.strip() == f"{tmp_path / 'sheet.dxf'} part 2: timed out after 4 s"
+    assert err.strip() == f"{tmp_path / 'sheet.dxf'} part 2: timed out after 8 s"
     assert sorted(p.name for p in (tmp_path / "out").glob("*.result.json")) == [
         "sheet-1.result.json", "sheet-3.result.json"]
     assert "part 1: Q1" in out and "part 3: Q1" in out

@@ -57,6 +57,8 @@ def _worker_main(conn, work: Work, memory_mb: int | None = None) -> None:
 
 
 _LAST_SCRATCH_ROOT: str | None = None
+#: What a worker sends when it takes a part: the part's timeout counts from then.
+STARTED = "started"
 
 
 def _serve(conn, work: Work) -> None:
@@ -71,6 +73,10 @@ def _serve(conn, work: Work) -> None:
             return
         if job.scratch:
             _LAST_SCRATCH_ROOT = str(Path(job.scratch).parent)
+        try:  # the part's time starts now (not while a fresh worker warmed up)
+            conn.send(STARTED)
+        except (BrokenPipeError, EOFError, OSError):
+            return
         t0 = time.perf_counter()
         try:
             outcome = work(job)
@@ -180,6 +186,7 @@ class _Worker:
         child.close()
         self.job: Job | None = None
         self.started = 0.0
+        self.acked = False  # the worker said it took its part (STARTED)
 
     def stop(self, kill: bool = False) -> None:
         if kill:
@@ -194,6 +201,17 @@ class _Worker:
             self.proc.kill()
             self.proc.join()
         self.conn.close()
+
+
+#: Seconds a fresh worker may take to start up (imports) before its first part
+#: is charged: its part's timeout counts from when the worker takes it.
+WARM_UP_SECONDS = 60.0
+
+
+def _limit(w: _Worker, timeout: float) -> float:
+    """A part's time limit, counted from ``w.started``: until its worker says it
+    took the part, the worker may still be starting up."""
+    return timeout if w.acked else max(timeout, WARM_UP_SECONDS)
 
 
 def _crash_message(exitcode: int | None) -> str:
@@ -247,6 +265,7 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
                         continue
                     pending.popleft()
                     w.job, w.started = dataclasses.replace(job, data=None), time.perf_counter()
+                    w.acked = False
             busy = [w for w in pool if w.job is not None]
             if not busy:
                 if pending:  # every worker was replaced this round: hand out again
@@ -254,7 +273,8 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
                 break
             wait_for = None
             if timeout is not None:
-                wait_for = max(0.0, min(w.started + timeout for w in busy) - time.perf_counter())
+                wait_for = max(0.0, min(w.started + _limit(w, timeout) for w in busy)
+                               - time.perf_counter())
             ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy],
                              timeout=wait_for))
             for i, w in enumerate(pool):
@@ -267,6 +287,9 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
                         outcome = w.conn.recv()
                     except (EOFError, OSError):
                         outcome = None
+                if isinstance(outcome, str) and outcome == STARTED:
+                    w.started, w.acked = time.perf_counter(), True
+                    continue
                 if outcome is not None:
                     w.job = None
                     pending.extendleft(reversed(done(outcome) or ()))
@@ -277,7 +300,7 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
                     w.stop(kill=True)
                     pool[i] = _Worker(ctx, work, memory_mb)
                     done(failed(job, "crash", message, elapsed))
-                elif timeout is not None and elapsed >= timeout:
+                elif timeout is not None and elapsed >= _limit(w, timeout):
                     w.stop(kill=True)
                     pool[i] = _Worker(ctx, work, memory_mb)
                     done(failed(job, "timeout", f"timed out after {timeout:g} s "
