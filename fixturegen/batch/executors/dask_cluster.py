@@ -145,7 +145,7 @@ def run_dask(jobs: Sequence[Job], work: Work, timeout: float | None, done: Done,
     if not pending:
         return
     client, cluster = _connect(resources)
-    started: dict[tuple[int, int | None], tuple[float, str]] = {}
+    started: dict[tuple[Any, Any], tuple[float, str]] = {}
 
     def on_start(event) -> None:
         _, msg = event
