@@ -20,7 +20,7 @@ from pathlib import Path
 
 from . import __version__
 from .errors import ConfigError, FixturegenError, ImportFailure
-from .limits import budget_fits
+from .limits import budget_fits, finish_room
 from .run_templates import DEFAULT as DEFAULT_TEMPLATE
 
 
@@ -211,8 +211,7 @@ def _drawing_file(part: Path) -> None:
 def _cmd_solve(args, out) -> int:
     import dataclasses
 
-    from ._text import plural
-    from .batch import Job, run_part
+    from .batch import Job
     from .config import settings_hash
 
     part: Path = args.part
@@ -230,14 +229,18 @@ def _cmd_solve(args, out) -> int:
         settings = dataclasses.replace(
             settings, solve_options=settings.solve_options.with_changes(budget_s=args.budget))
     out_dir: Path = args.out if args.out is not None else part.parent
-    from .atomic import write_bytes
     from .batch import check_output_folder
 
     limit = _time_limit(args, cfg)
     budget = settings.solve_options.budget_s
+    if budget is not None and settings.solve_options.strategy == "paper":
+        raise _Usage(f"a search budget ({budget:g} s) does not apply to strategy: paper "
+                     "(Algorithm 1, run once): remove it or use strategy: default")
     if not budget_fits(budget, limit):
+        assert limit is not None and budget is not None
         raise _Usage(f"a search budget of {budget:g} s does not fit the time limit of "
-                     f"{limit:g} s (--timeout): the part would time out with no result")
+                     f"{limit:g} s (--timeout): the finish and the reports need "
+                     f"{finish_room(limit):g} s after the search")
     check_output_folder(out_dir)  # before spending minutes on the part
 
     job = Job(index=0, source=str(part), path=str(part.resolve()), stem=part.stem,
@@ -251,33 +254,59 @@ def _cmd_solve(args, out) -> int:
         raise _Usage(f"{part}: cannot read ({exc.strerror})") from None
     except ImportFailure as exc:
         raise ImportFailure(exc.detail, source=str(part)) from None
-    from .errors import PartTimeout
+    return _solve_parts(args, dataclasses.replace(job, data=data), limit, out_dir, out)
 
-    try:
-        with _deadline(limit, str(part)):
-            outcome = run_part(dataclasses.replace(job, data=data))
-    except PartTimeout as exc:  # the alarm rang just outside the part's own handler
-        raise PartTimeout(f"{part}: {exc}") from None
-    if not outcome.ok:
-        if args.debug and outcome.trace:
-            print(outcome.trace.rstrip(), file=sys.stderr)
-        print(f"{part}: {outcome.error}", file=sys.stderr)
-        return EXIT_FAILED
-    status = EXIT_OK
-    for sub in outcome.parts or (outcome,):
-        for name, content in sub.files:
-            write_bytes(out_dir / name, content)
-        label = f"{part} part {sub.part}" if sub.part is not None else f"{part}"
+
+def _solve_parts(args, job, limit: float | None, out_dir: Path, out) -> int:
+    """Run the job (a sheet: each of its parts, each with the time limit) and
+    write each part's outputs as it is done, all of a part's or none."""
+    import dataclasses
+
+    from .batch import run_part
+    from .batch.executors import EXECUTORS, Resources
+    from .batch.jobs import pieces_of
+    from ._text import plural
+    from .batch.output import OutputWriteError, remove_unwritten, write_outputs
+    from .config import printable
+    from .errors import PartTimeout
+    from .plugins import output_suffixes
+
+    part, status = printable(str(args.part)), EXIT_OK
+
+    def done(sub):
+        nonlocal status
+        if sub.is_split:
+            return pieces_of(job, sub)
+        label = f"{part} part {sub.part}" if sub.part is not None else part
+        if sub.ok:
+            try:
+                write_outputs(out_dir, sub.files)
+                remove_unwritten(out_dir, job if sub.part is None else job.sheet_part(sub.part),
+                                 output_suffixes(job.formats))
+            except OutputWriteError as exc:
+                where = printable(str(out_dir / exc.name))
+                sub = dataclasses.replace(sub, ok=False, trace=None,
+                                          error=f"{where}: cannot write ({exc.strerror})")
+                label = ""
         if not sub.ok:
-            print(f"{label}: {sub.error}", file=sys.stderr)
+            if args.debug and sub.trace:
+                print(sub.trace.rstrip(), file=sys.stderr)
+            print(f"{label}: {printable(sub.error or '')}" if label else sub.error,
+                  file=sys.stderr)
             status = EXIT_FAILED
         elif not args.quiet:
-            files = ", ".join(str(out_dir / n) for n, _ in sub.files)
+            files = ", ".join(printable(str(out_dir / n)) for n, _ in sub.files)
             print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
                   f"{plural(sub.links or 0, 'link')}; wrote {files}", file=out)
         if sub.ok and sub.buildable is False:
-            print(f"{label}: not buildable to the process: {'; '.join(sub.not_buildable)}",
-                  file=sys.stderr)
+            print(f"{label}: not buildable to the process: "
+                  f"{printable('; '.join(sub.not_buildable))}", file=sys.stderr)
+        return None
+
+    try:
+        EXECUTORS["serial"]([job], run_part, limit, done, Resources())
+    except PartTimeout as exc:  # the alarm rang just outside the part's own handler
+        raise PartTimeout(f"{part}: {exc}") from None
     return status
 
 
@@ -315,7 +344,7 @@ def _cmd_check(args, out) -> int:
         raise PartTimeout(f"{part_path}: {exc}") from None
     from .importers.describe import describe_all
 
-    print(describe_all(found, verbose=args.verbose), file=out)
+    print(_shown(describe_all(found, verbose=args.verbose)), file=out)
     return EXIT_OK
 
 
@@ -411,6 +440,14 @@ def _copy_samples(folder: Path, force: bool) -> list[Path]:
     return written
 
 
+def _shown(text: str) -> str:
+    """Text for the terminal, line by line: an ANSI escape or another control
+    character from a drawing (a layer name) shows escaped instead of acting."""
+    from .config.inputs import printable
+
+    return "\n".join(printable(line) for line in text.split("\n"))
+
+
 _COMMANDS = {"solve": _cmd_solve, "run": _cmd_run, "check": _cmd_check, "init": _cmd_init}
 
 
@@ -444,12 +481,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ConfigError, _Usage) as exc:
         if args.debug:
             traceback.print_exc()
-        print(str(exc), file=sys.stderr)
+        print(_shown(str(exc)), file=sys.stderr)
         return EXIT_USAGE
     except FixturegenError as exc:
         if args.debug:
             traceback.print_exc()
-        print(str(exc).splitlines()[0] if str(exc) else type(exc).__name__, file=sys.stderr)
+        print(_shown(str(exc).splitlines()[0]) if str(exc) else type(exc).__name__,
+              file=sys.stderr)
         return EXIT_FAILED
     except Exception as exc:  # noqa: BLE001 - one line for people, traceback on request
         if args.debug:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 __all__ = ["MAX_DRAWING_BYTES", "MAX_ENTITIES", "MAX_CURVE_SAMPLES", "PART_SECONDS", "MAX_TIMEOUT",
            "MIN_MEMORY_MB", "MAX_ALIAS_VALUES", "MAX_TEMPLATE_PAGES", "MAX_CANDIDATES",
-           "MAX_COORDINATE", "MAX_CONFIG_BYTES", "MAX_YAML_DEPTH"]
+           "MAX_COORDINATE", "MAX_CONFIG_BYTES", "MAX_YAML_DEPTH", "SCHEDULER_SECONDS"]
 
 #: Size of one drawing file (a 50 MB DXF imports in well under 2 GB).
 MAX_DRAWING_BYTES = 100_000_000
@@ -44,8 +44,24 @@ MAX_TEMPLATE_PAGES = 60
 MAX_CANDIDATES = 200_000
 
 
+#: Seconds to wait for a dask scheduler to answer, and for it to have a worker.
+SCHEDULER_SECONDS = 10.0
+#: Share of a part's time limit that a search budget leaves for what follows the
+#: search (tolerance intervals, load check, plate, reports), at least
+#: :data:`FINISH_SECONDS`.
+FINISH_SHARE = 0.2
+FINISH_SECONDS = 1.0
+
+
 # (not a limit itself, so not in __all__, which lists the limits)
+def finish_room(time_limit: float) -> float:
+    """Seconds a budgeted search must leave of ``time_limit`` for the finish."""
+    return max(FINISH_SECONDS, FINISH_SHARE * time_limit)
+
+
 def budget_fits(budget_s: float | None, time_limit: float | None) -> bool:
-    """Can a search budget end before the part's time limit? (Else the part
-    would time out with no result: refused before it runs.)"""
-    return budget_s is None or time_limit is None or budget_s < time_limit
+    """Can a search budget end, and the part be finished and reported, before
+    the part's time limit? (Else the part would time out with no result:
+    refused before it runs.)"""
+    return (budget_s is None or time_limit is None
+            or budget_s + finish_room(time_limit) <= time_limit)

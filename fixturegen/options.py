@@ -40,13 +40,13 @@ class ImportSettings(Options):
                                doc="layer (hinge marks) or holes (coincident pin holes)")
     units: str | None = option(None, choices=UNITS,
                                doc="override of the drawing's $INSUNITS (null: honour it)")
-    join_tol: float | None = option(None, gt=0,
+    join_tol: float | None = option(None, gt=0, le=1e6,
                                     doc="largest gap closed when chaining open pieces, mm "
                                         "(null: 1e-4 of the drawing's extent, at least 0.01)")
     parts: str = option("one", choices=("one", "each"),
                         doc="one (the drawing is one part) or each (every group of "
                             "hinge-joined links is a part of its own)")
-    hole_tol: float = option(0.05, gt=0, doc="largest distance between pin-hole centres "
+    hole_tol: float = option(0.05, gt=0, le=1000, doc="largest distance between pin-hole centres "
                                              "that make a hinge, mm")
     flatten_rel: float = option(1e-5, gt=0, lt=0.1,
                                 doc="curve flattening error relative to the part size")
@@ -58,10 +58,12 @@ class ImportSettings(Options):
 class LoadSpec(Options):
     """An external load on the part, for the load check."""
 
-    force: tuple[float, float] = option((0.0, 0.0),
+    force: tuple[float, float] = option((0.0, 0.0), ge=-1e9, le=1e9,
                                         doc="force [fx, fy] at the reference point, N")
-    moment: float = option(0.0, doc="moment about the reference point, N·mm")
-    hinge_moments: tuple[float, ...] = option((), doc="one moment per hinge, N·mm")
+    moment: float = option(0.0, ge=-1e12, le=1e12,
+                           doc="moment about the reference point, N·mm")
+    hinge_moments: tuple[float, ...] = option((), ge=-1e12, le=1e12,
+                                              doc="one moment per hinge, N·mm")
 
 
 @dataclass(frozen=True)
@@ -94,24 +96,27 @@ class SolveOptions(Options):
     kicks: int = option(32, ge=0, doc="perturbed copies of the best grasps climbed again, "
                                       "per round (three times as many for 7 to 10 links)")
     candidates: int = option(2000, ge=10, doc="target number of candidate contacts")
-    spacing: float | None = option(None, gt=0, doc="candidate spacing along the outline, mm "
-                                                   "(null: outline length / candidates)")
+    spacing: float | None = option(None, gt=0, le=1e6,
+                                   doc="candidate spacing along the outline, mm "
+                                       "(null: outline length / candidates)")
     corner_angle_deg: float = option(20.0, ge=0, le=180,
                                      doc="tangent jump that makes a sharp corner, degrees")
-    corner_clearance: float | None = option(None, ge=0,
+    corner_clearance: float | None = option(None, ge=0, le=1e6,
                                             doc="no contact this close to a sharp corner, mm "
                                                 "(null: 0.5 % of the part size)")
     use_holes: bool = option(False, doc="allow contacts on holes other than pin holes")
     reference_point: tuple[float, float] | None = option(
-        None, doc="override of c [x, y], mm (null: area-weighted centroid)")
-    torque_scale: float | None = option(None, gt=0, doc="override of rho, mm (null: farthest "
-                                                        "outline point from c)")
+        None, ge=-1e12, le=1e12, doc="override of c [x, y], mm (null: area-weighted centroid)")
+    torque_scale: float | None = option(None, ge=1e-6, le=1e12,
+                                        doc="override of rho, mm (null: farthest "
+                                            "outline point from c)")
     max_iterations: int = option(500, ge=1, doc="cap on improvement steps per start")
     refine: bool = option(True, doc="continuous refinement of contacts")
-    pin_diameter: float = option(6.0, ge=0, doc="locator pin diameter, mm")
+    pin_diameter: float = option(6.0, ge=0, le=1000, doc="locator pin diameter, mm")
     pin_clearance: float | None = option(
-        None, ge=0, doc="gap a pin keeps from the other links beyond part.profile_tolerance, mm "
-                        "(null: the profile tolerance again, as the part may seat that far over)")
+        None, ge=0, le=1000,
+        doc="gap a pin keeps from the other links beyond part.profile_tolerance, mm "
+            "(null: the profile tolerance again, as the part may seat that far over)")
     check_pins: bool = option(True, doc="drop contacts whose pin would overlap the part")
     allowed_links: tuple[int, ...] | None = option(
         None, ge=1, min_items=1, doc="1-based links locators may touch (null: all)")
@@ -119,7 +124,7 @@ class SolveOptions(Options):
         None, doc="polygons [[x, y], ...] a contact must lie in (null: anywhere)")
     keepouts: tuple[SimplePolygon, ...] = option(
         (), doc="extra keep-out polygons besides the drawing's")
-    min_pin_gap: float = option(0.0, ge=0, doc="minimum gap between pins, mm")
+    min_pin_gap: float = option(0.0, ge=0, le=10_000, doc="minimum gap between pins, mm")
     tolerances: bool = option(True, doc="compute locator tolerance intervals")
     tolerance_alpha: float = option(0.5, gt=0, lt=1, doc="intervals keep Q1 >= alpha * Q1_opt")
     load: LoadSpec | None = option(None, doc="external load {force, moment, hinge_moments} "
@@ -183,10 +188,11 @@ class PlateOptions(Options):
                                   check=check_thread, doc="screws of the plate's corner holes")
     fit: str = option("H7", pattern=r"^[A-Za-z]{1,2}[0-9]{1,2}$",
                       pattern_words="an ISO 286 hole fit like H7", doc="ISO fit of the pin holes")
-    fit_play: float = option(0.01, ge=0, doc="pin displacement in its hole besides position "
-                                             "error (fit play + pin radius deviation), mm")
-    min_tolerance: float = option(0.01, ge=0, doc="warn when a hole position zone radius is "
-                                                  "below this, mm")
+    fit_play: float = option(0.01, ge=0, le=100,
+                             doc="pin displacement in its hole besides position "
+                                 "error (fit play + pin radius deviation), mm")
+    min_tolerance: float = option(0.01, ge=0, le=100,
+                                  doc="warn when a hole position zone radius is below this, mm")
     position_zone_required: float = option(
         0.05, ge=0, le=1e4, doc="diameter of the ISO 1101 position zone the shop holds on a pin "
                                "hole, mm (0: no requirement); the grasp is chosen to leave it")

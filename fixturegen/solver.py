@@ -76,11 +76,12 @@ def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions |
 
 
 def _checked(value, kind: type, name: str):
-    """``value`` when it is a ``kind`` or None; a TypeError naming it otherwise."""
+    """``value`` when it is a ``kind`` or None; a TypeError naming it otherwise
+    (a plain dict, a YAML mapping, would fail later on a missing attribute)."""
     if value is not None and not isinstance(value, kind):
-        raise TypeError(f"solve(): {name} must be a {kind.__name__} (or None), not "
-                        f"{type(value).__name__}; build one with {kind.__name__}(...)"
-                        f".with_changes(...)")
+        raise TypeError(f"solve(): {name} must be a {kind.__name__} or None, not "
+                        f"{type(value).__name__} (build them with {kind.__name__}(**{{...}}) "
+                        f"or {kind.__name__}().with_changes(...))")
     return value
 
 

@@ -20,6 +20,8 @@ from .facts import facts_fields
 from .jobs import Job, Outcome
 
 SUMMARY_SCHEMA = "fixturegen.summary/1"
+#: The status of a part an interrupted run never got to (Ctrl-C, SIGTERM).
+NOT_RUN = "not run"
 CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "seconds", "error",
                "clamp", "preload", "part", "warnings", "buildable", "hole_zone", "set_force")
 #: Fields that measure time and differ from run to run (everything else is
@@ -98,16 +100,27 @@ def row_of(job: Job, out: Outcome, suffixes: dict[str, str]) -> Row:
 
 
 
+def not_run(job: Job) -> Row:
+    """The row of a part the run was stopped before (its outputs, if any, are
+    an earlier run's)."""
+    return Row(source=job.source, status=NOT_RUN, result=None, quality=None, seconds=0.0,
+               error="the run was interrupted before this part", links=None, quality_initial=None,
+               error_kind="not_run", config_hash=job.config_hash, part=job.part)
+
+
 def _num(v: float | None) -> str:
     return "" if v is None else repr(v) if not isinstance(v, float) else f"{v:.9g}"
 
 
 def summary_json(rows: Sequence[Row], seconds: float, config: RunConfig) -> str:
+    counts = {"parts": len(rows), "ok": sum(r.status == "ok" for r in rows),
+              "attention": sum(r.attention for r in rows),
+              "failed": sum(r.status not in ("ok", NOT_RUN) for r in rows)}
+    if any(r.status == NOT_RUN for r in rows):  # an interrupted run
+        counts["not_run"] = sum(r.status == NOT_RUN for r in rows)
     doc = {"schema": SUMMARY_SCHEMA, "version": __version__,
            "config": printable(config.path.name) if config.path else None,
-           "counts": {"parts": len(rows), "ok": sum(r.status == "ok" for r in rows),
-                      "attention": sum(r.attention for r in rows),
-                      "failed": sum(r.status != "ok" for r in rows)},
+           "counts": counts,
            "seconds": round(seconds, 3), "parts": [r.to_json() for r in rows]}
     return json.dumps(doc, indent=2, ensure_ascii=False) + "\n"
 

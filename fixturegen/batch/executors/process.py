@@ -57,6 +57,8 @@ def _worker_main(conn, work: Work, memory_mb: int | None = None) -> None:
 
 
 _LAST_SCRATCH_ROOT: str | None = None
+#: What a worker sends when it takes a part: the part's timeout counts from then.
+STARTED = "started"
 
 
 def _serve(conn, work: Work) -> None:
@@ -71,6 +73,10 @@ def _serve(conn, work: Work) -> None:
             return
         if job.scratch:
             _LAST_SCRATCH_ROOT = str(Path(job.scratch).parent)
+        try:  # the part's time starts now (not while a fresh worker warmed up)
+            conn.send(STARTED)
+        except (BrokenPipeError, EOFError, OSError):
+            return
         t0 = time.perf_counter()
         try:
             outcome = work(job)
@@ -84,10 +90,60 @@ def _serve(conn, work: Work) -> None:
             conn.send(dataclasses.replace(outcome, result=None, trace=repr(exc)))
 
 
+#: Prefix of the folders this package's processes keep temporary files in
+#: (multiprocessing's listener socket); the pid of the owner follows it.
+TEMP_PREFIX = "fixturegen-mp-"
+
+
+def sweep_dead_temp_dirs(prefix: str, root: str | None = None) -> None:
+    """Remove ``{prefix}{pid}-*`` folders whose process is gone (killed with -9,
+    it could not remove its own); a live process's folder is left alone."""
+    import shutil
+    import tempfile
+
+    base = Path(root or tempfile.gettempdir())
+    for entry in base.glob(f"{prefix}*-*"):
+        pid = entry.name[len(prefix):].split("-", 1)[0]
+        if not pid.isdigit() or not entry.is_dir() or entry.is_symlink():
+            continue
+        try:
+            if entry.stat().st_uid != os.getuid():
+                continue
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            shutil.rmtree(entry, ignore_errors=True)
+        except OSError:  # alive (another user's) or not ours to judge
+            continue
+
+
+def _own_temp_dir() -> None:
+    """Give multiprocessing a temporary folder named for this process before it
+    makes its own ``$TMPDIR/pymp-*`` (the forkserver's socket lives there): a
+    run killed with -9 leaves a folder the next run recognises as dead and
+    removes. multiprocessing keeps the choice in the process's config, where
+    ``util.get_temp_dir`` looks first."""
+    import shutil
+    import tempfile
+    from multiprocessing import process, util
+
+    config = process.current_process()._config  # type: ignore[attr-defined]
+    if config.get("tempdir"):
+        return
+    sweep_dead_temp_dirs(TEMP_PREFIX)
+    path = tempfile.mkdtemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-")
+    if len(path) > 80:  # a socket path in it would pass the 108 bytes AF_UNIX allows
+        os.rmdir(path)
+        return
+    config["tempdir"] = path
+    util.Finalize(None, shutil.rmtree, args=(path,), kwargs={"ignore_errors": True},
+                  exitpriority=-100)
+
+
 def _mp_context():
     import multiprocessing as mp
 
     methods = mp.get_all_start_methods()
+    _own_temp_dir()
     if "forkserver" in methods:
         ctx = mp.get_context("forkserver")
         # Workers fork from a server that has the heavy modules imported already,
@@ -131,6 +187,7 @@ class _Worker:
         child.close()
         self.job: Job | None = None
         self.started = 0.0
+        self.acked = False  # the worker said it took its part (STARTED)
 
     def stop(self, kill: bool = False) -> None:
         if kill:
@@ -145,6 +202,17 @@ class _Worker:
             self.proc.kill()
             self.proc.join()
         self.conn.close()
+
+
+#: Seconds a fresh worker may take to start up (imports) before its first part
+#: is charged: its part's timeout counts from when the worker takes it.
+WARM_UP_SECONDS = 60.0
+
+
+def _limit(w: _Worker, timeout: float) -> float:
+    """A part's time limit, counted from ``w.started``: until its worker says it
+    took the part, the worker may still be starting up."""
+    return timeout if w.acked else max(timeout, WARM_UP_SECONDS)
 
 
 def _crash_message(exitcode: int | None) -> str:
@@ -167,7 +235,10 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
         return
     ctx = _mp_context()
     memory_mb = resources.memory_per_worker()
-    n = max(1, min(resources.workers or cores(), len(pending)))
+    n = resources.workers or cores()
+    if not any(j.is_sheet for j in pending):  # a sheet becomes a job per part
+        n = min(n, len(pending))
+    n = max(1, n)
     with _one_blas_thread():  # the forkserver (and so every worker) inherits it
         pool = [_Worker(ctx, work, memory_mb) for _ in range(n)]
     dead_at_start = 0
@@ -195,6 +266,7 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
                         continue
                     pending.popleft()
                     w.job, w.started = dataclasses.replace(job, data=None), time.perf_counter()
+                    w.acked = False
             busy = [w for w in pool if w.job is not None]
             if not busy:
                 if pending:  # every worker was replaced this round: hand out again
@@ -202,7 +274,8 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
                 break
             wait_for = None
             if timeout is not None:
-                wait_for = max(0.0, min(w.started + timeout for w in busy) - time.perf_counter())
+                wait_for = max(0.0, min(w.started + _limit(w, timeout) for w in busy)
+                               - time.perf_counter())
             ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy],
                              timeout=wait_for))
             for i, w in enumerate(pool):
@@ -215,9 +288,12 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
                         outcome = w.conn.recv()
                     except (EOFError, OSError):
                         outcome = None
+                if isinstance(outcome, str) and outcome == STARTED:
+                    w.started, w.acked = time.perf_counter(), True
+                    continue
                 if outcome is not None:
                     w.job = None
-                    done(outcome)
+                    pending.extendleft(reversed(done(outcome) or ()))
                     continue
                 if w.conn in ready or w.proc.sentinel in ready:
                     w.proc.join(timeout=5)
@@ -225,7 +301,7 @@ def run_process(jobs: Sequence[Job], work: Work, timeout: float | None, done: Do
                     w.stop(kill=True)
                     pool[i] = _Worker(ctx, work, memory_mb)
                     done(failed(job, "crash", message, elapsed))
-                elif timeout is not None and elapsed >= timeout:
+                elif timeout is not None and elapsed >= _limit(w, timeout):
                     w.stop(kill=True)
                     pool[i] = _Worker(ctx, work, memory_mb)
                     done(failed(job, "timeout", f"timed out after {timeout:g} s "
