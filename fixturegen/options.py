@@ -112,9 +112,9 @@ class SolveOptions(Options):
                                             "outline point from c)")
     max_iterations: int = option(500, ge=1, doc="cap on improvement steps per start")
     refine: bool = option(True, doc="continuous refinement of contacts")
-    pin_diameter: float = option(6.0, ge=0, le=1000, doc="locator pin diameter, mm")
+    pin_diameter: float = option(6.0, ge=0, le=1e6, doc="locator pin diameter, mm")
     pin_clearance: float | None = option(
-        None, ge=0, le=1000,
+        None, ge=0, le=1e6,
         doc="gap a pin keeps from the other links beyond part.profile_tolerance, mm "
             "(null: the profile tolerance again, as the part may seat that far over)")
     check_pins: bool = option(True, doc="drop contacts whose pin would overlap the part")
@@ -140,7 +140,7 @@ class PartSpec(Options):
 
     thickness: float = option(3.0, gt=0, le=1000, doc="part thickness, mm (dowel pin length)")
     profile_tolerance: float = option(
-        0.1, ge=0, le=1e4, doc="how far the real outline may lie from the drawn one, mm "
+        0.1, ge=0, le=1e6, doc="how far the real outline may lie from the drawn one, mm "
                               "(0.1: laser or waterjet cut)")
 
 
@@ -171,10 +171,10 @@ class PlateOptions(Options):
     safety: float = option(2.0, ge=1, le=100, doc="factor on the clamp force")
     seating_force: float = option(10.0, gt=0, le=1e6,
                                   doc="least clamp set force (seats the part on the pins), N")
-    min_web: float = option(2.0, ge=0, le=1e4,
+    min_web: float = option(2.0, ge=0, le=1e6,
                             doc="least plate material between two holes, and between a pin "
                                 "hole and the clamp's holes, mm")
-    margin: float = option(20.0, ge=0, le=1000,
+    margin: float = option(20.0, ge=0, le=1e6,
                            doc="plate material round the part, pins and clamp, mm")
     rotation: str = option("0", choices=("0", "auto"), spellings={0: "0"},
                            doc="0 (plate axes = drawing axes) or auto (the smallest plate)")
@@ -194,12 +194,12 @@ class PlateOptions(Options):
     min_tolerance: float = option(0.01, ge=0, le=100,
                                   doc="warn when a hole position zone radius is below this, mm")
     position_zone_required: float = option(
-        0.05, ge=0, le=1e4, doc="diameter of the ISO 1101 position zone the shop holds on a pin "
+        0.05, ge=0, le=1e6, doc="diameter of the ISO 1101 position zone the shop holds on a pin "
                                "hole, mm (0: no requirement); the grasp is chosen to leave it")
-    pad_room: float = option(1.0, ge=0, le=1e4, doc="least gap between the clamp's pad and any "
+    pad_room: float = option(1.0, ge=0, le=1e6, doc="least gap between the clamp's pad and any "
                                                     "pin, mm")
     tradeoff_zones: tuple[float, ...] = option(
-        (0.0, 0.02, 0.05, 0.1, 0.2), ge=0, le=1e4, min_items=1,
+        (0.0, 0.02, 0.05, 0.1, 0.2), ge=0, le=1e6, min_items=1,
         doc="zone diameters (mm) of the Q1 price table (the required zone is added)")
     pin: str | None = option(None, doc="dowel pin designation (null: ISO 8734 - d x L - A - St, "
                                        "L from the plate, the engagement and the part)")

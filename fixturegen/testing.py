@@ -106,6 +106,27 @@ def random_chain(n: int, rng: np.random.Generator, scale: float = 100.0) -> Part
             step = size * rng.uniform(0.9, 1.3)
             heading += rng.uniform(-0.8, 0.8)
             hinge = centre + 0.5 * step * np.array([math.cos(heading), math.sin(heading)])
-            hinges.append(Hinge(hinge, (i, i + 1)))
+            hinges.append(hinge)
             centre = centre + step * np.array([math.cos(heading), math.sin(heading)])
-    return Part(tuple(links), tuple(hinges), name=f"random{n}")
+    return Part(tuple(links), tuple(Hinge(_on_links(h, links[i], links[i + 1]), (i, i + 1))
+                                    for i, h in enumerate(hinges)), name=f"random{n}")
+
+
+def _on_links(point: np.ndarray, a: Link, b: Link) -> np.ndarray:
+    """``point`` if it lies on one of the two links (as a pin must), else a
+    point of their overlap (or of the first link's outline nearest the second):
+    a random link's outline can leave a gap of angles where the hinge
+    direction points."""
+    from shapely import Point
+    from shapely.ops import nearest_points
+
+    pa, pb = a.polygon, b.polygon
+    pin = Point(point)
+    if pa.covers(pin) or pb.covers(pin):
+        return point
+    overlap = pa.intersection(pb)
+    if not overlap.is_empty and overlap.area > 0:
+        q = overlap.representative_point()
+    else:
+        q = nearest_points(pa, pb)[0]
+    return np.array([q.x, q.y])

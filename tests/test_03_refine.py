@@ -173,7 +173,7 @@ def test_swaps_after_the_refinement_only_ever_raise_q1(monkeypatch):
     import fixturegen.refine as refine_module
     from fixturegen.candidates import Candidates
 
-    part = random_chain(4, np.random.default_rng(3), scale=200.0)
+    part = random_chain(4, np.random.default_rng(8), scale=200.0)
     seen: list[tuple[float, tuple[Candidates, float] | None]] = []
     original = refine_module._relocate
 
