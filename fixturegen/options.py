@@ -18,7 +18,8 @@ from .declare import Options, SimplePolygon, option
 __all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PlateOptions"]
 
 STRATEGIES = ("default", "paper")
-UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um")
+UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um",
+         "mil", "uin", "dm", "km", "nm", "yd", "mi", "us_ft", "us_in", "us_yd", "us_mi")
 CLAMP_PATTERN = r"^(auto|none|L[1-9][0-9]*)$"
 
 
@@ -43,6 +44,15 @@ class ImportSettings(Options):
     parts: str = option("one", choices=("one", "each"),
                         doc="one (the drawing is one part) or each (every group of "
                             "hinge-joined links is a part of its own)")
+    borders: str = option("auto", choices=("auto", "none"),
+                          doc="auto (a rectangle round nearly every outline, holding parts "
+                              "and without round holes, is a sheet border and left out) or "
+                              "none (every outline may be a part)")
+    min_part_area: float = option(1.0, ge=0,
+                                  doc="with parts: each, outlines of less material area "
+                                      "are left out (specks, text glyphs), mm2")
+    text_rule: bool = option(True, doc="with parts: each, rows of small outlines of "
+                                       "one height (vector text, logos) are not parts")
     hole_tol: float = option(0.05, gt=0, doc="largest distance between pin-hole centres "
                                              "that make a hinge, mm")
     flatten_rel: float = option(1e-5, gt=0, lt=0.1,

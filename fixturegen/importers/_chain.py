@@ -1,8 +1,10 @@
 """Hinges between links, and the serial chain they must form.
 
 Link 1 is a chain end: the end link with the larger material area; on a tie
-(within 1e-9 relative) the one whose centroid is further left, then lower.
-``base_link`` names it instead.
+(within 1e-9 relative) the end from which the chain's shape reads larger
+(areas, outline lengths, centroid-to-hinge distances in turn: the same in a
+mirrored drawing); only for a chain that looks the same from both ends the
+one whose centroid is further left, then lower. ``base_link`` names it instead.
 """
 
 from __future__ import annotations
@@ -74,16 +76,21 @@ def hinges_from_marks(points: np.ndarray, links: list[LinkInfo], source: str,
     return out
 
 
-def hinges_from_holes(holes: list[tuple[int, np.ndarray]], links: list[LinkInfo],
+def hinges_from_holes(holes: list[tuple[int, np.ndarray, float]], links: list[LinkInfo],
                       tol: float, source: str, problems: list[str] | None = None
                       ) -> list[tuple[np.ndarray, tuple[int, int]]]:
-    """A hinge wherever round pin holes of two links share a centre (within
-    ``tol``); one hole loop shared by two overlapping links counts for both."""
+    """A hinge wherever round pin holes ``(link, centre, radius)`` of two links
+    share a centre and a radius (both within ``tol``), so that one pin fits
+    both: concentric holes of other sizes (a washer's bore inside a plate's
+    round cut-out) are no hinge. One hole loop shared by two overlapping
+    links counts for both."""
     if not holes:
         return []
-    owners = np.array([o for o, _ in holes])
-    centres = np.array([c for _, c in holes])
-    k, label = cluster_points(centres, tol)
+    owners = np.array([o for o, _, _ in holes])
+    centres = np.array([c for _, c, _ in holes])
+    radii = np.array([r for _, _, r in holes], float)
+    # a cluster is one centre and one radius: (x, y, r) within tol of each other
+    k, label = cluster_points(np.column_stack([centres, radii]), tol)
     found = []
     for c in range(k):
         sel = label == c
@@ -163,7 +170,18 @@ def chain_order(links: list[LinkInfo], hinges, base: str | None, source: str
     else:
         top = max(links[i].area for i in ends)
         best = [i for i in ends if links[i].area >= top * (1 - 1e-9)]
+        if len(best) > 1:  # equal areas: the chain's shape seen from each end decides
+            sig = {i: _signature(links, hinges, _walk(adj, i, n)) for i in best}
+            most = max(sig.values())
+            best = [i for i in best if sig[i] == most]
+        # left, then lower: only when both ends see the same chain (a symmetric
+        # drawing, where either end gives the same fixture, mirrored)
         first = min(best, key=lambda i: tuple(np.round(links[i].centroid, 6)))
+    return _walk(adj, first, n)
+
+
+def _walk(adj, first: int, n: int) -> tuple[list[int], list[int]]:
+    """Link indices from chain end ``first``, and the hinge after each link."""
     order, via = [first], []
     while len(order) < n:
         nxt = [(v, h) for v, h in adj[order[-1]] if v not in order]
@@ -171,6 +189,23 @@ def chain_order(links: list[LinkInfo], hinges, base: str | None, source: str
         order.append(v)
         via.append(h)
     return order, via
+
+
+def _signature(links, hinges, walk) -> tuple[float, ...]:
+    """What the chain looks like from one end, in numbers that a rotation,
+    a translation or a mirror image leaves alone: per link in turn its area,
+    outline length and the distances from its centroid to its hinges, each
+    rounded to 7 significant digits of the drawing's scale. So link 1 of a
+    mirrored drawing is the mirror image of link 1 of the original."""
+    order, via = walk
+    size = max(float(np.sqrt(max(lk.area for lk in links))), 1e-300)
+    out: list[float] = []
+    for k, i in enumerate(order):
+        lk = links[i]
+        out += [lk.area / size ** 2, lk.shell.length / size]
+        for h in via[max(k - 1, 0):k + 1]:
+            out.append(float(np.hypot(*(np.asarray(hinges[h][0]) - lk.centroid))) / size)
+    return tuple(round(v, 6) for v in out)
 
 
 def groups_of(n: int, hinges) -> list[list[int]]:

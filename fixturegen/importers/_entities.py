@@ -97,6 +97,8 @@ ANNOTATION = frozenset({
 })
 #: Layers that CAD programs never plot (dimension definition points).
 NEVER_PLOTTED = frozenset({"DEFPOINTS"})
+#: Why a keep-out entity is left out: said as a warning, never silently.
+HIDDEN_KEEPOUT = "keep-out on a frozen or switched-off layer"
 _MAX_ITEMS = 2000  # per reason: what ``check -v`` can list, counts stay exact
 
 
@@ -326,6 +328,7 @@ class Reader:
         self.min_len = min_len
         self.out = Collected()
         self.entities = 0  # read so far, blocks expanded (limits.MAX_ENTITIES)
+        self.clipped: list[str] = []  # INSERTs with an XCLIP boundary, read whole
         self.handlers: dict[str, Callable] = {
             "LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
             "ELLIPSE": self._ellipse, "SPLINE": self._spline,
@@ -370,6 +373,8 @@ class Reader:
         if layer.upper() in NEVER_PLOTTED:
             return f"on layer {layer.upper()} (never plotted)"
         if self.table.hidden(layer):
+            if self.roles.of(layer) == "keepout":
+                return HIDDEN_KEEPOUT
             return "on a frozen or switched-off layer"
         if self.table.dashed(linetype):
             return f"linetype {linetype.upper()} (construction line, not continuous)"
@@ -386,7 +391,8 @@ class Reader:
 
     # -- traversal ---------------------------------------------------------
     def read(self, entities, parent_layer: str | None = None, path: str = "",
-             depth: int = 0, parent_ltype: str = "") -> Collected:
+             depth: int = 0, parent_ltype: str = "", outer=None) -> Collected:
+        """Read ``entities``; INSERTs among them still need ``outer`` applied."""
         for e in entities:
             self._count(1)
             kind = e.dxftype()
@@ -397,12 +403,15 @@ class Reader:
             try:
                 linetype = self._linetype(e, layer, parent_ltype)
                 role = self.roles.of(layer)
-                why = self._noise(e, kind, layer, linetype if role != "hinge" else "")
+                # a hinge mark or a keep-out counts whatever its linetype: a
+                # keep-out drawn dashed is still a safety constraint
+                why = self._noise(e, kind, layer,
+                                  linetype if role not in ("hinge", "keepout") else "")
                 if why is not None:
                     self.ignore(why, e, layer, path)
                     continue
                 if kind == "INSERT":
-                    self._insert(e, layer, path, depth, linetype)
+                    self._insert(e, layer, path, depth, linetype, outer)
                     continue
                 handler = self.handlers.get(kind)
                 if handler is None:
@@ -434,13 +443,22 @@ class Reader:
                                          f"({type(exc).__name__}: {exc})")
         return self.out
 
-    def _insert(self, e, layer: str, path: str, depth: int, linetype: str = "") -> None:
+    def _insert(self, e, layer: str, path: str, depth: int, linetype: str = "",
+                outer=None) -> None:
+        """Expand an INSERT (or MINSERT array). ``outer`` is the transform of
+        the block this INSERT sits in, still to be applied: nested INSERTs are
+        never transformed as INSERTs (one inside a non-uniformly scaled block
+        cannot be represented as an INSERT, and ezdxf approximates it); their
+        entities get the exact composite instead (see :func:`expand_block`)."""
         handle = e.dxf.get("handle") or "?"
         attribs = len(getattr(e, "attribs", ()) or ())
         if attribs:
             self.ignore("ATTRIB (annotation)", e, layer, path, attribs)
         if self.roles.of(layer) == "hinge":
-            at = _xy(e.ocs().to_wcs(e.dxf.insert)) * self.s
+            at = e.ocs().to_wcs(e.dxf.insert)
+            if outer is not None:
+                at = outer.transform(at)
+            at = _xy(at) * self.s
             _real(at)
             self.out.marks.append((at, self._origin(e, layer, path)))
         if depth >= _MAX_DEPTH:
@@ -458,9 +476,12 @@ class Reader:
         blk = e.block()
         self._count(copies * (len(blk) if blk is not None else 0), check_only=True,
                     where=f"INSERT #{handle} of block {block!r} ({copies:,} copies)")
+        if _clipped(e):
+            self.clipped.append(f"INSERT #{here} of block {block!r} on layer {layer}")
         for ref in e.multi_insert():  # MINSERT arrays; a plain INSERT yields itself
-            children = list(ref.virtual_entities(skipped_entity_callback=skipped))
-            self.read(children, layer, here, depth + 1, linetype)
+            m = ref.matrix44() if outer is None else ref.matrix44() * outer
+            children = list(expand_block(ref, m, skipped))
+            self.read(children, layer, here, depth + 1, linetype, outer=m)
 
     def _count(self, n: int, check_only: bool = False, where: str = "") -> None:
         """Refuse a drawing past limits.MAX_ENTITIES, blocks expanded: checked
@@ -490,10 +511,16 @@ class Reader:
         c = _xy(e.ocs().to_wcs(e.dxf.center)) * self.s
         r = float(e.dxf.radius) * self.s
         _real(c, r, (e.dxf.start_angle, e.dxf.end_angle))
-        sweep = math.radians((e.dxf.end_angle - e.dxf.start_angle) % 360.0)
-        if r <= self.min_len or sweep * r <= self.min_len:
+        a0, a1 = float(e.dxf.start_angle), float(e.dxf.end_angle)
+        sweep = math.radians((a1 - a0) % 360.0)
+        full = sweep == 0.0 and a0 != a1  # 0 -> 360, 90 -> 450: a whole circle
+        if r <= self.min_len or not full and sweep * r <= self.min_len:
             return
         p0 = _xy(e.start_point) * self.s - c
+        if full:
+            self._loop(layer, [Arc(c, r, math.atan2(p0[1], p0[0]), _TAU * sign)],
+                       self._origin(e, layer, path))
+            return
         self._open(layer, [Arc(c, r, math.atan2(p0[1], p0[0]), sweep * sign)],
                    self._origin(e, layer, path))
 
@@ -577,6 +604,10 @@ class Reader:
             self._skip("POLYLINE mesh or polyface")
 
     def _poly(self, layer, path, e, pts, bulges, closed, sign):
+        if closed and len(pts) == 2 and not np.any(bulges):
+            # there and back along one line: no area, only one reading (Inkscape
+            # flags the straight pieces of an outline closed): an open segment
+            closed = False
         if not closed and len(pts) > 2 and np.hypot(*(pts[-1] - pts[0])) <= self.min_len:
             closed = True  # ends on its start: closed in all but the flag
         pieces = _bulge_pieces(pts, bulges, closed, sign, self.min_len)
@@ -585,6 +616,91 @@ class Reader:
             self._loop(layer, pieces, oid)
         else:
             self._open(layer, pieces, oid)
+
+
+def _clipped(insert) -> bool:
+    """True for an INSERT with an active XCLIP boundary."""
+    try:
+        from ezdxf.xclip import XClip
+
+        return bool(XClip(insert).has_clipping_path)
+    except Exception:  # noqa: BLE001 - a damaged filter: read as unclipped
+        return False
+
+
+def _similarity(m) -> bool:
+    """True when ``m`` maps the XY plane by a similarity (rotation, mirror,
+    uniform scale): circles stay circles. ezdxf compares only the lengths of
+    the mapped axes, so it takes a shear (a rotated block inside a
+    non-uniformly scaled one) for uniform and keeps its circles round."""
+    x, y = m.transform_direction((1, 0, 0)), m.transform_direction((0, 1, 0))
+    lx, ly = x.magnitude, y.magnitude
+    return bool(abs(lx - ly) <= 1e-9 * max(lx, ly)
+                and abs(x.dot(y)) <= 1e-9 * max(lx * ly, 1e-300))
+
+
+def _has_arcs(ent) -> bool:
+    try:
+        if ent.dxftype() == "LWPOLYLINE":
+            return any(abs(b) > 1e-12 for *_, b in ent.get_points("xyb"))
+        return any(abs(v.dxf.get("bulge", 0.0) or 0.0) > 1e-12 for v in ent.vertices)
+    except Exception:  # noqa: BLE001 - unreadable vertices: let transform decide
+        return False
+
+
+def expand_block(ref, m, skipped) -> Iterable:
+    """The entities of the block of INSERT ``ref`` in world coordinates under
+    the composite transform ``m`` (the INSERT's own and every enclosing one),
+    as ezdxf's ``virtual_entities`` makes them, except that nested INSERTs are
+    yielded untransformed (the caller applies ``m`` to them in turn)."""
+    from ezdxf.entities import Ellipse
+    from ezdxf.entities.copy import CopyNotSupported
+    from ezdxf.math import NonUniformScalingError
+
+    similar = _similarity(m)
+
+    def transform(entities):
+        for ent in entities:
+            kind = ent.dxftype()
+            if kind == "INSERT":
+                yield ent
+                continue
+            if not similar and kind in ("ARC", "CIRCLE") and abs(ent.dxf.radius) > 1e-12:
+                yield Ellipse.from_arc(ent).transform(m)  # ezdxf keeps a sheared circle
+                continue
+            if not similar and kind in ("LWPOLYLINE", "POLYLINE") and _has_arcs(ent):
+                yield from transform(ent.virtual_entities())
+                continue
+            try:
+                ent.transform(m)
+            except NotImplementedError:
+                skipped(ent, "non transformable")
+            except NonUniformScalingError:
+                kind = ent.dxftype()
+                if kind in ("ARC", "CIRCLE") and abs(ent.dxf.radius) > 1e-12:
+                    yield Ellipse.from_arc(ent).transform(m)
+                elif kind in ("LWPOLYLINE", "POLYLINE"):  # has arcs
+                    yield from transform(ent.virtual_entities())
+                else:
+                    skipped(ent, "unsupported non-uniform scaling")
+            else:
+                yield ent
+
+    block = ref.block()
+    if block is None:
+        raise ValueError(f"block {ref.dxf.get('name', '?')!r} is not defined")
+    copies = []
+    for ent in block:
+        if ent.dxftype() == "ATTDEF":
+            continue
+        try:
+            copies.append(ent.copy())
+        except CopyNotSupported:
+            if hasattr(ent, "virtual_entities"):
+                copies.extend(ent.virtual_entities())
+            else:
+                skipped(ent, "non copyable")
+    return transform(copies)
 
 
 def _scale_matrix(s: float):

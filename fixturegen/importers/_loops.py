@@ -264,6 +264,49 @@ def merge_collinear(items: list[tuple[DrawnPiece, int]], tol: float
     return out, len(drop)
 
 
+def split_at_tees(items: list[tuple[DrawnPiece, int]], tol: float
+                  ) -> list[tuple[DrawnPiece, int]]:
+    """Split straight pieces where a loose end of another piece meets them
+    (within ``tol``) away from their own ends: a T-junction, as where a common
+    cut line of two nested parts ends on the middle of an edge. Without the
+    split that end would dangle and the two parts read as one open outline."""
+    pts = piece_ends([p for p, _ in items])
+    if len(pts) < 4:
+        return items
+    near = cKDTree(pts).query_ball_point(pts, tol, return_length=True)
+    loose = np.nonzero(near == 1)[0]  # ends no other end meets
+    seg = [i for i, (p, _) in enumerate(items) if isinstance(p, Segment)]
+    if len(loose) == 0 or not seg:
+        return items
+    lines = shapely.linestrings([[items[i][0].start, items[i][0].end] for i in seg])
+    hit_pt, hit_seg = shapely.STRtree(lines).query(shapely.points(pts[loose]),
+                                                   predicate="dwithin", distance=tol)
+    cuts: dict[int, list[np.ndarray]] = {}
+    for k, j in zip(hit_pt.tolist(), hit_seg.tolist(), strict=True):
+        end, i = int(loose[k]), seg[j]
+        if end // 2 == i:
+            continue  # its own end
+        p, q = np.asarray(items[i][0].start, float), np.asarray(items[i][0].end, float)
+        d = q - p
+        length = float(np.hypot(*d))
+        t = float(np.dot(pts[end] - p, d)) / max(length, 1e-300)
+        if tol < t < length - tol:
+            cuts.setdefault(i, []).append(p + d * (t / length))
+    if not cuts:
+        return items
+    out = []
+    for i, (piece, oid) in enumerate(items):
+        if i not in cuts:
+            out.append((piece, oid))
+            continue
+        p = np.asarray(piece.start, float)
+        q = np.asarray(piece.end, float)
+        at = sorted(cuts[i], key=lambda c: float(np.hypot(*(c - p))))
+        for a, b in zip([p, *at], [*at, q], strict=True):
+            out.append((Segment(a, b), oid))
+    return out
+
+
 def piece_ends(pieces) -> np.ndarray:
     """(2N, 2): start and end of each piece, in turn."""
     if not pieces:
@@ -278,6 +321,7 @@ def chain(layer: str, items: list[tuple[DrawnPiece, int]], join_tol: float
     if not items:
         return [], [], 0, None
     items, merged = merge_collinear(items, join_tol)
+    items = split_at_tees(items, join_tol)
     pieces = [p for p, _ in items]
     oids = np.array([o for _, o in items])
     pts = piece_ends(pieces)
@@ -440,19 +484,27 @@ def end_xy(p: DrawnPiece, end: bool) -> np.ndarray:
 
 
 def _polygonize(layer, pieces, a, b, node_xy, oids, join_tol) -> list[RawLoop]:
-    """Branching linework: shapely finds the faces; the boundary of their union
-    is the outline, rebuilt from the pieces that lie on it."""
+    """Branching linework: shapely finds the faces, rebuilt from the pieces
+    that lie on them. Where lines meet only at their ends, each face is an
+    outline of its own: a line that divides an outline is a cut, and two parts
+    cut with one common line (as nesting software draws them) are two parts,
+    not one of twice the area. Where lines cross, the union of the faces is
+    one outline."""
     lines = []
     tol = ring_tol_len(pieces)
     for p, x, y in zip(pieces, a, b, strict=True):
         f = np.array(p.flatten(tol))
         f[0], f[-1] = node_xy[x], node_xy[y]
         lines.append(LineString(f))
-    faces = shapely.get_parts(shapely.polygonize(
-        shapely.get_parts(shapely.unary_union(lines))))
+    noded = shapely.get_parts(shapely.unary_union(lines))
+    faces = shapely.get_parts(shapely.polygonize(noded))
     if len(faces) == 0:
         return []
-    merged = shapely.get_parts(shapely.union_all(faces))
+    # lines that meet only at their ends divide the area into parts (a common
+    # cut); lines that cross each other (artwork, a construction line across
+    # an outline) are read as one outline: the boundary of the faces' union
+    crossing = len(noded) > len(lines)
+    merged = shapely.get_parts(shapely.union_all(faces)) if crossing else faces
     mids = shapely.points(np.array([p.evaluate(np.array([p.length / 2]))[0][0]
                                     for p in pieces]))
     out = []
@@ -475,98 +527,3 @@ def _polygonize(layer, pieces, a, b, node_xy, oids, join_tol) -> list[RawLoop]:
 def closed_loops(layer: str, items: list[tuple[Loop, int]]) -> list[RawLoop]:
     return [RawLoop(layer, lp, _ring_of(list(lp.pieces)), frozenset([o]))
             for lp, o in items]
-
-
-@dataclass(frozen=True)
-class Outline:
-    """An outer loop with its holes (indices into the layer's loop list)."""
-
-    layer: str
-    outer: int
-    holes: tuple[int, ...]
-
-
-def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float
-         ) -> tuple[list[Outline], list[int], list[int]]:
-    """Outer loops and their holes among the loops of one layer, the indices
-    of duplicate loops dropped, and of sheet borders left out.
-
-    A loop is a hole of every outer loop that contains it, unless it also lies
-    inside one of that outer loop's holes (then it is an island: a new outer
-    loop). Larger loops are classified first, so containers are always known.
-
-    A sheet border (a frame drawn around the parts on their layer) would make
-    every part a hole: an outer loop one of whose holes holds islands covering
-    less than half of it (a part with its own holes, not a part nested in a
-    cut-out) is a border; it is left out and the rest classified again.
-    """
-    n = len(loops)
-    if n == 0:
-        return [], [], []
-    dropped = set(_duplicates(polys, join_tol))
-    tree = shapely.STRtree(polys)
-    inner, outer_ = tree.query(polys, predicate="within")  # polys[inner] within polys[outer]
-    pairs = set(zip(inner.tolist(), outer_.tolist(), strict=True))
-    containers: dict[int, list[int]] = {}
-    for i, j in pairs:
-        if i != j and i not in dropped and j not in dropped and (j, i) not in pairs:
-            containers.setdefault(i, []).append(j)
-    area = shapely.area(polys)
-    frames: set[int] = set()
-    for _ in range(4):
-        order = sorted((i for i in range(n) if i not in dropped and i not in frames),
-                       key=lambda i: -area[i])
-        is_outer: dict[int, bool] = {}
-        holes: dict[int, list[int]] = {}
-        for i in order:
-            cs = [c for c in containers.get(i, []) if c not in frames]
-            parents = [c for c in cs if is_outer.get(c)
-                       and not any(h in cs for h in holes.get(c, []))]
-            is_outer[i] = not parents
-            for c in parents:
-                holes.setdefault(c, []).append(i)
-        islands: dict[int, float] = {}
-        for i in order:
-            if is_outer[i]:
-                for c in containers.get(i, []):
-                    if c not in frames and not is_outer.get(c, True):
-                        islands[c] = islands.get(c, 0.0) + float(area[i])
-        new = {i for i in order if is_outer[i] and any(
-            0 < islands.get(h, 0.0) < 0.5 * area[h] for h in holes.get(i, []))}
-        if not new:
-            break
-        frames |= new
-    outlines = [Outline(loops[i].layer, i, tuple(sorted(holes.get(i, []))))
-                for i in order if is_outer[i]]
-    return outlines, sorted(dropped), sorted(frames)
-
-
-def _duplicates(polys: np.ndarray, tol: float) -> list[int]:
-    """Loops drawn twice (a copied entity, a CIRCLE over an equal ELLIPSE):
-    same bounds within ``tol`` and almost no symmetric difference."""
-    bounds = shapely.bounds(polys)
-    out: set[int] = set()
-    for i, j in sorted(map(tuple, cKDTree(bounds).query_pairs(tol, p=np.inf,
-                                                              output_type="ndarray"))):
-        if i in out or j in out:
-            continue
-        small = min(polys[i].area, polys[j].area)
-        if shapely.area(shapely.symmetric_difference(polys[i], polys[j])) <= 1e-3 * small:
-            out.add(max(i, j))
-    return sorted(out)
-
-
-def circle_of(raw: RawLoop) -> tuple[np.ndarray, float] | None:
-    """Centre and radius of a round loop (a CIRCLE, or a closed loop whose
-    vertices are all within 2 % of one radius), else None."""
-    pieces = raw.loop.pieces
-    if len(pieces) == 1 and isinstance(pieces[0], Arc) and abs(pieces[0].sweep) > 6.28:
-        return np.array(pieces[0].center), pieces[0].radius
-    ring = raw.ring
-    if len(ring) < 8:
-        return None
-    c = np.array(Polygon(ring).centroid.coords[0])
-    r = np.hypot(*(ring - c).T)
-    if r.mean() <= 0 or (r.max() - r.min()) > 0.02 * r.mean():
-        return None
-    return c, float(r.mean())

@@ -34,7 +34,19 @@ UNIT_CODES: dict[str, int] = {
     "ft": ezdxf.units.FT, "foot": 2, "feet": 2,
     "um": 13, "µm": 13, "micron": 13, "microns": 13,
     "dm": ezdxf.units.DM, "yd": ezdxf.units.YD, "yard": 10, "km": ezdxf.units.KM,
-    "nm": 12,
+    "nm": 12, "mi": 3, "mile": 3, "dam": 15, "hm": 16,
+    "uin": 8, "µin": 8, "microinch": 8, "mil": 9, "thou": 9,
+    "us_ft": 21, "us_in": 22, "us_yd": 23, "us_mi": 24,
+}
+
+#: $INSUNITS codes whose factor ezdxf lacks (or carries with an error of 3e-10,
+#: yards and miles), by their definitions (mm per unit): microinch, mil (a
+#: thousandth of an inch), the US survey units (1 survey foot = 1200/3937 m).
+_EXTRA_FACTORS: dict[int, tuple[str, float]] = {
+    3: ("mi", 1_609_344.0), 10: ("yd", 914.4),
+    8: ("uin", 25.4e-6), 9: ("mil", 0.0254),
+    21: ("us_ft", 1_200_000 / 3937), 22: ("us_in", 100_000 / 3937),
+    23: ("us_yd", 3_600_000 / 3937), 24: ("us_mi", 6_336_000_000 / 3937),
 }
 
 
@@ -165,13 +177,16 @@ def drawing_units(doc: Drawing, data: bytes, override: str | None, name: str) ->
     if code:
         try:
             return Units(_symbol(code), _factor(code))
-        except Exception:  # noqa: BLE001 - codes ezdxf cannot convert (8, 9, 21+)
-            return Units("mm", 1.0, f"drawing units $INSUNITS={code} not convertible: "
-                         "read as millimetres")
+        except Exception:  # noqa: BLE001 - a code no one knows a factor for
+            raise ImportFailure(f"drawing units $INSUNITS={code} are unknown: set units: "
+                                "(e.g. units: mm) to say what a drawing unit is",
+                                source=name) from None
     return Units("mm", 1.0, "drawing has no units ($INSUNITS unset): read as millimetres")
 
 
 def _symbol(code: int) -> str:
+    if code in _EXTRA_FACTORS:
+        return _EXTRA_FACTORS[code][0]
     return (ezdxf.units.decode(code) or "mm").replace("µ", "u")
 
 
@@ -179,5 +194,7 @@ def _factor(code: int) -> float:
     # conversion_factor carries float noise (25.400000000101603); round it off.
     # ezdxf annotates InsertUnits but documents and indexes plain int codes (its own
     # MM constant is an int); converting to the enum would reject codes it accepts.
+    if code in _EXTRA_FACTORS:
+        return _EXTRA_FACTORS[code][1]
     factor = ezdxf.units.conversion_factor(code, ezdxf.units.MM)  # type: ignore[arg-type]
     return float(f"{factor:.10g}")

@@ -41,18 +41,11 @@ from ._chain import (
     merge_marks,
     reading_order,
 )
-from ._entities import LayerTable, Origin, Reader, Roles
-from ._loops import (
-    Gap,
-    Outline,
-    RawLoop,
-    chain,
-    circle_of,
-    closed_loops,
-    nest,
-    piece_ends,
-)
+from ._entities import HIDDEN_KEEPOUT, LayerTable, Origin, Reader, Roles
+from ._loops import Gap, RawLoop, chain, closed_loops, piece_ends
+from ._nest import Outline, circle_of, nest
 from ._read import drawing_units, open_document, quiet_ezdxf
+from ._text import left_out
 
 __all__ = ["DxfImporter", "ImportReport", "Outlines", "read_outlines"]
 
@@ -206,16 +199,18 @@ POOL = ""  # the key of the loops of every link layer, read together (links: "*"
 
 
 def _nest_layer(layer: str, good: list[RawLoop], join_tol: float, loops, outlines,
-                borders) -> int:
+                borders, find_borders: bool = True) -> int:
     """Outer loops and holes of one layer's (or the pool's) loops, recorded in
     ``loops``/``outlines``/``borders``; returns the duplicates dropped."""
     polys = np.array([r.polygon for r in good], dtype=object)
-    nested, dropped, frames = nest(good, polys, join_tol)
+    nested, dropped, frames = nest(good, polys, join_tol, find_borders)
     for f in frames:
-        c = good[f].polygon.bounds
-        borders.append(f"layer {good[f].layer}: the outline from ({c[0]:.1f}, {c[1]:.1f}) "
-                       f"to ({c[2]:.1f}, {c[3]:.1f}) encloses outlines that have holes of "
-                       "their own: read as a sheet border, not a part")
+        c = good[f.index].polygon.bounds
+        borders.append(f"layer {good[f.index].layer}: the rectangle from ({c[0]:.1f}, "
+                       f"{c[1]:.1f}) to ({c[2]:.1f}, {c[3]:.1f}) is read as a sheet border, "
+                       f"not a part: it encloses {f.encloses} of the {f.others} other "
+                       f"outlines and holds {f.parts} outlines with holes of their own and {f.cut} "
+                       "round holes (borders: none reads it as a part)")
     keep = [i for i in range(len(good)) if i not in set(dropped)]
     remap = {old: new for new, old in enumerate(keep)}
     loops[layer] = tuple(good[i] for i in keep)
@@ -251,6 +246,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     warnings = list(notes)
     if units.warning:
         warnings.append(units.warning)
+    warnings.extend(_read_notes(got, reader))
     loops: dict[str, tuple[RawLoop, ...]] = {}
     outlines: list[Outline] = []
     gaps: list[Gap] = []
@@ -264,6 +260,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     # tool is still a hole); they are pooled under the layer key POOL
     pool = settings.links.strip() == "*"
     pooled: list[RawLoop] = []
+    find_borders = settings.borders == "auto"
     for layer in sorted(set(got.open_pieces) | set(got.closed)):
         raws = closed_loops(layer, got.closed.get(layer, []))
         found, layer_gaps, dup, joined = chain(layer, got.open_pieces.get(layer, []), join_tol)
@@ -282,10 +279,11 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
         if pool and layer_roles.get(layer) == "link":
             pooled.extend(good)
             continue
-        dups += _nest_layer(layer, good, join_tol, loops, outlines, borders)
+        dups += _nest_layer(layer, good, join_tol, loops, outlines, borders,
+                            find_borders and layer_roles.get(layer) == "link")
     if pooled:
         layer_roles[POOL] = "link"
-        dups += _nest_layer(POOL, pooled, join_tol, loops, outlines, borders)
+        dups += _nest_layer(POOL, pooled, join_tol, loops, outlines, borders, find_borders)
     warnings.extend(joins)
     if dups:
         warnings.append(f"{dups} duplicate or overlapping entities or loops merged")
@@ -303,6 +301,28 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
                     tuple(issues), marks, tuple(got.origins),
                     {k: v for k, v in layer_roles.items() if v}, tuple(warnings),
                     join_tol, extent, ignored, items, tuple(got.problems))
+
+
+def _read_notes(got, reader: Reader) -> list[str]:
+    """Warnings for what the reader left out that could change the fixture:
+    keep-outs on hidden layers (a safety constraint is never dropped
+    silently) and XCLIP'd blocks, which are read whole."""
+    out = []
+    hidden = [x for x in got.ignored.get(HIDDEN_KEEPOUT, ()) if x]
+    if hidden:
+        n = len(got.ignored[HIDDEN_KEEPOUT])
+        layers = sorted({x.rsplit(" on layer ", 1)[-1] for x in hidden})
+        out.append(f"{n} keep-out entit{'y' if n == 1 else 'ies'} left out: layer"
+                   f"{'s' if len(layers) > 1 else ''} {', '.join(layers[:6])} "
+                   f"{'are' if len(layers) > 1 else 'is'} frozen or switched off "
+                   f"(first: {hidden[0].split(' on layer ')[0]}; layers: {{include_hidden: "
+                   "true}} reads them, or thaw the layer)")
+    if reader.clipped:
+        n = len(reader.clipped)
+        out.append(f"{n} block reference{'s' if n > 1 else ''} with an XCLIP boundary "
+                   f"read whole, the clip is not applied (first: {reader.clipped[0]}): "
+                   "outlines outside the clip count; remove the clip or explode the block")
+    return out
 
 
 def read_outlines(path, settings: ImportSettings | None = None) -> Outlines:
@@ -408,6 +428,25 @@ def _leftovers(out: Outlines, link_layers: set[str]) -> list[str]:
     return w
 
 
+def _drop_non_parts(outs: list[Outline], names: list[str], out: Outlines,
+                    settings: ImportSettings, notes: list[str]
+                    ) -> tuple[list[Outline], list[str]]:
+    """A sheet's outlines less specks and text glyphs (:mod:`._text`), the
+    reasons appended to ``notes``."""
+    shells, areas = [], []
+    for o in outs:
+        loops = out.loops[o.layer]
+        shell = loops[o.outer].polygon
+        shells.append(shell)
+        areas.append(shell.area - sum(loops[h].polygon.area for h in o.holes))
+    gone = left_out(shells, np.array(areas, float), settings.min_part_area,
+                    settings.text_rule)
+    notes.extend(gone.notes)
+    drop = set(gone.small) | set(gone.text)
+    return ([o for i, o in enumerate(outs) if i not in drop],
+            [nm for i, nm in enumerate(names) if i not in drop])
+
+
 def _build(path: Path, settings: ImportSettings
            ) -> tuple[list[tuple[Part, ImportReport]], list[str]]:
     """The parts of a drawing (one, or every hinge-joined group with
@@ -456,6 +495,12 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
         raise NoLinks(f"no closed outline on layers {', '.join(link_layers[:12])}",
                       source=name)
     names = _link_names(outs, out.loops)
+    if lenient or each:
+        outs, names = _drop_non_parts(outs, names, out, settings, extra)
+        if not outs:
+            raise NoLinks(f"no part: every outline is smaller than min_part_area "
+                          f"({settings.min_part_area:g} mm2) or text ({extra[-1]})",
+                          source=name)
     links, infos, kept, flat, discs = [], [], [], [], 0
     for nm, o in zip(names, outs, strict=True):
         loops = out.loops[o.layer]
@@ -501,7 +546,7 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
             for h in o.holes:
                 c = circle_of(out.loops[o.layer][h])
                 if c is not None:
-                    holes.append((k, c[0]))
+                    holes.append((k, c[0], c[1]))
         hinges = hinges_from_holes(holes, infos, settings.hole_tol, name, problems)
     elif settings.hinge_source == "layer":
         hinges = hinges_from_marks(merge_marks(out.marks, out.join_tol), infos, name,
