@@ -49,9 +49,9 @@ class ImportSettings(Options):
                               "and without round holes, is a sheet border and left out) or "
                               "none (every outline may be a part)")
     min_part_area: float = option(1.0, ge=0,
-                                  doc="with parts: each, outlines of less material area "
-                                      "are left out (specks, text glyphs), mm2")
-    text_rule: bool = option(True, doc="with parts: each, rows of small outlines of "
+                                  doc="on a sheet (parts: each or links \"*\"), outlines "
+                                      "of less material area are left out (specks), mm2")
+    text_rule: bool = option(True, doc="on a sheet, rows of small outlines of "
                                        "one height (vector text, logos) are not parts")
     hole_tol: float = option(0.05, gt=0, doc="largest distance between pin-hole centres "
                                              "that make a hinge, mm")

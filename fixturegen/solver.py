@@ -14,6 +14,7 @@ import numpy as np
 from .candidates import Candidates
 from .errors import NoForceClosure, SolverError
 from .fixture import finish
+from .hints import no_closure_hint
 from .kernels import pins_close
 from .mechanics import fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
@@ -53,7 +54,9 @@ def certify(problem: Problem) -> Pool:
     pool = problem.pool(cand)
     cert = fc_certificate(pool.aug[:, :-1])
     if cert is not None:
-        raise NoForceClosure(_describe_certificate(problem.part, cert, len(cand)),
+        hint = no_closure_hint(problem.part, problem.options.use_holes,
+                               problem.options.pin_diameter)
+        raise NoForceClosure(_describe_certificate(problem.part, cert, len(cand)) + hint,
                              direction=cert.direction, margin=cert.margin)
     return pool
 

@@ -27,10 +27,10 @@ EXPECTED = {
     "d2g_132_r14.dxf": (6, 1, 0, 0),
     "d2g_132_r2004.dxf": (6, 1, 0, 0),
     "d2g_1997_ac1003.dxf": (6, 4, 0, 0),
-    "d2g_blocks_ellipses_turbocad.dxf": (39, 39, 21, 0),
-    "d2g_demo_r10.dxf": (14, 5, 44, 0),
+    "d2g_blocks_ellipses_turbocad.dxf": (60, 60, 21, 0),  # circles cut in sectors by radii
+    "d2g_demo_r10.dxf": (16, 8, 30, 0),
     "d2g_flh001_r12.dxf": (3, 1, 0, 0),
-    "d2g_frontplatte_qcad2.dxf": (18, 3, 40, 0),
+    "d2g_frontplatte_qcad2.dxf": (18, 3, 36, 0),  # lines ending on an edge: T joints
     "d2g_inkscape_old_splines.dxf": (1, 1, 0, 0),
     "d2g_stir1_r12.dxf": (14, 1, 0, 0),
     "d2g_test_spline_ellipse.dxf": (4, 4, 7, 0),
@@ -39,20 +39,20 @@ EXPECTED = {
     "d2gp_fc_mounting_r12.dxf": (8, 8, 0, 0),
     "d2gp_fc_mounting_r2013.dxf": (8, 8, 0, 0),
     "d2gp_layers_nested_librecad.dxf": (60, 30, 0, 0),
-    "d2gp_pumpenteile.dxf": (58, 24, 2, 0),
+    "d2gp_pumpenteile.dxf": (61, 29, 1, 0),
     "d2gp_schluessel_andi.dxf": (13, 3, 0, 0),
     "ezdxf_ac1003_lines_arcs.dxf": (0, 0, 1, 0),
     "ezdxf_bin_r2000.dxf": (0, 0, 0, 0),
     "ezdxf_cadman_no_handles.dxf": (2, 1, 0, 0),
     "ezdxf_closed_loop_arcs_r2013.dxf": (0, 0, 0, 1),
-    "ezdxf_dup_handles_r13.dxf": (3, 1, 104, 0),
+    "ezdxf_dup_handles_r13.dxf": (3, 1, 95, 0),
     "ezdxf_forms_r2018.dxf": (40, 23, 0, 0),
-    "ezdxf_hatches1_r2018_inch.dxf": (16, 8, 0, 0),
-    "ezdxf_issue1106_r12.dxf": (3, 3, 7, 0),
+    "ezdxf_hatches1_r2018_inch.dxf": (16, 10, 0, 0),  # frames in frames: parts
+    "ezdxf_issue1106_r12.dxf": (3, 3, 4, 0),
     "ezdxf_polylines_r2018.dxf": (8, 5, 2, 0),
     "librecad_dim_sample.dxf": (5, 1, 2, 0),
-    "mearm_2of2_inkscape.dxf": (724, 556, 41, 34),
-    "obh_lefthand_4mm.dxf": (105, 75, 0, 0),
+    "mearm_2of2_inkscape.dxf": (725, 546, 18, 10),  # closed 2-vertex pieces joined
+    "obh_lefthand_4mm.dxf": (105, 20, 0, 0),  # the hand plates are parts again
     "openfixture_rfid_fob.dxf": (2, 1, 0, 0),
 }
 
@@ -62,8 +62,9 @@ PARTS: dict[str, int | tuple[int, str]] = {
     "d2g_132_r14.dxf": 1,
     "d2g_132_r2004.dxf": 1,
     "d2g_1997_ac1003.dxf": 4,  # the four letters of "1997" (inner counters are holes)
-    "d2g_blocks_ellipses_turbocad.dxf": 32,
-    "d2g_demo_r10.dxf": 5,  # all drawn dash-dot on layer 0: read all the same
+    "d2g_blocks_ellipses_turbocad.dxf": 60,  # each sector a piece
+    "d2g_demo_r10.dxf": 8,  # all drawn dash-dot on layer 0: read all the same; the
+    # faces of the box sketch (lines meeting at their ends) are pieces of their own
     "d2g_flh001_r12.dxf": 1,
     "d2g_frontplatte_qcad2.dxf": 1,  # the panel: cut-outs on other layers are its holes
     "d2g_inkscape_old_splines.dxf": 1,
@@ -75,7 +76,8 @@ PARTS: dict[str, int | tuple[int, str]] = {
     # outline: holes, not parts (and a disc turns freely)
     "d2gp_fc_mounting_r2013.dxf": (0, "plain circles"),  # the same drawing
     "d2gp_layers_nested_librecad.dxf": 30,
-    "d2gp_pumpenteile.dxf": 20,  # one of them a 2-link part pinned through shared holes
+    "d2gp_pumpenteile.dxf": 25,  # one of them a 2-link part pinned through shared holes;
+    # the three square plates are parts (round counterbores are no sheet border)
     "d2gp_schluessel_andi.dxf": 3,
     "ezdxf_ac1003_lines_arcs.dxf": (0, "gap of 1.80 mm"),  # its outline is open: 1.8 mm
     # is far more than slop, so it is not closed silently
@@ -85,13 +87,15 @@ PARTS: dict[str, int | tuple[int, str]] = {
     # figure of eight (the polygon and the heart touch): no part outline
     "ezdxf_dup_handles_r13.dxf": 1,
     "ezdxf_forms_r2018.dxf": 22,
-    "ezdxf_hatches1_r2018_inch.dxf": 8,
+    "ezdxf_hatches1_r2018_inch.dxf": 10,  # a plate in a plate's window: two parts
     "ezdxf_issue1106_r12.dxf": (0, "plain circles"),  # three circles and loose
     # lines and arcs: no outline of a part
     "ezdxf_polylines_r2018.dxf": 5,
     "librecad_dim_sample.dxf": 1,
-    "mearm_2of2_inkscape.dxf": 476,
-    "obh_lefthand_4mm.dxf": 49,
+    "mearm_2of2_inkscape.dxf": 13,  # 497 glyphs of its licence text are text, not
+    # parts; the base plate (open Inkscape pieces flagged closed) is read
+    "obh_lefthand_4mm.dxf": 20,  # the 500 x 300 border left out; the two hand plates
+    # (each with a part in a window) are parts, their cut-outs no longer
     "openfixture_rfid_fob.dxf": 1,
 }
 

@@ -47,7 +47,7 @@ from ._nest import Outline, circle_of, nest
 from ._read import drawing_units, open_document, quiet_ezdxf
 from ._text import left_out
 
-__all__ = ["DxfImporter", "ImportReport", "Outlines", "read_outlines"]
+__all__ = ["DxfImporter", "ImportReport", "Outlines", "SheetRead", "read_outlines"]
 
 _POINT = re.compile(r"\[\s*([-+0-9.eE]+)\s+([-+0-9.eE]+)")
 
@@ -124,6 +124,19 @@ class ImportReport:
     ignored_items: dict[str, tuple[str, ...]] = field(default_factory=dict)
     part: int | None = None  # k of ``{stem}-{k}`` on a sheet read with parts: each
     parts_skipped: tuple[str, ...] = ()  # groups of the sheet that are not parts
+    #: with parts: each, the link outlines that could not be read (an open
+    #: outline, a self-crossing loop): each fails alone, the other parts are read
+    failures: tuple[ImportFailure, ...] = ()
+
+
+@dataclass(frozen=True)
+class SheetRead:
+    """A drawing read with ``parts: each``: the parts that could be read (each
+    with its report) and, one error each, the link outlines that could not,
+    so a caller can fail those alone and go on with the rest."""
+
+    parts: tuple[tuple[Part, ImportReport], ...]
+    failures: tuple[ImportFailure, ...]
 
 
 def _validate(raw: RawLoop, origins) -> tuple[RawLoop | None, Issue | None]:
@@ -296,11 +309,21 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     marks = np.array([m for m, _ in got.marks]).reshape(-1, 2)
     ignored = {why: len(v) for why, v in sorted(got.ignored.items())}
     items = {why: tuple(x for x in v if x) for why, v in sorted(got.ignored.items())}
-    return Outlines(name, doc.dxfversion, units.name, units.scale,
+    return Outlines(name, source_version(data, doc.dxfversion), units.name, units.scale,
                     tuple(sorted(got.layers)), loops, tuple(outlines), tuple(gaps),
                     tuple(issues), marks, tuple(got.origins),
                     {k: v for k, v in layer_roles.items() if v}, tuple(warnings),
                     join_tol, extent, ignored, items, tuple(got.problems))
+
+
+_ACADVER = re.compile(rb"\$ACADVER\s*\r?\n\s*1\s*\r?\n\s*(AC\d{4})")
+
+
+def source_version(data: bytes, loaded: str) -> str:
+    """The DXF version the file says it is ($ACADVER): ezdxf loads R13/R14
+    (AC1012, AC1014) as AC1015, which is not what the writer wrote."""
+    m = _ACADVER.search(data[:65536])
+    return m[1].decode("ascii") if m else loaded
 
 
 def _read_notes(got, reader: Reader) -> list[str]:
@@ -389,8 +412,11 @@ def _close_with(width: float) -> str:
 def _no_links(out: Outlines, settings: ImportSettings, link_layers, name: str) -> NoLinks:
     if not link_layers:
         seen = ", ".join(out.layers[:12]) or "none"
+        hint = ("; a drawing without LINK layers: layers: {links: \"*\"} reads every "
+                "layer (or fixturegen init --template sheet for a sheet of parts)"
+                if settings.links.strip() != "*" else "")
         return NoLinks(f"no outline on a layer matching {settings.links!r} "
-                       f"(layers: {seen})", source=name)
+                       f"(layers: {seen}){hint}", source=name)
     ign = sum(out.ignored.values())
     top = max(out.ignored.items(), key=lambda kv: kv[1])[0] if ign else ""
     many = ", most" if len(out.ignored) > 1 else ""
@@ -470,25 +496,36 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
     lenient = settings.links.strip() == "*"
     link_layers = sorted(k for k, v in out.roles.items() if v == "link")
     extra: list[str] = []
+    failures: list[ImportFailure] = []
     has_links = any(out.loops.get(k) for k in link_layers)
     if not link_layers or not has_links and not any(
             g.layer in link_layers for g in out.gaps) and not any(
             i.layer in link_layers for i in out.issues):
         raise _no_links(out, settings, link_layers, name)
     outs = out.of_role("link")
+    # a sheet (parts: each): a bad link outline fails alone, the rest are read
+    alone = each and bool(outs)
     for role in ("link", "keepout"):
         if role == "link" and lenient and outs:
             continue
         gaps = sorted((g for g in out.gaps if out.roles.get(g.layer) == role),
                       key=lambda g: (g.layer, g.at[0], g.at[1]))
-        if gaps:
+        if role == "link" and alone:
+            failures.extend(OpenOutline(g.describe(out.origins) + _close_with(g.width),
+                                        source=name) for g in gaps)
+        elif gaps:
             more = f" (and {len(gaps) - 1} more)" if len(gaps) > 1 else ""
             raise OpenOutline(gaps[0].describe(out.origins) + more
                               + _close_with(gaps[0].width), source=name)
     for issue in out.issues:
         if lenient and outs and out.roles.get(issue.layer) == "link":
             continue
+        if alone and out.roles.get(issue.layer) == "link":
+            failures.append(issue.kind(issue.message, source=name))
+            continue
         raise issue.kind(issue.message, source=name)
+    for f in failures:
+        extra.append(f"not read: {f.detail}")
     if lenient:
         extra.extend(_leftovers(out, set(link_layers)))
     if not outs:
@@ -606,8 +643,11 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
             hinge_source=settings.hinge_source, hinge_marks=len(out.marks), loops=out.count,
             seconds=time.perf_counter() - t0, warnings=tuple(warnings),
             join_tol=out.join_tol, ignored=out.ignored, ignored_items=out.ignored_items,
-            part=k if each else None, parts_skipped=tuple(sheet))
+            part=k if each else None, parts_skipped=tuple(sheet),
+            failures=tuple(failures))
         built.append((part, report))
+    if not built and failures:
+        raise failures[0]
     if not built:
         raise ChainError(f"no part: {len(groups)} groups of links, none a serial chain "
                          f"({sheet[0] if sheet else 'no links'})", source=name)
@@ -636,3 +676,9 @@ class DxfImporter:
                                ) -> list[tuple[Part, ImportReport]]:
         path = Path(path)
         return _guard(path, lambda: _build(path, settings or ImportSettings())[0])
+
+    def load_sheet(self, path, settings: ImportSettings | None = None) -> SheetRead:
+        """Every part of a sheet, and the outlines that failed alone (with
+        ``parts: each``; otherwise one bad outline fails the drawing)."""
+        found = self.load_parts_with_report(path, settings)
+        return SheetRead(tuple(found), found[0][1].failures if found else ())
