@@ -254,6 +254,13 @@ def test_equal_area_end_links_mirror(tmp_path):
     mirror = load_part(tmp_path / "mm.dxf")
     for a, b in zip(part.links, mirror.links, strict=True):
         assert b.centroid == pytest.approx((-a.centroid[0], a.centroid[1]), abs=1e-6)
+    # the same base link: the mirrored fixture, the same Q1
+    from fixturegen.options import SolveOptions
+    from fixturegen.solver import solve
+
+    quick = SolveOptions(candidates=400, restarts=2, kicks=2, tolerances=False)
+    q = [solve(p, quick).to_json()["quality"]["final"] for p in (part, mirror)]
+    assert q[0] == pytest.approx(q[1], rel=1e-6)
 
 
 # -- XCLIP -------------------------------------------------------------------

@@ -44,6 +44,7 @@ class Border:
     others: int  # loops besides it
     parts: int  # of its direct holes, those with holes of their own (not round)
     cut: int  # ... and those that are round holes (bolt holes, counterbores)
+    furniture: tuple[int, ...] = ()  # outlines drawn against it (title block cells)
 
 
 def _classify(order, containers, frames, area):
@@ -91,6 +92,19 @@ def border_evidence(i: int, loops: list[RawLoop], polys, holes, is_outer, contai
     return Border(i, inside, others, parts, cut)
 
 
+def _with_furniture(b: Border, loops, polys, holes, is_outer, containers, live,
+                    tol: float) -> Border:
+    """The border with the outlines inside it that touch its edge and hold
+    nothing (a title block's cells, drawn against the frame): frame, not parts."""
+    edge = polys[b.index].exterior
+    found = []
+    for h in holes.get(b.index, []):
+        inner = [k for k in live if h in containers.get(k, ())]
+        if not inner and edge.distance(polys[h].exterior) <= tol:
+            found.append(h)
+    return Border(b.index, b.encloses, b.others, b.parts, b.cut, tuple(found))
+
+
 def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: bool = True
          ) -> tuple[list[Outline], list[int], list[Border]]:
     """Outer loops and their holes among the loops of one layer, the indices
@@ -125,10 +139,14 @@ def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: bool
             b := border_evidence(i, loops, polys, holes, is_outer, containers, live))]
         if not found:
             break
-        frames.update((b.index, b) for b in found)
+        for b in found:
+            b = _with_furniture(b, loops, polys, holes, is_outer, containers, live,
+                                join_tol)
+            frames[b.index] = b
+            frames.update((k, b) for k in b.furniture)
     outlines = [Outline(loops[i].layer, i, tuple(sorted(holes.get(i, []))))
                 for i in order if is_outer[i]]
-    return outlines, sorted(dropped), [frames[k] for k in sorted(frames)]
+    return outlines, sorted(dropped), [b for k, b in sorted(frames.items()) if k == b.index]
 
 
 def _duplicates(polys: np.ndarray, tol: float) -> list[int]:

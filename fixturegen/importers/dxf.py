@@ -223,7 +223,10 @@ def _nest_layer(layer: str, good: list[RawLoop], join_tol: float, loops, outline
                        f"{c[1]:.1f}) to ({c[2]:.1f}, {c[3]:.1f}) is read as a sheet border, "
                        f"not a part: it encloses {f.encloses} of the {f.others} other "
                        f"outlines and holds {f.parts} outlines with holes of their own and {f.cut} "
-                       "round holes (borders: none reads it as a part)")
+                       "round holes"
+                       + (f"; {len(f.furniture)} outlines drawn against it (a title "
+                          "block) go with it" if f.furniture else "")
+                       + " (borders: none reads it as a part)")
     keep = [i for i in range(len(good)) if i not in set(dropped)]
     remap = {old: new for new, old in enumerate(keep)}
     loops[layer] = tuple(good[i] for i in keep)
