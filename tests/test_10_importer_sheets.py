@@ -136,10 +136,14 @@ def test_gap_above_the_tolerance_names_the_join_tol_that_closes_it(tmp_path):
     path = make_sheet(tmp_path / "gappy.dxf", slop=0.3, border=False,
                       leftover=False)
     strict = ImportSettings(links="0", hinge_source="holes", parts="each")
-    with pytest.raises(OpenOutline) as info:
-        DxfImporter().load_parts(path, strict)
-    msg = str(info.value)
+    sheet = DxfImporter().load_sheet(path, strict)  # the open outline fails alone
+    assert len(sheet.failures) == 1 and isinstance(sheet.failures[0], OpenOutline)
+    msg = str(sheet.failures[0])
     assert "gap of 0.30 mm" in msg and "join_tol: 0.32 would close it" in msg
+    # the pair lost a link; the pin hole at its free end is left as a disc
+    assert sorted(p.n for p, _ in sheet.parts) == [1, 1, 1, 1, 3]
+    with pytest.raises(OpenOutline):  # one part: the drawing fails
+        DxfImporter().load_parts(path, strict.with_changes(parts="one"))
     parts = DxfImporter().load_parts(path, ImportSettings(
         links="0", hinge_source="holes", parts="each", join_tol=0.32))
     assert [p.n for p in parts] == [2, 1, 3, 1]
@@ -149,9 +153,10 @@ def test_default_join_tol_scales_with_the_drawing(tmp_path):
     """0.02 mm slop: closed in a 750 mm sheet (tolerance 0.09 mm), an error in
     the same sheet with the tolerance pinned at 0.01 mm."""
     path = make_sheet(tmp_path / "s.dxf", slop=0.02, leftover=False)
-    with pytest.raises(OpenOutline, match="gap of 0.02 mm"):
-        DxfImporter().load_parts(path, ImportSettings(links="0", hinge_source="holes",
-                                                      parts="each", join_tol=0.01))
+    sheet = DxfImporter().load_sheet(path, ImportSettings(links="0", hinge_source="holes",
+                                                          parts="each", join_tol=0.01))
+    assert [type(f) for f in sheet.failures] == [OpenOutline]
+    assert "gap of 0.02 mm" in str(sheet.failures[0])
 
 
 def test_fine_tessellation_is_an_outline(tmp_path):

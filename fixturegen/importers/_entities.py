@@ -16,17 +16,19 @@ from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
 
 import numpy as np
-from ezdxf.math import BSpline, bulge_center
+from ezdxf.math import bulge_center
 
 from .. import limits
 from ..errors import LimitExceeded, PartTimeout
 from ..model import Arc, Curve, Loop, Segment
+from ._blocks import _clipped, expand_block
+from ._curves import MAX_TURN, _ellipse_pieces, make_curve, sample_bspline
+
+__all__ = ["MAX_TURN", "Collected", "DrawnPiece", "LayerTable", "Origin", "Reader", "Roles",
+           "_ellipse_pieces", "make_curve", "sample_bspline"]
 
 DrawnPiece = Segment | Arc | Curve  # a piece as read from the drawing (model.Piece: any piece)
 
-#: Tangent turn allowed between neighbouring curve samples; the interpolated
-#: tangent between them is then within half of it of the true one.
-MAX_TURN = math.radians(0.5)
 _MAX_DEPTH = 16  # nested INSERTs deeper than this are a reference cycle
 _TAU = 2.0 * math.pi
 
@@ -174,126 +176,6 @@ def _flat(extrusion) -> float:
     """+1 or -1 for an entity in a plane parallel to XY, 0 for a tilted one."""
     z = float(extrusion[2]) if extrusion is not None else 1.0
     return math.copysign(1.0, z) if abs(abs(z) - 1.0) < 1e-9 else 0.0
-
-
-def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """Normalised derivatives; where one vanishes (a cusp, doubled control
-    points) the local secant stands in."""
-    n = np.linalg.norm(d, axis=1)
-    bad = n <= 1e-12 * max(float(n.max(initial=0.0)), 1e-300)
-    if bad.any():
-        d = d.copy()
-        d[bad] = fallback[bad]
-        n = np.linalg.norm(d, axis=1)
-    return d / np.where(n > 0, n, 1.0)[:, None]
-
-
-def make_curve(pts: np.ndarray, der: np.ndarray) -> Curve | None:
-    """A Curve from samples and derivatives: coincident neighbours dropped (a
-    spline with doubled control points samples one spot twice), zero
-    derivatives replaced by the local secant. None when nothing is left."""
-    keep = np.ones(len(pts), bool)
-    keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > 1e-12 * max(
-        float(np.abs(pts).max(initial=0.0)), 1.0)
-    pts, der = pts[keep], der[keep]
-    if len(pts) < 2:
-        return None
-    return Curve(pts, _unit(der, _secants(pts)))
-
-
-def _secants(p: np.ndarray) -> np.ndarray:
-    s = np.empty_like(p)
-    s[1:-1] = p[2:] - p[:-2]
-    s[0] = p[1] - p[0]
-    s[-1] = p[-1] - p[-2]
-    return s
-
-
-def sample_bspline(spline: BSpline, rel: float) -> tuple[np.ndarray, np.ndarray]:
-    """Points and derivatives along a B-spline, refined until the chord error
-    is below ``rel`` times the curve's size and the tangent turns less than
-    MAX_TURN between neighbours. Tangents are the spline's own derivative."""
-    ctrl = np.array([(p[0], p[1]) for p in spline.control_points])
-    size = float(np.hypot(*(ctrl.max(axis=0) - ctrl.min(axis=0)))) or 1.0
-    tol = rel * size
-    knots = np.unique(np.clip(np.asarray(spline.knots(), float), 0.0, spline.max_t))
-    per = max(4, 2 * spline.degree)
-    t = np.unique(np.concatenate(
-        [np.linspace(a, b, per + 1) for a, b in zip(knots[:-1], knots[1:], strict=False)]
-        or [np.array([0.0, spline.max_t])]))
-
-    def ev(params):
-        d = np.array(list(spline.derivatives(params, n=1)), dtype=float)
-        return d[:, 0, :2], d[:, 1, :2]
-
-    _check_samples(len(t), "SPLINE")
-    pts, der = ev(t)
-    for _ in range(24):
-        mid = 0.5 * (t[:-1] + t[1:])
-        mp, md = ev(mid)
-        chord = pts[1:] - pts[:-1]
-        clen = np.hypot(chord[:, 0], chord[:, 1])
-        off = mp - pts[:-1]
-        cross = np.abs(chord[:, 0] * off[:, 1] - chord[:, 1] * off[:, 0])
-        err = np.where(clen > 0, cross / np.where(clen > 0, clen, 1.0), np.hypot(*off.T))
-        u = _unit(der, _secants(pts))
-        turn = np.arccos(np.clip(np.einsum("ij,ij->i", u[:-1], u[1:]), -1.0, 1.0))
-        bad = ((err > tol) | (turn > MAX_TURN)) & (np.diff(t) > 1e-12 * max(spline.max_t, 1))
-        if not bad.any():
-            break
-        _check_samples(len(t) + int(bad.sum()), "SPLINE")
-        t = np.concatenate([t, mid[bad]])
-        order = np.argsort(t, kind="stable")
-        t = t[order]
-        pts = np.concatenate([pts, mp[bad]])[order]
-        der = np.concatenate([der, md[bad]])[order]
-    return pts, der
-
-
-def _check_samples(n: int, what: str) -> None:
-    if n > limits.MAX_CURVE_SAMPLES:
-        raise LimitExceeded(f"{what} needs more than {limits.MAX_CURVE_SAMPLES:,} samples "
-                            "(limit MAX_CURVE_SAMPLES; a larger flatten_rel needs fewer)")
-
-
-def _ellipse_params(start: float, span: float, a: float, b: float, rel: float) -> np.ndarray:
-    """Parameters of an ellipse's samples: the union of an even parameter grid
-    (chord error <= rel * a, since |P''| <= a) and an even grid in the normal's
-    angle psi (tangent turn <= MAX_TURN; t = atan2(b sin psi, a cos psi)). A thin
-    ellipse turns fast only near its tips, so this costs ~1,400 samples at any
-    axis ratio where an even parameter grid fine enough for the tips needs ~1/ratio."""
-    n_t = max(3, int(math.ceil(span / math.sqrt(8.0 * rel))) + 1)
-    n_psi = int(math.ceil(_TAU / MAX_TURN)) + 1
-    _check_samples(n_t + n_psi, "ELLIPSE")
-    t_grid = np.linspace(0.0, span, n_t)
-    psi = np.linspace(0.0, _TAU, n_psi)
-    t_psi = np.mod(np.arctan2(b * np.sin(psi), a * np.cos(psi)) - start, _TAU)
-    t_psi = t_psi[t_psi < span]
-    t = np.unique(np.concatenate([t_grid, t_psi]))
-    keep = np.ones(len(t), bool)
-    keep[1:] = np.diff(t) > 1e-15 * max(span, 1.0)
-    t = t[keep]
-    t[-1] = span
-    return start + t
-
-
-def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[DrawnPiece | None, bool]:
-    """An ELLIPSE (ezdxf ConstructionEllipse, WCS) as one piece, and whether it
-    is a full ellipse. A circular one becomes an exact Arc."""
-    span = float(ce.param_span)
-    full = span >= _TAU - 1e-9
-    a = float(np.hypot(ce.major_axis[0], ce.major_axis[1]))
-    b = a * float(ce.ratio)
-    centre = _xy(ce.center)
-    if abs(ce.ratio - 1.0) < 1e-9:
-        p0 = _xy(ce.start_point) - centre
-        return Arc(centre, a, math.atan2(p0[1], p0[0]), (_TAU if full else span) * sign), full
-    params = _ellipse_params(float(ce.start_param), span, a, b, rel)
-    pts = np.array([(v[0], v[1]) for v in ce.vertices(params)])
-    tan = np.array([(v[0], v[1]) for v in ce.tangents(params)])
-    if full:
-        pts[-1] = pts[0]
-    return make_curve(pts, tan), full
 
 
 def _bulge_pieces(pts: np.ndarray, bulges: np.ndarray, closed: bool, sign: float,
@@ -616,91 +498,6 @@ class Reader:
             self._loop(layer, pieces, oid)
         else:
             self._open(layer, pieces, oid)
-
-
-def _clipped(insert) -> bool:
-    """True for an INSERT with an active XCLIP boundary."""
-    try:
-        from ezdxf.xclip import XClip
-
-        return bool(XClip(insert).has_clipping_path)
-    except Exception:  # noqa: BLE001 - a damaged filter: read as unclipped
-        return False
-
-
-def _similarity(m) -> bool:
-    """True when ``m`` maps the XY plane by a similarity (rotation, mirror,
-    uniform scale): circles stay circles. ezdxf compares only the lengths of
-    the mapped axes, so it takes a shear (a rotated block inside a
-    non-uniformly scaled one) for uniform and keeps its circles round."""
-    x, y = m.transform_direction((1, 0, 0)), m.transform_direction((0, 1, 0))
-    lx, ly = x.magnitude, y.magnitude
-    return bool(abs(lx - ly) <= 1e-9 * max(lx, ly)
-                and abs(x.dot(y)) <= 1e-9 * max(lx * ly, 1e-300))
-
-
-def _has_arcs(ent) -> bool:
-    try:
-        if ent.dxftype() == "LWPOLYLINE":
-            return any(abs(b) > 1e-12 for *_, b in ent.get_points("xyb"))
-        return any(abs(v.dxf.get("bulge", 0.0) or 0.0) > 1e-12 for v in ent.vertices)
-    except Exception:  # noqa: BLE001 - unreadable vertices: let transform decide
-        return False
-
-
-def expand_block(ref, m, skipped) -> Iterable:
-    """The entities of the block of INSERT ``ref`` in world coordinates under
-    the composite transform ``m`` (the INSERT's own and every enclosing one),
-    as ezdxf's ``virtual_entities`` makes them, except that nested INSERTs are
-    yielded untransformed (the caller applies ``m`` to them in turn)."""
-    from ezdxf.entities import Ellipse
-    from ezdxf.entities.copy import CopyNotSupported
-    from ezdxf.math import NonUniformScalingError
-
-    similar = _similarity(m)
-
-    def transform(entities):
-        for ent in entities:
-            kind = ent.dxftype()
-            if kind == "INSERT":
-                yield ent
-                continue
-            if not similar and kind in ("ARC", "CIRCLE") and abs(ent.dxf.radius) > 1e-12:
-                yield Ellipse.from_arc(ent).transform(m)  # ezdxf keeps a sheared circle
-                continue
-            if not similar and kind in ("LWPOLYLINE", "POLYLINE") and _has_arcs(ent):
-                yield from transform(ent.virtual_entities())
-                continue
-            try:
-                ent.transform(m)
-            except NotImplementedError:
-                skipped(ent, "non transformable")
-            except NonUniformScalingError:
-                kind = ent.dxftype()
-                if kind in ("ARC", "CIRCLE") and abs(ent.dxf.radius) > 1e-12:
-                    yield Ellipse.from_arc(ent).transform(m)
-                elif kind in ("LWPOLYLINE", "POLYLINE"):  # has arcs
-                    yield from transform(ent.virtual_entities())
-                else:
-                    skipped(ent, "unsupported non-uniform scaling")
-            else:
-                yield ent
-
-    block = ref.block()
-    if block is None:
-        raise ValueError(f"block {ref.dxf.get('name', '?')!r} is not defined")
-    copies = []
-    for ent in block:
-        if ent.dxftype() == "ATTDEF":
-            continue
-        try:
-            copies.append(ent.copy())
-        except CopyNotSupported:
-            if hasattr(ent, "virtual_entities"):
-                copies.extend(ent.virtual_entities())
-            else:
-                skipped(ent, "non copyable")
-    return transform(copies)
 
 
 def _scale_matrix(s: float):

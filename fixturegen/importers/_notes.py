@@ -1,0 +1,140 @@
+"""What the DXF importer says besides the part: warnings about what it left
+out, hints in its errors, and the version the file itself names."""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..errors import NoLinks
+from . import ImportSettings
+from ._entities import HIDDEN_KEEPOUT, Reader
+from ._nest import Outline
+from ._text import left_out
+
+if TYPE_CHECKING:
+    from .dxf import Outlines
+
+
+def _paper_space(doc) -> tuple[int, list[str]]:
+    """Entities on paper-space layouts (title blocks, viewports): never read."""
+    items = []
+    try:
+        for layout in doc.layouts:
+            if layout.is_modelspace:
+                continue
+            for e in layout:
+                items.append(f"{e.dxftype()} #{e.dxf.get('handle') or '?'} on layout "
+                             f"{layout.name}")
+    except Exception:  # noqa: BLE001 - a damaged layout: nothing to report
+        pass
+    return len(items), items[:2000]
+
+
+_ACADVER = re.compile(rb"\$ACADVER\s*\r?\n\s*1\s*\r?\n\s*(AC\d{4})")
+
+
+def source_version(data: bytes, loaded: str) -> str:
+    """The DXF version the file says it is ($ACADVER): ezdxf loads R13/R14
+    (AC1012, AC1014) as AC1015, which is not what the writer wrote."""
+    m = _ACADVER.search(data[:65536])
+    return m[1].decode("ascii") if m else loaded
+
+
+def _read_notes(got, reader: Reader) -> list[str]:
+    """Warnings for what the reader left out that could change the fixture:
+    keep-outs on hidden layers (a safety constraint is never dropped
+    silently) and XCLIP'd blocks, which are read whole."""
+    out = []
+    hidden = [x for x in got.ignored.get(HIDDEN_KEEPOUT, ()) if x]
+    if hidden:
+        n = len(got.ignored[HIDDEN_KEEPOUT])
+        layers = sorted({x.rsplit(" on layer ", 1)[-1] for x in hidden})
+        out.append(f"{n} keep-out entit{'y' if n == 1 else 'ies'} left out: layer"
+                   f"{'s' if len(layers) > 1 else ''} {', '.join(layers[:6])} "
+                   f"{'are' if len(layers) > 1 else 'is'} frozen or switched off "
+                   f"(first: {hidden[0].split(' on layer ')[0]}; layers: {{include_hidden: "
+                   "true}} reads them, or thaw the layer)")
+    if reader.clipped:
+        n = len(reader.clipped)
+        out.append(f"{n} block reference{'s' if n > 1 else ''} with an XCLIP boundary "
+                   f"read whole, the clip is not applied (first: {reader.clipped[0]}): "
+                   "outlines outside the clip count; remove the clip or explode the block")
+    return out
+
+
+def _close_with(width: float) -> str:
+    """A join_tol (two significant digits, rounded up) that closes a gap."""
+    if not np.isfinite(width) or width <= 0:
+        return ""
+    e = math.floor(math.log10(width)) - 1
+    v = math.ceil(width * 1.05 / 10 ** e) * 10 ** e
+    return f"; join_tol: {v:.{max(0, -e)}f} would close it"
+
+
+def _no_links(out: Outlines, settings: ImportSettings, link_layers, name: str) -> NoLinks:
+    if not link_layers:
+        seen = ", ".join(out.layers[:12]) or "none"
+        hint = ("; a drawing without LINK layers: layers: {links: \"*\"} reads every "
+                "layer (or fixturegen init --template sheet for a sheet of parts)"
+                if settings.links.strip() != "*" else "")
+        return NoLinks(f"no outline on a layer matching {settings.links!r} "
+                       f"(layers: {seen}){hint}", source=name)
+    ign = sum(out.ignored.values())
+    top = max(out.ignored.items(), key=lambda kv: kv[1])[0] if ign else ""
+    many = ", most" if len(out.ignored) > 1 else ""
+    why = (f"; {ign} entit{'y' if ign == 1 else 'ies'} ignored{many}: {top} "
+           "(see fixturegen check)" if ign else "")
+    shown = ", ".join(link_layers[:12]) + (" ..." if len(link_layers) > 12 else "")
+    return NoLinks(f"no closed outline on layers {shown}{why}", source=name)
+
+
+def _skipped(out: Outlines) -> str:
+    """The entities that could not be read, for an error that may be their
+    consequence (a check that fails prints no warnings)."""
+    n = len(out.skipped)
+    if not n:
+        return ""
+    return (f"; {n} entit{'y' if n == 1 else 'ies'} could not be read, first: "
+            f"{out.skipped[0]}")
+
+
+def _leftovers(out: Outlines, link_layers: set[str]) -> list[str]:
+    """What a drawing read with ``links: "*"`` leaves over, as warnings."""
+    w = []
+    gaps = sorted((g for g in out.gaps if g.layer in link_layers),
+                  key=lambda g: (g.layer, g.at[0], g.at[1]))
+    if gaps:
+        layers = sorted({g.layer for g in gaps})
+        w.append(f"{len(gaps)} open ends of linework ignored (not closed outlines) on "
+                 f"layer{'s' if len(layers) > 1 else ''} {', '.join(layers[:6])}"
+                 f"{' ...' if len(layers) > 6 else ''}; first: "
+                 f"{gaps[0].describe(out.origins)}")
+    issues = [i for i in out.issues if i.layer in link_layers]
+    if issues:
+        more = f" (and {len(issues) - 1} more)" if len(issues) > 1 else ""
+        w.append(f"{len(issues)} closed loops ignored: {issues[0].message}{more}")
+    return w
+
+
+def _drop_non_parts(outs: list[Outline], names: list[str], out: Outlines,
+                    settings: ImportSettings, notes: list[str]
+                    ) -> tuple[list[Outline], list[str]]:
+    """A sheet's outlines less specks and text glyphs (:mod:`._text`), the
+    reasons appended to ``notes``."""
+    shells, areas = [], []
+    for o in outs:
+        loops = out.loops[o.layer]
+        shell = loops[o.outer].polygon
+        shells.append(shell)
+        areas.append(shell.area - sum(loops[h].polygon.area for h in o.holes))
+    gone = left_out(shells, np.array(areas, float), settings.min_part_area,
+                    settings.text_rule)
+    notes.extend(gone.notes)
+    drop = set(gone.small) | set(gone.text)
+    return ([o for i, o in enumerate(outs) if i not in drop],
+            [nm for i, nm in enumerate(names) if i not in drop])
+
