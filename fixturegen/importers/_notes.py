@@ -57,7 +57,7 @@ def _read_notes(got, reader: Reader) -> list[str]:
                    f"{'s' if len(layers) > 1 else ''} {', '.join(layers[:6])} "
                    f"{'are' if len(layers) > 1 else 'is'} frozen or switched off "
                    f"(first: {hidden[0].split(' on layer ')[0]}; layers: {{include_hidden: "
-                   "true}} reads them, or thaw the layer)")
+                   "true} reads them, or thaw the layer)")
     if reader.clipped:
         n = len(reader.clipped)
         out.append(f"{n} block reference{'s' if n > 1 else ''} with an XCLIP boundary "
