@@ -21,7 +21,8 @@ __all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PartSpec
            "PlateOptions"]
 
 STRATEGIES = ("default", "paper")
-UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um")
+UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um",
+         "mil", "uin", "dm", "km", "nm", "yd", "mi", "us_ft", "us_in", "us_yd", "us_mi")
 CLAMP_PATTERN = r"^(auto|none|L[1-9][0-9]*)$"
 
 
@@ -46,6 +47,15 @@ class ImportSettings(Options):
     parts: str = option("one", choices=("one", "each"),
                         doc="one (the drawing is one part) or each (every group of "
                             "hinge-joined links is a part of its own)")
+    borders: str = option("auto", choices=("auto", "none"),
+                          doc="auto (a rectangle round nearly every outline, holding parts "
+                              "and without round holes, is a sheet border and left out) or "
+                              "none (every outline may be a part)")
+    min_part_area: float = option(1.0, ge=0, le=1e12,
+                                  doc="on a sheet (parts: each or links \"*\"), outlines "
+                                      "of less material area are left out (specks), mm2")
+    text_rule: bool = option(True, doc="on a sheet, rows of small outlines of "
+                                       "one height (vector text, logos) are not parts")
     hole_tol: float = option(0.05, gt=0, le=1000, doc="largest distance between pin-hole centres "
                                              "that make a hinge, mm")
     flatten_rel: float = option(1e-5, gt=0, lt=0.1,

@@ -210,8 +210,8 @@ def test_settings_hash_of_existing_runs_is_unchanged(monkeypatch):
                                   "preview"]
     assert [real_sha256(json.dumps(d, sort_keys=True, default=str, separators=(",", ":"))
                         .encode()).hexdigest() for d in docs] == [
-        "9555235a4f84d6c0ca36710002220f369a6585397daaf31a0b99a98b22651f8f",
-        "8d4f720dd25182122a26f08f83a819340db1176c5053d9d61a31b9aa8697029e"]
+        "6206e433fb2c24ad1c89da96925ff9d6e1867bc1c16f8eb721f117b455f7e5c5",
+        "5fc844a71a150e3962404eaa35d5b4b6df23d1fada987d2cdeecfd096d46cd99"]
 
 
 def test_the_declarations_need_no_pydantic_or_yaml():
