@@ -6,7 +6,8 @@ bounds and description; the YAML schema and docs/config.md (built by
 from these declarations, so the two ways in cannot drift apart. The nesting
 mirrors the YAML: :class:`ImportSettings` is the top level of a part (its
 layer patterns in ``layers:``), :class:`SolveOptions` is ``solver:`` (its
-``load:`` a :class:`LoadSpec`), :class:`PlateOptions` is ``plate:``.
+``load:`` a :class:`LoadSpec`), :class:`PlateOptions` is ``plate:`` and
+:class:`GridOptions` is ``grid:``.
 """
 
 from __future__ import annotations
@@ -15,11 +16,14 @@ from dataclasses import dataclass
 
 from .declare import Options, SimplePolygon, option
 
-__all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PlateOptions"]
+__all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PlateOptions",
+           "GridOptions", "FIXTURES"]
 
 STRATEGIES = ("default", "paper")
 UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um")
 CLAMP_PATTERN = r"^(auto|none|L[1-9][0-9]*)$"
+#: What a part's fixture is built as: a drilled plate or pins on a modular grid.
+FIXTURES = ("plate", "grid")
 
 
 @dataclass(frozen=True)
@@ -149,3 +153,32 @@ class PlateOptions(Options):
     min_tolerance: float = option(0.01, ge=0, doc="warn when a hole position tolerance is "
                                                   "below this, mm")
     pin: str = option("ISO 8734 - 6 m6 x 20", doc="dowel pin designation (bill of materials)")
+
+
+@dataclass(frozen=True)
+class GridOptions(Options):
+    """The modular grid plate a ``fixture: grid`` design uses (docs/grid.md):
+    pins in holes on a square grid, the joint angles as the freedom."""
+
+    pitch: float = option(25.0, gt=0, le=1000, doc="distance between grid holes, mm")
+    hole_diameter: float = option(8.0, gt=0, le=100, doc="diameter of the grid holes, mm")
+    pin_diameter: float | None = option(None, gt=0, le=100,
+                                        doc="locating pin diameter above the plate, mm "
+                                            "(null: the hole diameter)")
+    max_joint_change_deg: float = option(15.0, ge=0, le=90,
+                                         doc="largest change of a joint angle from the "
+                                             "drawing, degrees")
+    size: tuple[int, int] | None = option(None, ge=1, doc="[holes in x, holes in y] of the "
+                                                          "grid plate (null: large enough)")
+    clamp_envelope: tuple[float, float] = option(
+        (40.0, 20.0), gt=0, le=1000,
+        doc="[length, width] of the sliding clamp body, mm, from its pad outwards "
+            "along the normal")
+    clamp_designation: str = option("sliding grid clamp, body 40 x 20 mm",
+                                    doc="clamp in the setup sheet")
+    alternatives: int = option(4, ge=0, le=50, doc="designs reported besides the best one")
+
+    @property
+    def pin(self) -> float:
+        """The pin diameter in use (the hole's when not given)."""
+        return self.hole_diameter if self.pin_diameter is None else self.pin_diameter

@@ -24,7 +24,7 @@ REPORTERS = "fixturegen.reporters"
 
 #: What the built-in reporters append to a part's stem (known without loading them).
 BUILTIN_SUFFIXES = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf",
-                    "plate": ".plate.dxf", "template": ".template.pdf"}
+                    "plate": ".plate.dxf", "template": ".template.pdf", "grid": ".grid.dxf"}
 
 
 @cache

@@ -11,6 +11,7 @@ from .model import Part
 from .options import SolveOptions
 
 if TYPE_CHECKING:
+    from .grid import GridDesign
     from .plate import Plate
 
 SCHEMA = "fixturegen.result/1"
@@ -78,6 +79,7 @@ class Result:
     tolerance_alpha: float | None = None
     load_check: LoadCheck | None = None
     plate: Plate | None = None
+    grid: GridDesign | None = None  # with ``fixture: grid`` (docs/grid.md)
 
     @property
     def seed(self) -> int:
@@ -154,6 +156,8 @@ class Result:
                                  "max_locator": chk.max_locator, "worst_case": chk.worst_case}
         if self.plate is not None:
             doc["plate"] = self.plate.to_json()
+        if self.grid is not None:
+            doc["grid"] = self.grid.to_json()
         if part.warnings:
             doc["warnings"] = list(part.warnings)
             doc["import"] = {"warnings": list(part.warnings)}

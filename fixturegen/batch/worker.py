@@ -202,12 +202,19 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         t_part = time.perf_counter()
         _check_links(job, part.n)
         result = with_plate(solve(part, job.settings.solve_options), job.settings.plate)
+        if job.settings.fixture == "grid":
+            from ..grid import with_grid
+
+            result = with_grid(result, job.settings.grid)
         ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
         files: list[tuple[str, bytes]] = []
         json_file: tuple[str, bytes] | None = None
         out_dir = scratch / "out"
         out_dir.mkdir(parents=True)
-        for rep in reporters(list(job.formats)):
+        formats = list(job.formats)
+        if job.settings.fixture == "grid" and "grid" not in formats:
+            formats.append("grid")  # PART.grid.dxf goes with every grid fixture
+        for rep in reporters(formats):
             name = job.stem + rep.suffix
             rep.write(result, out_dir / name, ctx)
             content = (out_dir / name).read_bytes()

@@ -21,7 +21,7 @@ from typing import Any
 from .. import limits
 from ..declare import hints_of, spec_of
 from ..errors import ConfigError
-from ..options import ImportSettings, PlateOptions, SolveOptions
+from ..options import GridOptions, ImportSettings, PlateOptions, SolveOptions
 from .inputs import display_path, drop_own_outputs, find_inputs, matches
 from .reading import Problems, PydanticError, message, read_yaml
 from .schema import PART_KEYS, Executor, PartFields, RunSchema
@@ -92,7 +92,8 @@ def part_settings_from(fields: Any) -> PartSettings:
     flat = {f.name: raw[spec.section][f.name] if (spec := spec_of(f)).section else raw[f.name]
             for f in dataclasses.fields(ImportSettings)}
     return PartSettings(_build(ImportSettings, flat), _build(SolveOptions, raw["solver"]),
-                        _build(PlateOptions, raw["plate"]))
+                        _build(PlateOptions, raw["plate"]), _build(GridOptions, raw["grid"]),
+                        raw["fixture"])
 
 
 def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None = None,

@@ -1,6 +1,6 @@
 """The YAML schema: pydantic models built from the option declarations.
 
-The part sections (``layers``, ``solver``, ``solver.load``, ``plate`` and the
+The part sections (``layers``, ``solver``, ``solver.load``, ``plate``, ``grid`` and the
 part keys of the top level) are generated from the :func:`~fixturegen.declare.option`
 fields of :mod:`fixturegen.options`, so a key, its default, bounds and
 description exist once. Only what is about a run, not a part (inputs, output,
@@ -35,7 +35,7 @@ from pydantic import (
 
 from .. import limits
 from ..declare import SIMPLE_POLYGON, OptionSpec, hints_of, plain_polygon, spec_of
-from ..options import ImportSettings, PlateOptions, SolveOptions
+from ..options import FIXTURES, GridOptions, ImportSettings, PlateOptions, SolveOptions
 from .settings import DEFAULT_FORMATS
 
 __all__ = ["PartFields", "RunSchema", "ReportSection", "Executor", "Override", "PART_KEYS",
@@ -108,7 +108,8 @@ def _lists(value: Any) -> Any:
 
 
 _MODELS: dict[type, type[BaseModel]] = {}
-_SECTION_NAMES = {SolveOptions: "SolverSection", PlateOptions: "PlateSection"}
+_SECTION_NAMES = {SolveOptions: "SolverSection", PlateOptions: "PlateSection",
+                  GridOptions: "GridSection"}
 
 
 def section_model(cls: type) -> type[BaseModel]:
@@ -143,6 +144,10 @@ def _part_fields() -> type[BaseModel]:
     solver, plate = section_model(SolveOptions), section_model(PlateOptions)
     keys["solver"] = (solver, Field(solver(), description="search options"))
     keys["plate"] = (plate, Field(plate(), description="fixture plate (docs/plate.md)"))
+    grid = section_model(GridOptions)
+    keys["fixture"] = (Literal[FIXTURES], Field(FIXTURES[0], description=(  # type: ignore[valid-type]
+        "plate (a drilled plate) or grid (pins on a modular grid, docs/grid.md)")))
+    keys["grid"] = (grid, Field(grid(), description="modular grid fixture (docs/grid.md)"))
     return create_model("PartFields", __base__=_Model,  # type: ignore[call-overload]
                         __doc__="What may differ from part to part (the top level and each "
                                 "override).", **keys)

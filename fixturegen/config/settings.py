@@ -12,7 +12,7 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..options import ImportSettings, PlateOptions, SolveOptions
+from ..options import GridOptions, ImportSettings, PlateOptions, SolveOptions
 
 __all__ = ["PartSettings", "DEFAULT_FORMATS", "default_part_settings", "settings_hash"]
 
@@ -26,6 +26,8 @@ class PartSettings:
     import_settings: ImportSettings
     solve_options: SolveOptions
     plate: PlateOptions = PlateOptions()
+    grid: GridOptions = GridOptions()
+    fixture: str = "plate"  # or "grid": pins on a modular grid (docs/grid.md)
 
 
 def default_part_settings() -> PartSettings:
@@ -42,6 +44,7 @@ def settings_hash(settings: PartSettings, formats: Sequence[str], version: str) 
     doc = {"import": dataclasses.asdict(settings.import_settings),
            "solve": dataclasses.asdict(settings.solve_options),
            "plate": dataclasses.asdict(settings.plate),
+           "grid": dataclasses.asdict(settings.grid), "fixture": settings.fixture,
            "formats": list(formats), "version": version}
     text = json.dumps(doc, sort_keys=True, default=str, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()

@@ -1,0 +1,134 @@
+"""Fixtures on a modular grid plate: n + 2 pins in grid holes, one sliding clamp.
+
+``design_grid(result, options)`` takes a solved part (its free-pin optimum is
+the seed) and returns a :class:`GridDesign`: the part posed (moved rigidly and
+its joints opened or closed within a limit) so that n + 2 pins in grid holes
+touch it, the clamp placed for the largest Q1 of the posed part, ranked
+designs, or the reason none was found. numpy, scipy and shapely only.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..options import GridOptions
+from .design import GridClamp, GridDesign, GridFixture, GridLocator
+from .pose import Chain, link_maps
+from .search import Seed, assignments, check_pose, solve_pose
+from .seeds import grasp_seeds
+
+if TYPE_CHECKING:
+    from ..result import Result
+
+__all__ = ["design_grid", "with_grid", "GridDesign", "GridFixture", "GridLocator", "GridClamp"]
+
+#: Assignments solved exactly per seed and clamp choice (best predicted first).
+TOP = 16
+
+
+def design_grid(result: Result, options: GridOptions | None = None) -> GridDesign:
+    """The best force-closure grid fixture near the free-pin optimum of ``result``."""
+    from .clamp import ClampSites
+
+    opts = options or GridOptions()
+    t0 = time.perf_counter()
+    part = result.part
+    radius = 0.5 * opts.pin
+    limit = math.radians(opts.max_joint_change_deg)
+    stats = {"seeds": 0, "assignments": 0, "solved": 0, "rejected": {}, "verified": 0}
+    rejected: dict[str, int] = stats["rejected"]  # type: ignore[assignment]
+
+    def design(best, alternatives, reason, complete=False):
+        return GridDesign(opts.pitch, opts.hole_diameter, opts.pin, opts.max_joint_change_deg,
+                          best, tuple(alternatives), reason, complete, stats,
+                          time.perf_counter() - t0, opts.size, opts.clamp_envelope)
+
+    if not result.force_closure or len(result.locators) != part.n + 3:
+        return design(None, [], "the free-pin search found no force-closure grasp to start from")
+    chain = Chain(part)
+    sites = ClampSites.of(result)
+    found: dict[tuple, GridFixture] = {}
+    k = part.n + 3
+    tasks = [(lnk, pts, nrm, clamp_at) for lnk, pts, nrm in grasp_seeds(result, opts.pin)
+             for clamp_at in range(k)]
+    for lnk, pts, nrm, clamp_at in tasks:
+        keep = np.array([i for i in range(k) if i != clamp_at])
+        seed = Seed(lnk[keep], pts[keep], nrm[keep])
+        stats["seeds"] += 1
+        for q0, holes in assignments(chain, seed, radius, opts.pitch, limit, TOP):
+            stats["assignments"] += 1
+            centres = holes * opts.pitch
+            q = solve_pose(chain, seed.link, centres.astype(float), radius, q0, limit)
+            if q is None:
+                rejected["no tangent pose"] = rejected.get("no tangent pose", 0) + 1
+                continue
+            stats["solved"] += 1
+            why = check_pose(chain, q, seed.link, centres.astype(float), radius, limit)
+            if why is None:
+                fixture, why = _fixture(chain, sites, opts, q, seed.link, holes, radius)
+            if why is not None:
+                rejected[why] = rejected.get(why, 0) + 1
+                continue
+            assert fixture is not None
+            stats["verified"] += 1
+            key = (tuple(map(tuple, holes - holes.min(0))), tuple(np.round(q[3:], 4)))
+            if key not in found or found[key].q1 < fixture.q1:
+                found[key] = fixture
+    ranked = sorted(found.values(), key=lambda f: -f.q1)
+    if not ranked:
+        why = ", ".join(f"{v} {k}" for k, v in sorted(rejected.items())) or "none"
+        return design(None, [], f"no force-closure grid fixture within "
+                      f"{opts.max_joint_change_deg:g} degrees of joint change near the "
+                      f"free-pin optimum ({stats['assignments']} hole assignments tried; "
+                      f"rejected: {why})")
+    return design(ranked[0], ranked[1:1 + opts.alternatives], None)
+
+
+def with_grid(result: Result, options: GridOptions | None = None) -> Result:
+    """``result`` with its grid design (``result.grid``)."""
+    from dataclasses import replace
+
+    return replace(result, grid=design_grid(result, options))
+
+
+def _fixture(chain: Chain, sites, opts: GridOptions, q: np.ndarray, link: np.ndarray,
+             holes: np.ndarray, radius: float) -> tuple[GridFixture | None, str | None]:
+    """The verified fixture of a tangent pose: clamp, Q1, window; or why not."""
+    from ..mechanics import wrenches
+    from .window import fit_window
+
+    centres = (holes * opts.pitch).astype(float)
+    _, points, normals, _ = chain.contacts(q, link, centres, radius)
+    c, rho = chain.frame(q)
+    H = chain.posed_hinges(q)
+    W = wrenches(points, normals, link, H, c, rho)
+    clamp = sites.place(chain, q, W, centres, radius, opts.clamp_envelope, H, c, rho, None)
+    if clamp is None:
+        return None, "no clamp place with force closure"
+    shift = fit_window(chain, q, holes, radius, opts)
+    if shift is None:
+        return None, "outside the grid plate"
+    q = q.copy()
+    q[:2] += shift * opts.pitch
+    holes = holes + shift
+    off = shift * opts.pitch
+    alpha, t = link_maps(q, chain.c, chain.hinges)
+    transforms = tuple(((math.cos(a), -math.sin(a), float(tt[0])),
+                        (math.sin(a), math.cos(a), float(tt[1]))) for a, tt in zip(alpha, t))
+    order = np.argsort(link, kind="stable")
+    locs = tuple(GridLocator(f"L{r + 1}", int(link[i]) + 1, (int(holes[i, 0]), int(holes[i, 1])),
+                             tuple(map(float, holes[i] * opts.pitch)),  # type: ignore[arg-type]
+                             tuple(map(float, points[i] + off)),  # type: ignore[arg-type]
+                             tuple(map(float, normals[i])))  # type: ignore[arg-type]
+                 for r, i in enumerate(order))
+    cl, q1, force = clamp
+    grid_clamp = GridClamp(int(cl[0]) + 1, (float(cl[1][0] + off[0]), float(cl[1][1] + off[1])),
+                           (float(cl[2][0]), float(cl[2][1])), force)
+    fixture = GridFixture(transforms, tuple(math.degrees(v) for v in q[3:]), locs, grid_clamp,
+                          q1, (float(c[0] + off[0]), float(c[1] + off[1])), float(rho),
+                          tuple((float(h[0] + off[0]), float(h[1] + off[1])) for h in H))
+    return fixture, None
