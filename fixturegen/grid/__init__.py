@@ -18,7 +18,7 @@ import numpy as np
 from ..options import GridOptions
 from .design import GridClamp, GridDesign, GridFixture, GridLocator
 from .pose import Chain, link_maps
-from .search import Seed, assignments, check_pose, solve_pose
+from .search import Seed, assignments, check_pose, solve_poses
 from .seeds import grasp_seeds
 
 if TYPE_CHECKING:
@@ -27,7 +27,9 @@ if TYPE_CHECKING:
 __all__ = ["design_grid", "with_grid", "GridDesign", "GridFixture", "GridLocator", "GridClamp"]
 
 #: Assignments solved exactly per seed and clamp choice (best predicted first).
-TOP = 16
+TOP = 200
+#: Designs after which no further seed grasp is tried.
+ENOUGH = 12
 
 
 def design_grid(result: Result, options: GridOptions | None = None) -> GridDesign:
@@ -53,19 +55,22 @@ def design_grid(result: Result, options: GridOptions | None = None) -> GridDesig
     sites = ClampSites.of(result)
     found: dict[tuple, GridFixture] = {}
     k = part.n + 3
-    tasks = [(lnk, pts, nrm, clamp_at) for lnk, pts, nrm in grasp_seeds(result, opts.pin)
+    tasks = [(g, lnk, pts, nrm, clamp_at)
+             for g, (lnk, pts, nrm) in enumerate(grasp_seeds(result, opts.pin))
              for clamp_at in range(k)]
-    for lnk, pts, nrm, clamp_at in tasks:
+    for g, lnk, pts, nrm, clamp_at in tasks:
+        if clamp_at == 0 and g > 0 and len(found) >= ENOUGH:
+            break  # enough designs from the grasps so far: the rest would cost time
         keep = np.array([i for i in range(k) if i != clamp_at])
         seed = Seed(lnk[keep], pts[keep], nrm[keep])
         stats["seeds"] += 1
-        for q0, holes in assignments(chain, seed, radius, opts.pitch, limit, TOP):
-            stats["assignments"] += 1
+        q0s, hole_sets = assignments(chain, seed, radius, opts.pitch, limit, TOP)
+        stats["assignments"] += len(q0s)
+        qs, ok = solve_poses(chain, seed.link, (hole_sets * opts.pitch).astype(float), radius,
+                             q0s, limit)
+        rejected["no tangent pose"] = rejected.get("no tangent pose", 0) + int(np.sum(~ok))
+        for q, holes in zip(qs[ok], hole_sets[ok], strict=True):
             centres = holes * opts.pitch
-            q = solve_pose(chain, seed.link, centres.astype(float), radius, q0, limit)
-            if q is None:
-                rejected["no tangent pose"] = rejected.get("no tangent pose", 0) + 1
-                continue
             stats["solved"] += 1
             why = check_pose(chain, q, seed.link, centres.astype(float), radius, limit)
             if why is None:

@@ -42,6 +42,12 @@ def link_maps(q: np.ndarray, c: np.ndarray, hinges: np.ndarray) -> tuple[np.ndar
     return alpha, t
 
 
+def _rotate(a: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``R(a_i) p`` for every angle of ``a (N,)``: ``(N, 2)``."""
+    c, s = np.cos(a), np.sin(a)
+    return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], -1)
+
+
 @dataclass(frozen=True)
 class Chain:
     """The drawn geometry a pose search needs, prepared once per part."""
@@ -125,26 +131,39 @@ class Chain:
         J = self._jacobian(q, link, posed, u, H)
         return gaps, posed, -u, J
 
-    def contacts_placed(self, q: np.ndarray, link: np.ndarray, centres: np.ndarray,
-                        radius: float) -> tuple[np.ndarray, np.ndarray]:
-        """Gaps ``(N, k)`` and their Jacobians ``(N, k, m)`` for N rigid placements
-        ``q (N, m)`` of the drawn part (joint changes 0) at once: what
-        :meth:`contacts` gives row by row, in one shapely call."""
+    def maps_batch(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:func:`link_maps` for ``q (N, m)``: angles ``(N, n)``, offsets ``(N, n, 2)``."""
+        N = len(q)
+        n = len(self.hinges) + 1
+        alpha = np.empty((N, n))
+        t = np.empty((N, n, 2))
+        alpha[:, 0] = q[:, 2]
+        t[:, 0] = q[:, :2] - _rotate(q[:, 2], self.c)
+        for j, h in enumerate(self.hinges):
+            alpha[:, j + 1] = alpha[:, j] + q[:, 3 + j]
+            t[:, j + 1] = _rotate(alpha[:, j], h) + t[:, j] - _rotate(alpha[:, j + 1], h)
+        return alpha, t
+
+    def contacts_batch(self, q: np.ndarray, link: np.ndarray, centres: np.ndarray,
+                       radius: float) -> tuple[np.ndarray, np.ndarray]:
+        """Gaps ``(N, k)`` and their Jacobians ``(N, k, m)`` at N poses ``q (N, m)``
+        at once (pins ``centres (N, k, 2)``): what :meth:`contacts` gives row by
+        row, in one shapely call."""
         N, k = centres.shape[:2]
         m = q.shape[1]
-        cs, sn = np.cos(q[:, 2])[:, None], np.sin(q[:, 2])[:, None]
-        d = centres - q[:, None, :2]
-        local = np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]],
-                         -1) + self.c
+        alpha, t = self.maps_batch(q)
+        a, tt = alpha[:, link], t[:, link]  # (N, k), (N, k, 2)
+        cs, sn = np.cos(a), np.sin(a)
+        d = centres - tt
+        local = np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)
         flat = local.reshape(-1, 2)
         lk = np.broadcast_to(link, (N, k)).ravel()
         near = shapely.get_coordinates(shapely.shortest_line(self.boundaries[lk],
                                                              shapely.points(flat))
                                        ).reshape(-1, 2, 2)[:, 0].reshape(N, k, 2)
         inside = shapely.contains_xy(self.polygons[lk], flat[:, 0], flat[:, 1]).reshape(N, k)
-        rel = near - self.c
-        posed = np.stack([cs * rel[..., 0] - sn * rel[..., 1], sn * rel[..., 0] + cs * rel[..., 1]],
-                         -1) + q[:, None, :2]
+        posed = np.stack([cs * near[..., 0] - sn * near[..., 1],
+                          sn * near[..., 0] + cs * near[..., 1]], -1) + tt
         gv = centres - posed
         dist = np.hypot(gv[..., 0], gv[..., 1])
         sign = np.where(inside, -1.0, 1.0)
@@ -154,9 +173,7 @@ class Chain:
         r = posed - q[:, None, :2]
         J[..., 2] = -(u[..., 1] * r[..., 0] - u[..., 0] * r[..., 1])
         for j, h in enumerate(self.hinges):
-            hr = h - self.c
-            H = np.stack([cs[:, 0] * hr[0] - sn[:, 0] * hr[1], sn[:, 0] * hr[0] + cs[:, 0] * hr[1]],
-                         -1) + q[:, :2]
+            H = _rotate(alpha[:, j], h) + t[:, j]
             r = posed - H[:, None, :]
             col = -(u[..., 1] * r[..., 0] - u[..., 0] * r[..., 1])
             J[..., 3 + j] = np.where(link[None, :] > j, col, 0.0)

@@ -21,7 +21,7 @@ import shapely
 from ..candidates import Candidates
 from .pose import Chain, link_maps, overlap_area
 
-__all__ = ["Seed", "Solved", "assignments", "solve_pose", "check_pose", "GAP_TOL"]
+__all__ = ["Seed", "assignments", "solve_poses", "check_pose", "GAP_TOL"]
 
 #: A pin counts as tangent when its gap is within this (mm), as cutting below -GAP_TOL.
 GAP_TOL = 0.01
@@ -38,8 +38,8 @@ MAX_MOVE, MAX_TURN = 5.0, 0.1
 REACH = 2
 #: Weight of a pin's move along the outline against one across it.
 SLIDE = 0.25
-#: Farthest a pin may sit along the contact tangent from the seed's, mm.
-SLIDE_CAP = 8.0
+#: Farthest a pin may sit along the contact tangent from the seed's, in pitches.
+SLIDE_CAP = 0.5
 #: Placements that go on to the true-gap screen, per seed.
 SCREEN = 400
 
@@ -56,17 +56,6 @@ class Seed:
         return self.points - radius * self.normals
 
 
-@dataclass(frozen=True)
-class Solved:
-    """An exact pose with every pin tangent: ``q`` in grid coordinates."""
-
-    q: np.ndarray
-    holes: np.ndarray     # (k, 2) int
-    link: np.ndarray
-    points: np.ndarray
-    normals: np.ndarray
-
-
 def _linear_rows(chain: Chain, seed: Seed, radius: float) -> np.ndarray | None:
     """``(k, m)`` gap Jacobian at the drawn pose with the seed's pins; None if singular."""
     q0 = np.concatenate([chain.c, np.zeros(1 + len(chain.hinges))])
@@ -77,7 +66,7 @@ def _linear_rows(chain: Chain, seed: Seed, radius: float) -> np.ndarray | None:
 
 
 def assignments(chain: Chain, seed: Seed, radius: float, pitch: float, limit: float,
-                top: int) -> list[tuple[np.ndarray, np.ndarray]]:
+                top: int) -> tuple[np.ndarray, np.ndarray]:
     """Rigid placements ``q0`` of the drawn part on the grid (grid frame) and hole
     assignments ``(k, 2)`` int, best predicted first.
 
@@ -85,11 +74,14 @@ def assignments(chain: Chain, seed: Seed, radius: float, pitch: float, limit: fl
     across its contact tangent within ``SLIDE_CAP`` along it, and the pose
     change follows from the seed's gap Jacobian. Screen 2 (the best
     ``SCREEN`` of those): the holes' true gaps and Jacobians (shapely) predict
-    the change again; assignments within 1.2 times the joint limit are kept.
+    the change again; up to ``top`` assignments within 1.5 times the joint
+    limit are kept, best first.
     """
+    k = len(seed.link)
+    none = (np.zeros((0, 3 + len(chain.hinges))), np.zeros((0, k, 2), np.int64))
     J = _linear_rows(chain, seed, radius)
     if J is None:
-        return []
+        return none
     m = J.shape[1]
     C = seed.centres(radius)
     th = np.radians(np.arange(0.0, 90.0, ROTATION_STEP_DEG))
@@ -102,30 +94,29 @@ def assignments(chain: Chain, seed: Seed, radius: float, pitch: float, limit: fl
     first = np.argsort(score, kind="stable")[:SCREEN]
     first = first[np.isfinite(score[first])]
     if not len(first):
-        return []
+        return none
     # screen 2: true gaps at the chosen holes
     TH, OX, OY, holes = TH[first], OX[first], OY[first], holes[first]
     N, k = holes.shape[:2]
     q0 = np.column_stack([OX, OY, TH, np.zeros((N, m - 3))])
-    gaps, Js = chain.contacts_placed(q0, seed.link, holes * pitch * 1.0, radius)
+    gaps, Js = chain.contacts_batch(q0, seed.link, holes * pitch * 1.0, radius)
     well = np.linalg.cond(Js) < 1e8
     dq = np.zeros((N, m))
     dq[well] = np.linalg.solve(Js[well], -gaps[well][..., None])[..., 0]
     score = _score(dq, limit) + np.where(well, 0.0, np.inf)
     order = np.argsort(score, kind="stable")
-    out: list[tuple[np.ndarray, np.ndarray]] = []
+    keep: list[int] = []
     seen: set[bytes] = set()
     for i in order:  # dedupe by the assignment up to a grid translation
-        if not score[i] <= 1.2:
+        if not score[i] <= 1.5:
             break
         key = (holes[i] - holes[i, 0]).tobytes()
-        if key in seen:
-            continue
-        seen.add(key)
-        out.append((q0[i] + dq[i], holes[i]))  # the predicted pose: small gaps left
-        if len(out) >= top:
+        if key not in seen:
+            seen.add(key)
+            keep.append(int(i))
+        if len(keep) >= top:
             break
-    return out
+    return q0[keep] + dq[keep], holes[keep]  # the predicted poses: small gaps left
 
 
 def _score(dq: np.ndarray, limit: float) -> np.ndarray:
@@ -142,7 +133,7 @@ def _distinct(holes: np.ndarray) -> np.ndarray:
 def _flat_holes(chain: Chain, C: np.ndarray, seed: Seed, TH, OX, OY, pitch: float
                 ) -> tuple[np.ndarray, np.ndarray]:
     """Per placement and pin, the hole of the ``(2 REACH)^2`` round the pin centre
-    nearest across the contact tangent, at most ``SLIDE_CAP`` along it (the
+    nearest across the contact tangent, at most ``SLIDE_CAP`` pitches along it (the
     outline taken flat there): holes ``(N, k, 2)`` and the gaps the pose change
     must close, ``b = n . (hole - centre)`` in the drawing frame (inf: none)."""
     cs, sn = np.cos(TH)[:, None, None], np.sin(TH)[:, None, None]
@@ -158,43 +149,53 @@ def _flat_holes(chain: Chain, C: np.ndarray, seed: Seed, TH, OX, OY, pitch: floa
     n = seed.normals[None, :, None, :]
     across = np.einsum("nkhd,nkhd->nkh", d, np.broadcast_to(n, d.shape))
     along = d[..., 0] * n[..., 1] - d[..., 1] * n[..., 0]
-    cost = np.abs(across) + SLIDE * np.abs(along) + np.where(np.abs(along) > SLIDE_CAP, np.inf, 0)
+    cost = np.abs(across) + SLIDE * np.abs(along) + np.where(np.abs(along) > SLIDE_CAP * pitch, np.inf, 0)
     best = np.argmin(cost, axis=2)[:, :, None]
     pick = np.take_along_axis(H, best[..., None], axis=2)[:, :, 0]
     b = np.take_along_axis(across, best, axis=2)[:, :, 0]
     return pick, np.where(np.isfinite(np.take_along_axis(cost, best, axis=2)[:, :, 0]), b, np.inf)
 
 
-def solve_pose(chain: Chain, link: np.ndarray, centres: np.ndarray, radius: float,
-               q0: np.ndarray, limit: float) -> np.ndarray | None:
-    """The pose with every pin tangent (n + 2 equations, n + 2 unknowns), by
-    continuation from the placement ``q0`` with the pins already in their holes:
-    the gaps there, ``g0``, are shrunk to ``(1 - s) g0`` in ``STEPS`` steps and
-    Newton's method (damped) follows the pose; None when it loses the branch or
-    a joint passes twice the limit on the way."""
-    q = np.asarray(q0, float).copy()
-    g0 = chain.contacts(q, link, centres, radius)[0]
-    if not np.all(np.isfinite(g0)):
-        return None
+def solve_poses(chain: Chain, link: np.ndarray, centres: np.ndarray, radius: float,
+                q0: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
+    """Poses ``(N, m)`` with every pin tangent (n + 2 equations, n + 2 unknowns)
+    for N hole assignments ``centres (N, k, 2)`` at once, and which converged.
+
+    Continuation from the predicted poses ``q0``: their gaps ``g0`` are shrunk
+    to ``(1 - s) g0`` in ``STEPS`` steps, damped Newton following each pose; a
+    row drops out when it loses its branch, or a joint passes twice the limit
+    on the way (the limit itself is checked on the end pose).
+    """
+    q = np.array(q0, float)
+    N = len(q)
+    alive = np.ones(N, bool)
+    g0, _ = chain.contacts_batch(q, link, centres, radius)
+    alive &= np.all(np.isfinite(g0), axis=1)
     for s in np.linspace(0.0, 1.0, STEPS + 1)[1:]:
         target = (1.0 - s) * g0
         for _ in range(NEWTON):
-            gaps, _, _, J = chain.contacts(q, link, centres, radius)
-            err = gaps - target
-            if np.max(np.abs(err)) < 1e-10:
+            rows = np.nonzero(alive)[0]
+            if not len(rows):
+                return q, alive
+            gaps, J = chain.contacts_batch(q[rows], link, centres[rows], radius)
+            err = gaps - target[rows]
+            busy = np.max(np.abs(err), axis=1) > 1e-10
+            busy &= np.linalg.cond(J) < 1e12
+            if not np.any(busy):
                 break
-            try:
-                step = np.linalg.solve(J, -err)
-            except np.linalg.LinAlgError:
-                return None
-            big = max(np.max(np.abs(step[:2])) / MAX_MOVE, np.max(np.abs(step[2:])) / MAX_TURN)
-            q = q + step / max(1.0, big)  # damped: a far jump loses the branch
-        err = chain.contacts(q, link, centres, radius)[0] - target
-        if not np.all(np.isfinite(q)) or np.max(np.abs(err)) > (1e-9 if s == 1.0 else 0.05):
-            return None
-        if len(q) > 3 and np.max(np.abs(q[3:])) > 2.0 * limit:
-            return None
-    return q
+            step = np.zeros((len(rows), q.shape[1]))
+            step[busy] = np.linalg.solve(J[busy], -err[busy][..., None])[..., 0]
+            big = np.maximum(np.abs(step[:, :2]).max(axis=1) / MAX_MOVE,
+                             np.abs(step[:, 2:]).max(axis=1) / MAX_TURN)
+            q[rows] += step / np.maximum(1.0, big)[:, None]  # damped: far jumps lose branches
+        rows = np.nonzero(alive)[0]
+        gaps, _ = chain.contacts_batch(q[rows], link, centres[rows], radius)
+        err = np.max(np.abs(gaps - target[rows]), axis=1)
+        ok = np.isfinite(err) & (err <= (1e-9 if s == 1.0 else 0.05))
+        if q.shape[1] > 3:
+            ok &= np.abs(q[rows, 3:]).max(axis=1) <= 2.0 * limit
+        alive[rows[~ok]] = False
+    return q, alive
 
 
 def check_pose(chain: Chain, q: np.ndarray, link: np.ndarray, centres: np.ndarray,

@@ -1,0 +1,224 @@
+"""Grid fixtures, checked independently of the search that made them.
+
+Every design is re-measured from its own numbers: pins on grid points, rigid
+transforms that agree at the hinges, joints within the limit, tangency and no
+cutting measured with shapely on the posed outlines (not the solver's
+residual), and force closure and Q1 of the posed part by an LP and by the
+facets of the wrench simplex computed here.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import shapely
+from scipy.optimize import linprog
+from shapely import affinity
+
+from fixturegen.grid import GridDesign, GridFixture, design_grid
+from fixturegen.options import GridOptions, SolveOptions
+from fixturegen.solver import solve
+from fixturegen.testing import bar_chain, plate_with_hole
+
+TOL = 0.01  # mm, tangency and cutting
+FAST = SolveOptions(candidates=600, restarts=4, kicks=4, tolerances=False)
+
+
+def _posed(poly, M):
+    return affinity.affine_transform(poly, [M[0][0], M[0][1], M[1][0], M[1][1], M[0][2], M[1][2]])
+
+
+def _apply(M, p):
+    M = np.asarray(M, float)
+    return M[:, :2] @ np.asarray(p, float) + M[:, 2]
+
+
+def _wrench(p, n, link, hinges, c, rho):
+    """The generalized wrench of docs/mechanics.md, written out again here."""
+    def cross(a, b):
+        return a[0] * b[1] - a[1] * b[0]
+    w = [n[0], n[1], cross(p - c, n) / rho]
+    w += [cross(p - h, n) / rho if link > j else 0.0 for j, h in enumerate(hinges)]
+    return np.array(w)
+
+
+def _lp_margin(W):
+    """max t: W^T lam = 0, sum lam = 1, lam >= t (> 0 iff the origin is strictly inside)."""
+    k, m = W.shape
+    cost = np.zeros(k + 1)
+    cost[-1] = -1.0
+    A_eq = np.zeros((m + 1, k + 1))
+    A_eq[:m, :k] = W.T
+    A_eq[m, :k] = 1.0
+    A_ub = np.hstack([-np.eye(k), np.ones((k, 1))])  # t - lam_i <= 0
+    res = linprog(cost, A_ub=A_ub, b_ub=np.zeros(k), A_eq=A_eq, b_eq=np.eye(m + 1)[m],
+                  bounds=[(0, None)] * k + [(None, None)], method="highs")
+    assert res.status == 0
+    return -res.fun
+
+
+def _in_hull(W, x):
+    k = len(W)
+    res = linprog(np.zeros(k), A_eq=np.vstack([W.T, np.ones(k)]), b_eq=np.append(x, 1.0),
+                  bounds=[(0, None)] * k, method="highs")
+    return res.status == 0
+
+
+def _facet_q1(W):
+    """Distance from the origin to the nearest facet of the simplex of W, by the
+    null space of each facet's m points (not the barycentric closed form)."""
+    k, m = W.shape
+    best, best_u = np.inf, None
+    for j in range(k):
+        F = np.delete(W, j, axis=0)
+        A = np.hstack([F, -np.ones((m, 1))])  # u . f - d = 0 for the facet's points
+        u_d = np.linalg.svd(A)[2][-1]
+        u, d = u_d[:m], u_d[m]
+        s = np.linalg.norm(u)
+        u, d = u / s, d / s
+        if u @ W[j] > d:  # orient outwards (away from the opposite vertex)
+            u, d = -u, -d
+        if d < best:
+            best, best_u = d, u
+    return best, best_u
+
+
+def verify_fixture(part, design: GridDesign, fx: GridFixture) -> None:
+    r = design.pin_diameter / 2
+    Ms = [np.asarray(M, float) for M in fx.transforms]
+    assert len(Ms) == part.n
+    for M in Ms:
+        R = M[:, :2]
+        assert np.allclose(R.T @ R, np.eye(2), atol=1e-9)
+        assert np.linalg.det(R) == pytest.approx(1.0, abs=1e-9)
+    limit = design.max_joint_change_deg + 1e-9
+    for j, h in enumerate(part.hinges):
+        assert np.allclose(_apply(Ms[j], h.point), _apply(Ms[j + 1], h.point), atol=1e-9)
+        R1, R2 = Ms[j][:, :2], Ms[j + 1][:, :2]
+        rel = R2 @ R1.T
+        angle = math.degrees(math.atan2(rel[1, 0], rel[0, 0]))
+        assert angle == pytest.approx(fx.joint_angles_deg[j], abs=1e-7)
+        assert abs(angle) <= limit
+    posed = [_posed(lk.polygon, M) for lk, M in zip(part.links, Ms, strict=True)]
+    holes = [lc.hole for lc in fx.locators]
+    assert len(set(holes)) == len(holes) == part.n + 2
+    for lc in fx.locators:
+        i, j = lc.hole
+        assert lc.center == (i * design.pitch, j * design.pitch)  # exactly on the grid point
+        pin = shapely.Point(lc.center)
+        for li, poly in enumerate(posed):
+            d = poly.distance(pin)
+            if li == lc.link - 1:
+                assert abs(d - r) <= TOL, (lc.id, d, r)
+            else:
+                assert d >= r - TOL, (lc.id, "cuts link", li + 1, d)
+        own = posed[lc.link - 1]
+        assert own.boundary.distance(shapely.Point(lc.point)) <= TOL
+        n = np.asarray(lc.normal)
+        assert np.linalg.norm(n) == pytest.approx(1.0, abs=1e-9)
+        assert np.allclose(np.asarray(lc.point) - r * n, lc.center, atol=TOL)
+    cl = fx.clamp
+    assert posed[cl.link - 1].boundary.distance(shapely.Point(cl.point)) <= TOL
+    assert not any(poly.contains(shapely.Point(np.asarray(cl.point) - 0.5 * np.asarray(cl.normal)))
+                   for poly in posed)  # pushes from outside the material
+    # the posed part's own c and rho, and its wrenches, recomputed here
+    areas = np.array([p.area for p in posed])
+    cents = np.array([p.centroid.coords[0] for p in posed])
+    c = areas @ cents / areas.sum()
+    rho = max(float(np.max(np.hypot(*(np.asarray(ring.coords) - c).T)))
+              for p in posed for ring in [p.exterior, *p.interiors])
+    assert rho == pytest.approx(fx.torque_scale, rel=1e-5)
+    H = [_apply(Ms[j], h.point) for j, h in enumerate(part.hinges)]
+    contacts = [(lc.point, lc.normal, lc.link - 1) for lc in fx.locators]
+    contacts.append((cl.point, cl.normal, cl.link - 1))
+    W = np.array([_wrench(np.asarray(p), np.asarray(n), lk, H, c, rho) for p, n, lk in contacts])
+    assert _lp_margin(W) > 1e-9  # force closure
+    q, u = _facet_q1(W)
+    assert q == pytest.approx(fx.q1, rel=1e-4)
+    assert _in_hull(W, 0.999 * q * u) and not _in_hull(W, 1.001 * q * u)
+
+
+def verify(part, design: GridDesign) -> None:
+    """Every reported design (the best and the alternatives) passes the checks."""
+    assert design.best is not None
+    for fx in (design.best, *design.alternatives):
+        verify_fixture(part, design, fx)
+    qs = [design.best.q1, *(a.q1 for a in design.alternatives)]
+    assert qs == sorted(qs, reverse=True)
+
+
+@pytest.fixture(scope="module")
+def rigid():
+    part = plate_with_hole()
+    result = solve(part, FAST)
+    return part, result, design_grid(result, GridOptions())
+
+
+@pytest.fixture(scope="module")
+def hinged():
+    part = bar_chain(2)
+    result = solve(part, FAST)
+    return part, result, design_grid(result, GridOptions(max_joint_change_deg=10.0))
+
+
+def test_rigid_part_gets_a_verified_grid_fixture(rigid):
+    part, result, design = rigid
+    verify(part, design)
+    assert design.best.q1 <= result.quality_final * 1.5  # grid pins constrain the free optimum
+    assert design.best.joint_angles_deg == ()
+
+
+def test_hinged_part_gets_a_verified_grid_fixture_within_the_limit(hinged):
+    part, _, design = hinged
+    verify(part, design)
+    assert all(abs(a) <= 10.0 + 1e-9 for fx in (design.best, *design.alternatives)
+               for a in fx.joint_angles_deg)
+
+
+def test_json_follows_the_contract(hinged):
+    part, _, design = hinged
+    doc = json.loads(json.dumps(design.to_json()))
+    assert {"pitch", "hole_diameter", "pin_diameter", "link_transforms", "joint_angles_deg",
+            "locators", "clamp", "q1", "alternatives"} <= set(doc)
+    assert len(doc["link_transforms"]) == part.n
+    assert all(np.asarray(M).shape == (2, 3) for M in doc["link_transforms"])
+    for lc in doc["locators"]:
+        i, j = lc["grid"]
+        assert lc["center"] == [i * doc["pitch"], j * doc["pitch"]]
+        assert {"id", "link", "point", "normal"} <= set(lc)
+    assert set(doc["clamp"]) == {"link", "point", "normal", "set_force"}
+    assert doc["clamp"]["set_force"] > 0
+
+
+def test_a_plate_too_small_gives_a_reason_not_a_failure(rigid):
+    part, result, _ = rigid
+    design = design_grid(result, GridOptions(size=(2, 2)))
+    assert design.best is None and design.q1 is None
+    assert "outside the grid plate" in design.reason
+    doc = design.to_json()
+    assert doc["q1"] is None and doc["reason"] == design.reason
+
+
+def test_a_grid_plate_of_given_size_holds_the_design(rigid):
+    part, result, _ = rigid
+    design = design_grid(result, GridOptions(size=(8, 8)))
+    verify(part, design)
+    for fx in (design.best, *design.alternatives):
+        assert all(0 <= lc.hole[0] < 8 and 0 <= lc.hole[1] < 8 for lc in fx.locators)
+
+
+def test_the_checks_catch_a_moved_pin(rigid):
+    """The verifier is not blind: a design with one pin a hole further fails it."""
+    import dataclasses
+
+    part, _, design = rigid
+    fx = design.best
+    lc = fx.locators[0]
+    moved = dataclasses.replace(lc, hole=(lc.hole[0] + 1, lc.hole[1]),
+                                center=(lc.center[0] + design.pitch, lc.center[1]))
+    bad = dataclasses.replace(fx, locators=(moved, *fx.locators[1:]))
+    with pytest.raises(AssertionError):
+        verify_fixture(part, design, bad)
