@@ -68,6 +68,10 @@ class PdfReporter:
             story += [PageBreak()] + _second_page(result, context, doc.width)
             if result.plate is not None:
                 story += [PageBreak()] + plate_page(result, doc.width, doc.height)
+            if result.grid is not None:
+                from .grid_sheet import grid_page
+
+                story += [PageBreak()] + grid_page(result, doc.width, doc.height)
             paint = footer_painter(_footer_text(result, context))
             doc.build(story, onFirstPage=paint, onLaterPages=paint)
 
