@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -21,7 +22,8 @@ from shapely import affinity
 from fixturegen.grid import GridDesign, GridFixture, design_grid
 from fixturegen.options import GridOptions, SolveOptions
 from fixturegen.solver import solve
-from fixturegen.testing import bar_chain, plate_with_hole
+from fixturegen.model import Link, Part
+from fixturegen.testing import bar_chain, plate_with_hole, polygon_loop
 
 TOL = 0.01  # mm, tangency and cutting
 FAST = SolveOptions(candidates=600, restarts=4, kicks=4, tolerances=False)
@@ -150,11 +152,32 @@ def verify(part, design: GridDesign) -> None:
     assert qs == sorted(qs, reverse=True)
 
 
+def _triangle() -> Part:
+    return Part((Link("LINK-T", polygon_loop([(0, 0), (60, 0), (15, 45)])),), name="triangle")
+
+
 @pytest.fixture(scope="module")
 def rigid():
-    part = plate_with_hole()
+    part = _triangle()
     result = solve(part, FAST)
     return part, result, design_grid(result, GridOptions())
+
+
+def test_rigid_enumeration_is_complete_and_beats_the_seeded_search(rigid):
+    """n = 1: the enumeration covers the window, so no design the seeded search
+    finds (verified independently) is better than its best."""
+    part, result, design = rigid
+    assert design.complete
+    seeded = design_grid(result, GridOptions(), method="seeded")
+    assert not seeded.complete
+    verify(part, seeded)
+    assert design.best.q1 >= seeded.best.q1 * (1 - 1e-6)
+
+
+def test_plate_with_hole_gets_a_verified_grid_fixture():
+    part = plate_with_hole()
+    design = design_grid(solve(part, FAST), GridOptions())
+    verify(part, design)
 
 
 @pytest.fixture(scope="module")
@@ -204,10 +227,10 @@ def test_a_plate_too_small_gives_a_reason_not_a_failure(rigid):
 
 def test_a_grid_plate_of_given_size_holds_the_design(rigid):
     part, result, _ = rigid
-    design = design_grid(result, GridOptions(size=(8, 8)))
+    design = design_grid(result, GridOptions(size=(4, 4)))
     verify(part, design)
     for fx in (design.best, *design.alternatives):
-        assert all(0 <= lc.hole[0] < 8 and 0 <= lc.hole[1] < 8 for lc in fx.locators)
+        assert all(0 <= lc.hole[0] < 4 and 0 <= lc.hole[1] < 4 for lc in fx.locators)
 
 
 def test_the_checks_catch_a_moved_pin(rigid):
@@ -222,3 +245,75 @@ def test_the_checks_catch_a_moved_pin(rigid):
     bad = dataclasses.replace(fx, locators=(moved, *fx.locators[1:]))
     with pytest.raises(AssertionError):
         verify_fixture(part, design, bad)
+
+
+def _run(tmp_path, extra: str):
+    from fixturegen.batch import run_batch
+    from fixturegen.config import load_config
+
+    samples = Path(__file__).resolve().parents[1] / "samples"
+    (tmp_path / "laptop.dxf").write_bytes((samples / "laptop.dxf").read_bytes())
+    (tmp_path / "run.yaml").write_text(
+        "inputs: [laptop.dxf]\nexecutor: serial\nreport: {formats: [json, pdf], "
+        "summary_pdf: false}\nsolver: {candidates: 500, restarts: 2, kicks: 2, "
+        "tolerances: false}\n" + extra, encoding="utf-8")
+    return run_batch(load_config(tmp_path / "run.yaml"), quiet=True)
+
+
+def test_a_grid_run_writes_the_grid_key_the_grid_dxf_and_the_setup_sheet(tmp_path):
+    import ezdxf
+    from pypdf import PdfReader
+
+    from fixturegen.importers import ImportSettings, load_part
+    from fixturegen.reporters.grid import LAYERS
+
+    report = _run(tmp_path, "fixture: grid\ngrid: {pitch: 20, hole_diameter: 6}\n")
+    assert report.exit_status == 0
+    out = tmp_path / "out"
+    doc = json.loads((out / "laptop.result.json").read_text())
+    g = doc["grid"]
+    assert g["pitch"] == 20.0 and g["pin_diameter"] == 6.0
+    assert g["q1"] > 0 and g["q1"] != doc["quality"]["final"]
+    part = load_part(tmp_path / "laptop.dxf", ImportSettings())
+    from fixturegen.grid.design import GridClamp, GridLocator
+
+    fx = GridFixture(
+        tuple(tuple(tuple(r) for r in M) for M in g["link_transforms"]),
+        tuple(g["joint_angles_deg"]),
+        tuple(GridLocator(lc["id"], lc["link"], tuple(lc["grid"]), tuple(lc["center"]),
+                          tuple(lc["point"]), tuple(lc["normal"])) for lc in g["locators"]),
+        GridClamp(g["clamp"]["link"], tuple(g["clamp"]["point"]), tuple(g["clamp"]["normal"]),
+                  g["clamp"]["set_force"]), g["q1"], tuple(g["reference_point"]),
+        g["torque_scale"], ())
+    design = GridDesign(20.0, 6.0, 6.0, 15.0, fx, (), None, False, {}, 0.0)
+    verify_fixture(part, design, fx)  # the file alone: rounded to 9 digits, still verified
+    dxf = ezdxf.readfile(out / "laptop.grid.dxf")
+    assert dxf.header["$INSUNITS"] == 4
+    assert set(LAYERS) <= {layer.dxf.name for layer in dxf.layers}
+    pins = [e for e in dxf.modelspace() if e.dxftype() == "CIRCLE"
+            and e.dxf.layer == "GRID-PINS"]
+    assert sorted((round(e.dxf.center.x, 6), round(e.dxf.center.y, 6)) for e in pins) == sorted(
+        (lc["center"][0], lc["center"][1]) for lc in g["locators"])
+    labels = " ".join(e.dxf.text for e in dxf.modelspace().query("TEXT"))
+    for lc in g["locators"]:
+        assert f"({lc['grid'][0]}, {lc['grid'][1]})" in labels
+    text = PdfReader(out / "laptop.report.pdf").pages[-1].extract_text()
+    assert "Grid setup" in text and "J1" in text
+
+
+def test_a_plate_run_writes_no_grid(tmp_path):
+    report = _run(tmp_path, "")
+    assert report.exit_status == 0
+    doc = json.loads((tmp_path / "out" / "laptop.result.json").read_text())
+    assert "grid" not in doc
+    assert not (tmp_path / "out" / "laptop.grid.dxf").exists()
+
+
+def test_bad_grid_options_are_one_config_error():
+    from fixturegen.config import parse_config
+    from fixturegen.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="fixture: must be one of 'plate' or 'grid'"):
+        parse_config("inputs: []\nfixture: grd\n", require_inputs=False)
+    with pytest.raises(ConfigError, match=r"grid.pitch: must be > 0"):
+        parse_config("inputs: []\ngrid: {pitch: 0}\n", require_inputs=False)

@@ -32,8 +32,11 @@ TOP = 200
 ENOUGH = 12
 
 
-def design_grid(result: Result, options: GridOptions | None = None) -> GridDesign:
-    """The best force-closure grid fixture near the free-pin optimum of ``result``."""
+def design_grid(result: Result, options: GridOptions | None = None, *,
+                method: str = "auto") -> GridDesign:
+    """The best force-closure grid fixture of ``result``'s part: for one link every
+    3-pin pose of the window (``method="auto"``), else near the free-pin optima
+    (always so with ``method="seeded"``, which tests compare with the complete one)."""
     from .clamp import ClampSites
 
     opts = options or GridOptions()
@@ -41,14 +44,15 @@ def design_grid(result: Result, options: GridOptions | None = None) -> GridDesig
     part = result.part
     radius = 0.5 * opts.pin
     limit = math.radians(opts.max_joint_change_deg)
-    stats = {"seeds": 0, "assignments": 0, "solved": 0, "rejected": {}, "verified": 0}
-    rejected: dict[str, int] = stats["rejected"]  # type: ignore[assignment]
+    stats: dict = {"seeds": 0, "assignments": 0, "solved": 0, "rejected": {}, "verified": 0}
 
     def design(best, alternatives, reason, complete=False):
         return GridDesign(opts.pitch, opts.hole_diameter, opts.pin, opts.max_joint_change_deg,
                           best, tuple(alternatives), reason, complete, stats,
                           time.perf_counter() - t0, opts.size, opts.clamp_envelope)
 
+    if part.n == 1 and method == "auto":  # rigid: every 3-pin pose of the window, no seed
+        return _rigid(result, opts, design, stats)
     if not result.force_closure or len(result.locators) != part.n + 3:
         return design(None, [], "the free-pin search found no force-closure grasp to start from")
     chain = Chain(part)
@@ -65,32 +69,74 @@ def design_grid(result: Result, options: GridOptions | None = None) -> GridDesig
         seed = Seed(lnk[keep], pts[keep], nrm[keep])
         stats["seeds"] += 1
         q0s, hole_sets = assignments(chain, seed, radius, opts.pitch, limit, TOP)
-        stats["assignments"] += len(q0s)
-        qs, ok = solve_poses(chain, seed.link, (hole_sets * opts.pitch).astype(float), radius,
-                             q0s, limit)
-        rejected["no tangent pose"] = rejected.get("no tangent pose", 0) + int(np.sum(~ok))
-        for q, holes in zip(qs[ok], hole_sets[ok], strict=True):
-            centres = holes * opts.pitch
-            stats["solved"] += 1
-            why = check_pose(chain, q, seed.link, centres.astype(float), radius, limit)
-            if why is None:
-                fixture, why = _fixture(chain, sites, opts, q, seed.link, holes, radius)
-            if why is not None:
-                rejected[why] = rejected.get(why, 0) + 1
-                continue
-            assert fixture is not None
-            stats["verified"] += 1
-            key = (tuple(map(tuple, holes - holes.min(0))), tuple(np.round(q[3:], 4)))
-            if key not in found or found[key].q1 < fixture.q1:
-                found[key] = fixture
+        _verify(chain, sites, opts, seed.link, q0s, hole_sets, stats, found)
+    return _ranked(found, opts, stats, design,
+                   f"no force-closure grid fixture within {opts.max_joint_change_deg:g} "
+                   "degrees of joint change near the free-pin optima")
+
+
+def _rigid(result: Result, opts: GridOptions, design, stats) -> GridDesign:
+    """n = 1: every pose of the window with three pins tangent (rigid.py), verified."""
+    from .clamp import ClampSites
+    from .rigid import rigid_poses
+
+    chain = Chain(result.part)
+    radius = 0.5 * opts.pin
+    poses, counts = rigid_poses(result.part, radius, opts.pitch)
+    stats.update(counts)
+    found: dict[tuple, GridFixture] = {}
+    if poses:
+        q0s = np.array([q for q, _ in poses])
+        hole_sets = np.array([h for _, h in poses])
+        link = np.zeros(3, dtype=np.int64)
+        gaps, _ = chain.contacts_batch(q0s, link, (hole_sets * opts.pitch).astype(float), radius)
+        near = np.max(np.abs(gaps), axis=1) < 0.5  # roots of an element's extension: not poses
+        stats["rejected"]["tangent to an element's extension only"] = int(np.sum(~near))
+        _verify(chain, ClampSites.of(result), opts, link, q0s[near], hole_sets[near], stats,
+                found)
+    return _ranked(found, opts, stats, design, f"no force-closure 3-pin grid fixture in the "
+                   f"window ({counts['hole_triples']} hole triples, "
+                   f"{counts['element_triples']} element triples, {counts['roots']} poses)",
+                   complete=True)
+
+
+def _verify(chain: Chain, sites, opts: GridOptions, link: np.ndarray, q0s: np.ndarray,
+            hole_sets: np.ndarray, stats: dict, found: dict) -> None:
+    """Solve the assignments exactly, check them and keep the fixtures in ``found``."""
+    radius = 0.5 * opts.pin
+    limit = math.radians(opts.max_joint_change_deg)
+    rejected = stats["rejected"]
+    stats["assignments"] += len(q0s)
+    if not len(q0s):
+        return
+    qs, ok = solve_poses(chain, link, (hole_sets * opts.pitch).astype(float), radius, q0s, limit)
+    rejected["no tangent pose"] = rejected.get("no tangent pose", 0) + int(np.sum(~ok))
+    for q, holes in zip(qs[ok], hole_sets[ok], strict=True):
+        stats["solved"] += 1
+        why = check_pose(chain, q, link, (holes * opts.pitch).astype(float), radius, limit)
+        fixture = None
+        if why is None:
+            fixture, why = _fixture(chain, sites, opts, q, link, holes, radius)
+        if why is not None:
+            rejected[why] = rejected.get(why, 0) + 1
+            continue
+        assert fixture is not None
+        stats["verified"] += 1
+        rel = holes - holes.min(0)
+        key = (tuple(sorted(map(tuple, rel))), tuple(np.round(q[3:], 4)),
+               round(float(q[2]) % (math.pi / 2), 4))
+        if key not in found or found[key].q1 < fixture.q1:
+            found[key] = fixture
+
+
+def _ranked(found: dict, opts: GridOptions, stats: dict, design, none: str,
+            complete: bool = False) -> GridDesign:
     ranked = sorted(found.values(), key=lambda f: -f.q1)
     if not ranked:
-        why = ", ".join(f"{v} {k}" for k, v in sorted(rejected.items())) or "none"
-        return design(None, [], f"no force-closure grid fixture within "
-                      f"{opts.max_joint_change_deg:g} degrees of joint change near the "
-                      f"free-pin optimum ({stats['assignments']} hole assignments tried; "
-                      f"rejected: {why})")
-    return design(ranked[0], ranked[1:1 + opts.alternatives], None)
+        why = ", ".join(f"{v} {k}" for k, v in sorted(stats["rejected"].items()) if v) or "none"
+        return design(None, [], f"{none} ({stats['assignments']} hole assignments solved; "
+                      f"rejected: {why})", complete)
+    return design(ranked[0], ranked[1:1 + opts.alternatives], None, complete)
 
 
 def with_grid(result: Result, options: GridOptions | None = None) -> Result:
@@ -123,7 +169,8 @@ def _fixture(chain: Chain, sites, opts: GridOptions, q: np.ndarray, link: np.nda
     off = shift * opts.pitch
     alpha, t = link_maps(q, chain.c, chain.hinges)
     transforms = tuple(((math.cos(a), -math.sin(a), float(tt[0])),
-                        (math.sin(a), math.cos(a), float(tt[1]))) for a, tt in zip(alpha, t))
+                        (math.sin(a), math.cos(a), float(tt[1])))
+                       for a, tt in zip(alpha, t, strict=True))
     order = np.argsort(link, kind="stable")
     locs = tuple(GridLocator(f"L{r + 1}", int(link[i]) + 1, (int(holes[i, 0]), int(holes[i, 1])),
                              tuple(map(float, holes[i] * opts.pitch)),  # type: ignore[arg-type]

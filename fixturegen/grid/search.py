@@ -149,7 +149,8 @@ def _flat_holes(chain: Chain, C: np.ndarray, seed: Seed, TH, OX, OY, pitch: floa
     n = seed.normals[None, :, None, :]
     across = np.einsum("nkhd,nkhd->nkh", d, np.broadcast_to(n, d.shape))
     along = d[..., 0] * n[..., 1] - d[..., 1] * n[..., 0]
-    cost = np.abs(across) + SLIDE * np.abs(along) + np.where(np.abs(along) > SLIDE_CAP * pitch, np.inf, 0)
+    far = np.where(np.abs(along) > SLIDE_CAP * pitch, np.inf, 0.0)
+    cost = np.abs(across) + SLIDE * np.abs(along) + far
     best = np.argmin(cost, axis=2)[:, :, None]
     pick = np.take_along_axis(H, best[..., None], axis=2)[:, :, 0]
     b = np.take_along_axis(across, best, axis=2)[:, :, 0]
