@@ -37,7 +37,7 @@ def parts():
     yield "testing.plate_with_hole", plate_with_hole()
     yield "testing.bar_chain(4)", bar_chain(4)
     yield "testing.bar_chain(8)", bar_chain(8)
-    yield "testing.random_chain(6)", random_chain(6, np.random.default_rng(6))
+    yield "testing.random_chain(6, scale=400)", random_chain(6, np.random.default_rng(6), 400.0)
 
 
 def main() -> None:

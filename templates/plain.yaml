@@ -91,6 +91,20 @@ plate:
   min_tolerance: 0.01    # warn when a hole position tolerance is below this, mm
   pin: "ISO 8734 - 6 m6 x 20"  # dowel pin designation (bill of materials)
 
+# ---------------------------------------------------------------- modular grid
+# fixture: grid designs pins in the holes of a modular grid plate instead, the
+# joints opened or closed within a limit, and writes PART.grid.dxf (docs/grid.md).
+fixture: plate           # plate (a drilled plate) or grid (pins on a modular grid)
+grid:
+  pitch: 25.0            # distance between grid holes, mm
+  hole_diameter: 8.0     # diameter of the grid holes, mm
+  pin_diameter: null     # locating pin diameter above the plate, mm (null: the hole diameter)
+  max_joint_change_deg: 15.0   # largest change of a joint angle from the drawing, degrees
+  size: null             # [holes in x, holes in y] of the grid plate (null: large enough)
+  clamp_envelope: [40.0, 20.0] # sliding clamp body [length, width], mm, behind its pad
+  clamp_designation: "sliding grid clamp, body 40 x 20 mm"  # clamp in the setup sheet
+  alternatives: 4        # designs reported besides the best one
+
 # ---------------------------------------------------------------- outputs
 report:
   formats: [json, dxf, pdf, plate, template]  # reporters per part (entry points fixturegen.reporters)

@@ -20,9 +20,9 @@ from scipy.optimize import linprog
 from shapely import affinity
 
 from fixturegen.grid import GridDesign, GridFixture, design_grid
+from fixturegen.model import Link, Part
 from fixturegen.options import GridOptions, SolveOptions
 from fixturegen.solver import solve
-from fixturegen.model import Link, Part
 from fixturegen.testing import bar_chain, plate_with_hole, polygon_loop
 
 TOL = 0.01  # mm, tangency and cutting

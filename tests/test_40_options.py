@@ -17,7 +17,7 @@ from fixturegen.config.schema import PartFields, RunSchema
 from fixturegen.declare import spec_of
 from fixturegen.errors import ConfigError
 from fixturegen.importers import ImportSettings
-from fixturegen.options import LoadSpec, PlateOptions, SolveOptions
+from fixturegen.options import GridOptions, LoadSpec, PlateOptions, SolveOptions
 
 GOOD = f'inputs: ["{SAMPLES.as_posix()}/pliers.dxf"]\n'
 
@@ -92,8 +92,11 @@ def test_the_schema_keys_are_the_dataclass_fields():
     assert list(load.model_fields) == [f.name for f in dataclasses.fields(LoadSpec)]
     plate = _model_of(PartFields, "plate")
     assert list(plate.model_fields) == [f.name for f in dataclasses.fields(PlateOptions)]
+    grid = _model_of(PartFields, "grid")
+    assert list(grid.model_fields) == [f.name for f in dataclasses.fields(GridOptions)]
+    assert PartFields.model_fields["fixture"].default == "plate"
     layers = _model_of(PartFields, "layers")
-    part = set(PartFields.model_fields) - {"solver", "plate", "layers"}
+    part = set(PartFields.model_fields) - {"solver", "plate", "layers", "grid", "fixture"}
     assert part | set(layers.model_fields) == {f.name for f in dataclasses.fields(ImportSettings)}
     assert not part & set(layers.model_fields)
     # the run's own keys are not options of a part
@@ -101,7 +104,8 @@ def test_the_schema_keys_are_the_dataclass_fields():
         "inputs", "output", "naming", "report", "executor", "timeout", "resume", "overrides"}
 
 
-@pytest.mark.parametrize("cls", [ImportSettings, LoadSpec, SolveOptions, PlateOptions])
+@pytest.mark.parametrize("cls", [ImportSettings, LoadSpec, SolveOptions, PlateOptions,
+                                 GridOptions])
 def test_every_field_is_declared_with_a_description(cls):
     for f in dataclasses.fields(cls):
         spec = spec_of(f)  # KeyError: declared without option()

@@ -91,7 +91,8 @@ def drop_own_outputs(found_by, out_dir: Path, formats: Sequence[str],
     summaries = ("summary.json", "summary.csv", "summary.pdf")
 
     try:
-        own = tuple(s for s in output_suffixes(formats).values() if s)
+        # PART.grid.dxf goes with every fixture: grid part, listed in formats or not
+        own = tuple(s for s in output_suffixes([*formats, "grid"]).values() if s)
     except Exception:  # noqa: BLE001 - an unknown reporter is reported on its own
         own = ()
 

@@ -44,7 +44,8 @@ def settings_hash(settings: PartSettings, formats: Sequence[str], version: str) 
     doc = {"import": dataclasses.asdict(settings.import_settings),
            "solve": dataclasses.asdict(settings.solve_options),
            "plate": dataclasses.asdict(settings.plate),
-           "grid": dataclasses.asdict(settings.grid), "fixture": settings.fixture,
            "formats": list(formats), "version": version}
+    if settings.fixture != "plate":  # a plate run's hash stays what it was before grids
+        doc.update(grid=dataclasses.asdict(settings.grid), fixture=settings.fixture)
     text = json.dumps(doc, sort_keys=True, default=str, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()

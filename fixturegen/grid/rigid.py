@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import Arc, Curve, Part, Segment
+from ..model import Arc, Curve, Part, Piece, Segment
 
 __all__ = ["Element", "elements", "rigid_poses", "THETA_STEP"]
 
@@ -57,7 +57,7 @@ def elements(part: Part, radius: float) -> list[Element]:
     lk = part.links[0]
     out: list[Element] = []
     for loop in lk.loops:
-        pieces = []
+        pieces: list[Piece] = []
         for p in loop.pieces:
             if isinstance(p, Curve):  # sampled curves: their chords
                 pts = p.points
@@ -208,7 +208,7 @@ def rigid_poses(part: Part, radius: float, pitch: float) -> tuple[list, dict]:
                     if not len(e2s):
                         continue
                     counts["element_triples"] += len(e2s)
-                    k1 = turned.constraint(e1, G[1])
+                    k1 = turned.constraint(int(e1), G[1])
                     for t in _meet(els[e0], k0, els[e1], k1):
                         f = turned.residuals(e2s, G[2], t)
                         valid = np.isfinite(f[:, :-1]) & np.isfinite(f[:, 1:])
