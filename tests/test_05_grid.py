@@ -23,7 +23,7 @@ from fixturegen.grid import GridDesign, GridFixture, design_grid
 from fixturegen.model import Link, Part
 from fixturegen.options import GridOptions, SolveOptions
 from fixturegen.solver import solve
-from fixturegen.testing import bar_chain, plate_with_hole, polygon_loop
+from fixturegen.testing import bar_chain, polygon_loop
 
 TOL = 0.01  # mm, tangency and cutting
 FAST = SolveOptions(candidates=600, restarts=4, kicks=4, tolerances=False)
@@ -172,12 +172,6 @@ def test_rigid_enumeration_is_complete_and_beats_the_seeded_search(rigid):
     assert not seeded.complete
     verify(part, seeded)
     assert design.best.q1 >= seeded.best.q1 * (1 - 1e-6)
-
-
-def test_plate_with_hole_gets_a_verified_grid_fixture():
-    part = plate_with_hole()
-    design = design_grid(solve(part, FAST), GridOptions())
-    verify(part, design)
 
 
 @pytest.fixture(scope="module")

@@ -27,7 +27,7 @@ if TYPE_CHECKING:
 __all__ = ["design_grid", "with_grid", "GridDesign", "GridFixture", "GridLocator", "GridClamp"]
 
 #: Assignments solved exactly per seed and clamp choice (best predicted first).
-TOP = 200
+TOP = 1000
 #: Designs after which no further seed grasp is tried.
 ENOUGH = 12
 

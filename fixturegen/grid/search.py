@@ -27,11 +27,11 @@ __all__ = ["Seed", "assignments", "solve_poses", "check_pose", "GAP_TOL"]
 GAP_TOL = 0.01
 #: Grid placements tried per seed: rotations (degrees apart) and offsets per pitch.
 #: Rotations cover a quarter turn only: the grid looks the same turned by 90 degrees.
-ROTATION_STEP_DEG = 1.0
-OFFSETS = 8
+ROTATION_STEP_DEG = 1.5
+OFFSETS = 6
 #: Continuation steps from the placement's gaps to tangency, Newton iterations per step.
 STEPS = 6
-NEWTON = 10
+NEWTON = 6
 #: Largest Newton step: mm of translation and radians of any angle.
 MAX_MOVE, MAX_TURN = 5.0, 0.1
 #: Holes considered round each seed pin centre: a square of 2 REACH on a side.
@@ -41,7 +41,7 @@ SLIDE = 0.25
 #: Farthest a pin may sit along the contact tangent from the seed's, in pitches.
 SLIDE_CAP = 0.5
 #: Placements that go on to the true-gap screen, per seed.
-SCREEN = 400
+SCREEN = 2000
 
 
 @dataclass(frozen=True)
@@ -181,14 +181,13 @@ def solve_poses(chain: Chain, link: np.ndarray, centres: np.ndarray, radius: flo
             gaps, J = chain.contacts_batch(q[rows], link, centres[rows], radius)
             err = gaps - target[rows]
             busy = np.max(np.abs(err), axis=1) > 1e-10
-            busy &= np.linalg.cond(J) < 1e12
             if not np.any(busy):
                 break
             step = np.zeros((len(rows), q.shape[1]))
-            step[busy] = np.linalg.solve(J[busy], -err[busy][..., None])[..., 0]
+            step[busy] = _solve_rows(J[busy], -err[busy])
             big = np.maximum(np.abs(step[:, :2]).max(axis=1) / MAX_MOVE,
                              np.abs(step[:, 2:]).max(axis=1) / MAX_TURN)
-            q[rows] += step / np.maximum(1.0, big)[:, None]  # damped: far jumps lose branches
+            q[rows] += step / np.maximum(1.0, np.nan_to_num(big, nan=1.0))[:, None]  # damped
         rows = np.nonzero(alive)[0]
         gaps, _ = chain.contacts_batch(q[rows], link, centres[rows], radius)
         err = np.max(np.abs(gaps - target[rows]), axis=1)
@@ -197,6 +196,20 @@ def solve_poses(chain: Chain, link: np.ndarray, centres: np.ndarray, radius: flo
             ok &= np.abs(q[rows, 3:]).max(axis=1) <= 2.0 * limit
         alive[rows[~ok]] = False
     return q, alive
+
+
+def _solve_rows(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``A_i x_i = b_i`` for a batch; a singular row gets NaN (and drops out)."""
+    try:
+        return np.linalg.solve(A, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        out = np.full(b.shape, np.nan)
+        for i in range(len(A)):
+            try:
+                out[i] = np.linalg.solve(A[i], b[i])
+            except np.linalg.LinAlgError:
+                pass
+        return out
 
 
 def check_pose(chain: Chain, q: np.ndarray, link: np.ndarray, centres: np.ndarray,
