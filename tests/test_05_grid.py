@@ -311,3 +311,28 @@ def test_bad_grid_options_are_one_config_error():
         parse_config("inputs: []\nfixture: grd\n", require_inputs=False)
     with pytest.raises(ConfigError, match=r"grid.pitch: must be > 0"):
         parse_config("inputs: []\ngrid: {pitch: 0}\n", require_inputs=False)
+
+
+def test_a_singular_assignment_drops_out_instead_of_failing_the_part():
+    """Four pins at one point give a singular Jacobian: the row is dropped, the
+    others are solved (a NaN pose once reached shapely and failed the part)."""
+    import math
+
+    from fixturegen.grid.pose import Chain
+    from fixturegen.grid.search import solve_poses
+
+    part = bar_chain(2)
+    chain = Chain(part)
+    link = np.array([0, 0, 1, 1])
+    q0 = np.array([[*chain.c, 0.0, 0.0]] * 2)
+    same = np.full((4, 2), 30.0)
+    # pins already tangent at the drawn pose: the seed's own centres
+    cand = [(0, 0.3), (0, 0.7), (1, 0.2), (1, 0.6)]
+    centres = []
+    for lk, f in cand:
+        loop = part.links[lk].outer
+        p, n = loop.normals(np.array([f * loop.length]))
+        centres.append(p[0] - 4.0 * n[0])
+    q, ok = solve_poses(chain, link, np.array([same, centres]), 4.0, q0, math.radians(15))
+    assert not ok[0] and ok[1]
+    assert np.allclose(q[1], q0[1], atol=1e-6)

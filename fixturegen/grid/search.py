@@ -188,7 +188,10 @@ def solve_poses(chain: Chain, link: np.ndarray, centres: np.ndarray, radius: flo
             big = np.maximum(np.abs(step[:, :2]).max(axis=1) / MAX_MOVE,
                              np.abs(step[:, 2:]).max(axis=1) / MAX_TURN)
             q[rows] += step / np.maximum(1.0, np.nan_to_num(big, nan=1.0))[:, None]  # damped
+            alive[rows[~np.all(np.isfinite(q[rows]), axis=1)]] = False  # a singular step
         rows = np.nonzero(alive)[0]
+        if not len(rows):
+            break
         gaps, _ = chain.contacts_batch(q[rows], link, centres[rows], radius)
         err = np.max(np.abs(gaps - target[rows]), axis=1)
         ok = np.isfinite(err) & (err <= (1e-9 if s == 1.0 else 0.05))
