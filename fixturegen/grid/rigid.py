@@ -136,41 +136,50 @@ class _Turned:
             return m, m @ G - self.c[e]
         return G - self.Ro[e], np.full(self.Ro.shape[1], self.rho[e])
 
+    def constraints(self, es: np.ndarray, G: np.ndarray):
+        """:meth:`constraint` for elements ``es`` of one kind: arrays ``(len(es), S, ...)``."""
+        if self.kind[es[0]] == 0:
+            m = self.Rn[es]
+            return m, m @ G - self.c[es, None]
+        return G - self.Ro[es], np.repeat(self.rho[es, None], self.Ro.shape[1], axis=1)
+
     def residuals(self, es: np.ndarray, G: np.ndarray, t: np.ndarray) -> np.ndarray:
-        """``(len(es), S)``: how far hole G is from each element at the pose (t, theta)."""
-        d = G - t  # (S, 2)
-        line = np.einsum("esd,sd->es", self.Rn[es], d) - self.c[es, None]
-        w = d[None] - self.Ro[es]
-        circle = np.hypot(w[..., 0], w[..., 1]) - self.rho[es, None]
-        return np.where(self.kind[es, None] == 0, line, circle)
+        """``(E1, len(es), S)``: how far hole G is from each element ``es`` at the
+        poses ``(t (E1, S, 2), theta)``."""
+        d = G - t  # (E1, S, 2)
+        line = np.einsum("esd,fsd->fes", self.Rn[es], d) - self.c[None, es, None]
+        w = d[:, None] - self.Ro[es][None]
+        circle = np.hypot(w[..., 0], w[..., 1]) - self.rho[None, es, None]
+        return np.where(self.kind[None, es, None] == 0, line, circle)
 
 
-def _meet(e1: Element, k1, e2: Element, k2) -> list[np.ndarray]:
-    """The (up to two) branches of t over theta where both constraints hold (NaN: none)."""
-    if e1.kind == 0 and e2.kind == 0:
+def _meet(kind1: int, k1, kind2: int, k2) -> list[np.ndarray]:
+    """The (up to two) branches of t, ``(..., S, 2)``, where both constraints hold
+    (NaN: none); the constraints' arrays broadcast over leading axes."""
+    if kind1 == 0 and kind2 == 0:
         (a1, b1), (a2, b2) = k1, k2
-        det = a1[:, 0] * a2[:, 1] - a1[:, 1] * a2[:, 0]
+        det = a1[..., 0] * a2[..., 1] - a1[..., 1] * a2[..., 0]
         det = np.where(np.abs(det) < 1e-12, np.nan, det)
-        x = (b1 * a2[:, 1] - b2 * a1[:, 1]) / det
-        y = (a1[:, 0] * b2 - a2[:, 0] * b1) / det
-        return [np.column_stack([x, y])]
-    if e1.kind != e2.kind:  # a line m . t = rhs (m unit) and a circle |t - centre| = rho
-        (m, rhs), (centre, rho) = (k1, k2) if e1.kind == 0 else (k2, k1)
-        dist = rhs - np.einsum("ij,ij->i", m, centre)
+        x = (b1 * a2[..., 1] - b2 * a1[..., 1]) / det
+        y = (a1[..., 0] * b2 - a2[..., 0] * b1) / det
+        return [np.stack([x, y], -1)]
+    if kind1 != kind2:  # a line m . t = rhs (m unit) and a circle |t - centre| = rho
+        (m, rhs), (centre, rho) = (k1, k2) if kind1 == 0 else (k2, k1)
+        dist = rhs - np.einsum("...j,...j->...", m, centre)
         h = np.sqrt(np.where(rho ** 2 >= dist ** 2, rho ** 2 - dist ** 2, np.nan))
-        foot = centre + dist[:, None] * m
-        perp = np.column_stack([-m[:, 1], m[:, 0]])
-        return [foot + h[:, None] * perp, foot - h[:, None] * perp]
+        foot = centre + dist[..., None] * m
+        perp = np.stack([-m[..., 1], m[..., 0]], -1)
+        return [foot + h[..., None] * perp, foot - h[..., None] * perp]
     (a1, b1), (a2, b2) = k1, k2  # two circles
     d = a2 - a1
-    L = np.hypot(d[:, 0], d[:, 1])
+    L = np.hypot(d[..., 0], d[..., 1])
     Ls = np.where(L > 1e-12, L, np.nan)
     x = (L ** 2 + b1 ** 2 - b2 ** 2) / (2 * Ls)
     h = np.sqrt(np.where(b1 ** 2 >= x ** 2, b1 ** 2 - x ** 2, np.nan))
-    u = d / Ls[:, None]
-    perp = np.column_stack([-u[:, 1], u[:, 0]])
-    base = a1 + x[:, None] * u
-    return [base + h[:, None] * perp, base - h[:, None] * perp]
+    u = d / Ls[..., None]
+    perp = np.stack([-u[..., 1], u[..., 0]], -1)
+    base = a1 + x[..., None] * u
+    return [base + h[..., None] * perp, base - h[..., None] * perp]
 
 
 def rigid_poses(part: Part, radius: float, pitch: float) -> tuple[list, dict]:
@@ -188,7 +197,6 @@ def rigid_poses(part: Part, radius: float, pitch: float) -> tuple[list, dict]:
     c = np.asarray(part.reference_point, float)
     poses: list = []
     counts = {"hole_triples": 0, "element_triples": 0, "roots": 0}
-    E = len(els)
     turned = _Turned.of(els, th)
     for bi in range(len(holes)):
         for ci in range(bi + 1, len(holes)):
@@ -198,30 +206,43 @@ def rigid_poses(part: Part, radius: float, pitch: float) -> tuple[list, dict]:
             if d[2] > reach:
                 continue
             counts["hole_triples"] += 1
-            ok01 = (lo <= d[0] + 1.0) & (d[0] - 1.0 <= hi)
-            ok02 = (lo <= d[1] + 1.0) & (d[1] - 1.0 <= hi)
-            ok12 = (lo <= d[2] + 1.0) & (d[2] - 1.0 <= hi)
-            for e0 in range(E):
-                k0 = turned.constraint(e0, G[0])
-                for e1 in np.nonzero(ok01[e0])[0]:
-                    e2s = np.nonzero(ok02[e0] & ok12[e1])[0]
-                    if not len(e2s):
-                        continue
-                    counts["element_triples"] += len(e2s)
-                    k1 = turned.constraint(int(e1), G[1])
-                    for t in _meet(els[e0], k0, els[e1], k1):
-                        f = turned.residuals(e2s, G[2], t)
-                        valid = np.isfinite(f[:, :-1]) & np.isfinite(f[:, 1:])
-                        which, r = np.nonzero(valid & (f[:, :-1] * f[:, 1:] < 0))
-                        if not len(r):
-                            continue
-                        f0, f1 = f[which, r], f[which, r + 1]
-                        w = f0 / (f0 - f1)  # linear interpolation to the sign change
-                        th0 = th[r] + w * THETA_STEP
-                        t0 = t[r] + w[:, None] * (t[r + 1] - t[r])
-                        cs, sn = np.cos(th0), np.sin(th0)
-                        xy = np.column_stack([cs * c[0] - sn * c[1], sn * c[0] + cs * c[1]]) + t0
-                        counts["roots"] += len(r)
-                        poses.extend((np.array([x, y, a]), H) for (x, y), a in zip(xy, th0,
-                                                                                     strict=True))
+            ok = [(lo <= x + 1.0) & (x - 1.0 <= hi) for x in d]  # pairs 01, 02, 12
+            poses += _triple(turned, th, G, H, ok, c, counts)
     return poses, counts
+
+
+def _triple(turned: _Turned, th: np.ndarray, G: np.ndarray, H: np.ndarray, ok, c, counts
+            ) -> list:
+    """The poses of one hole triple: every ordered choice of elements, all second
+    and third elements at once per first element and kind of second."""
+    out: list = []
+    for e0 in range(len(turned.kind)):
+        e1all = np.nonzero(ok[0][e0])[0]
+        e2s = np.nonzero(ok[1][e0])[0]
+        if not len(e1all) or not len(e2s):
+            continue
+        k0 = turned.constraint(e0, G[0])
+        for kind1 in (0, 1):
+            e1s = e1all[turned.kind[e1all] == kind1]
+            if not len(e1s):
+                continue
+            mask = ok[2][np.ix_(e1s, e2s)]
+            if not mask.any():
+                continue
+            counts["element_triples"] += int(mask.sum())
+            k1 = turned.constraints(e1s, G[1])
+            for t in _meet(int(turned.kind[e0]), k0, kind1, k1):
+                f = np.where(mask[..., None], turned.residuals(e2s, G[2], t), np.nan)
+                valid = np.isfinite(f[..., :-1]) & np.isfinite(f[..., 1:])
+                i1, i2, r = np.nonzero(valid & (f[..., :-1] * f[..., 1:] < 0))
+                if not len(r):
+                    continue
+                f0, f1 = f[i1, i2, r], f[i1, i2, r + 1]
+                w = f0 / (f0 - f1)  # linear interpolation to the sign change
+                th0 = th[r] + w * THETA_STEP
+                t0 = t[i1, r] + w[:, None] * (t[i1, r + 1] - t[i1, r])
+                cs, sn = np.cos(th0), np.sin(th0)
+                xy = np.column_stack([cs * c[0] - sn * c[1], sn * c[0] + cs * c[1]]) + t0
+                counts["roots"] += len(r)
+                out.extend((np.array([x, y, a]), H) for (x, y), a in zip(xy, th0, strict=True))
+    return out
