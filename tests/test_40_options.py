@@ -17,7 +17,7 @@ from fixturegen.config.schema import PartFields, RunSchema
 from fixturegen.declare import spec_of
 from fixturegen.errors import ConfigError
 from fixturegen.importers import ImportSettings
-from fixturegen.options import LoadSpec, PartSpec, PlateOptions, SolveOptions
+from fixturegen.options import GridOptions, LoadSpec, PartSpec, PlateOptions, SolveOptions
 
 GOOD = f'inputs: ["{SAMPLES.as_posix()}/pliers.dxf"]\n'
 
@@ -100,7 +100,11 @@ def test_the_schema_keys_are_the_dataclass_fields():
     section = _model_of(PartFields, "part")
     assert list(section.model_fields) == [f.name for f in dataclasses.fields(PartSpec)]
     layers = _model_of(PartFields, "layers")
-    part = set(PartFields.model_fields) - {"solver", "plate", "layers", "part"}
+    part = set(PartFields.model_fields) - {"solver", "plate", "layers", "part", "grid",
+                                           "fixture"}
+    grid = _model_of(PartFields, "grid")
+    assert list(grid.model_fields) == [f.name for f in dataclasses.fields(GridOptions)]
+    assert PartFields.model_fields["fixture"].default == "plate"
     assert part | set(layers.model_fields) == {f.name for f in dataclasses.fields(ImportSettings)}
     assert not part & set(layers.model_fields)
     # the run's own keys are not options of a part
@@ -110,7 +114,7 @@ def test_the_schema_keys_are_the_dataclass_fields():
 
 
 @pytest.mark.parametrize("cls", [ImportSettings, LoadSpec, SolveOptions, PlateOptions,
-                                 PartSpec])
+                                 PartSpec, GridOptions])
 def test_every_field_is_declared_with_a_description(cls):
     for f in dataclasses.fields(cls):
         spec = spec_of(f)  # KeyError: declared without option()
