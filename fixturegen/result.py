@@ -11,6 +11,7 @@ from .model import Part
 from .options import SolveOptions
 
 if TYPE_CHECKING:
+    from .grid import GridDesign
     from .plate import Plate
 
 SCHEMA = "fixturegen.result/1"
@@ -119,6 +120,7 @@ class Result:
     buildable: Buildable | None = None
     tradeoff: tuple[tuple[float, float], ...] = ()  # (zone diameter mm, best Q1 leaving it)
     alternatives: tuple[Alternative, ...] = ()
+    grid: GridDesign | None = None  # with ``fixture: grid`` (docs/grid.md)
 
     @property
     def seed(self) -> int:
@@ -194,6 +196,8 @@ class Result:
                  "min_zone": None if a.min_zone is None else _r(a.min_zone, 3),
                  "clamp": a.clamp, "preload": None if a.preload is None else _r(a.preload),
                  "buildable": a.buildable} for a in self.alternatives]
+        if self.grid is not None:
+            doc["grid"] = self.grid.to_json()
         if part.warnings:
             doc["warnings"] = list(part.warnings)
             doc["import"] = {"warnings": list(part.warnings)}

@@ -8,8 +8,8 @@
 # Drawings to solve: globs ("**" recurses), folders (every .dxf in them) or files.
 inputs: ["*.dxf"]
 # One folder for every output: PART.result.json, PART.fixture.dxf,
-# PART.report.pdf, PART.plate.dxf, PART.template.pdf per part, and
-# summary.json, summary.csv, summary.pdf.
+# PART.report.pdf, PART.plate.dxf, PART.template.pdf, PART.holes.csv and
+# PART.preview.svg per part, and summary.json, .csv, .pdf and .html.
 output: out
 # Output name per part. Fields: {stem} (pliers), {name} (pliers.dxf),
 # {parent} (the drawing's folder); use "{parent}_{stem}" when two folders
@@ -27,7 +27,8 @@ layers:
 # (coincident round pin holes of two links; no hinge layer needed).
 hinge_source: layer
 # Drawing units: null honours $INSUNITS (none: millimetres, with a warning);
-# or one of mm, cm, m, inch, in, ft, um to override it.
+# or one of mm, cm, m, inch, in, ft, um, mil, uin, dm, km, nm, yd, mi,
+# us_ft, us_in, us_yd, us_mi to override it.
 units: null
 # Largest gap closed when chaining open LINE/ARC/polyline pieces, mm;
 # null: 1e-4 of the drawing's extent, at least 0.01 mm (closed gaps are warned of).
@@ -35,6 +36,13 @@ join_tol: null
 # one: the drawing is one part; each: every group of hinge-joined links is a
 # part of its own (a sheet of parts), written as {stem}-1, {stem}-2, ...
 parts: one
+# On a sheet: auto leaves out a sheet border (a rectangle round nearly every
+# outline, holding parts, itself not cut); none: every outline may be a part.
+borders: auto
+# On a sheet, outlines of less material area than this are specks, mm2.
+min_part_area: 1.0
+# On a sheet, rows of small outlines of one height (vector text, logos) are not parts.
+text_rule: true
 # hinge_source holes: largest distance between two pin-hole centres, mm.
 hole_tol: 0.05
 # Curve flattening error, relative to the part's size.
@@ -109,6 +117,20 @@ plate:
 part:
   thickness: 3.0         # part thickness, mm (dowel pin length)
   profile_tolerance: 0.1 # how far the real outline may lie from the drawn one, mm (laser or waterjet cut)
+
+# ---------------------------------------------------------------- modular grid
+# fixture: grid designs pins in the holes of a modular grid plate instead, the
+# joints opened or closed within a limit, and writes PART.grid.dxf (docs/grid.md).
+fixture: plate           # plate (a drilled plate) or grid (pins on a modular grid)
+grid:
+  pitch: 25.0            # distance between grid holes, mm
+  hole_diameter: 8.0     # diameter of the grid holes, mm
+  pin_diameter: null     # locating pin diameter above the plate, mm (null: the hole diameter)
+  max_joint_change_deg: 15.0   # largest change of a joint angle from the drawing, degrees
+  size: null             # [holes in x, holes in y] of the grid plate (null: large enough)
+  clamp_envelope: [40.0, 20.0] # sliding clamp body [length, width], mm, behind its pad
+  clamp_designation: "sliding grid clamp, body 40 x 20 mm"  # clamp in the setup sheet
+  alternatives: 4        # designs reported besides the best one
 
 # ---------------------------------------------------------------- outputs
 report:

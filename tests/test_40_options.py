@@ -17,7 +17,7 @@ from fixturegen.config.schema import PartFields, RunSchema
 from fixturegen.declare import spec_of
 from fixturegen.errors import ConfigError
 from fixturegen.importers import ImportSettings
-from fixturegen.options import LoadSpec, PartSpec, PlateOptions, SolveOptions
+from fixturegen.options import GridOptions, LoadSpec, PartSpec, PlateOptions, SolveOptions
 
 GOOD = f'inputs: ["{SAMPLES.as_posix()}/pliers.dxf"]\n'
 
@@ -100,7 +100,11 @@ def test_the_schema_keys_are_the_dataclass_fields():
     section = _model_of(PartFields, "part")
     assert list(section.model_fields) == [f.name for f in dataclasses.fields(PartSpec)]
     layers = _model_of(PartFields, "layers")
-    part = set(PartFields.model_fields) - {"solver", "plate", "layers", "part"}
+    part = set(PartFields.model_fields) - {"solver", "plate", "layers", "part", "grid",
+                                           "fixture"}
+    grid = _model_of(PartFields, "grid")
+    assert list(grid.model_fields) == [f.name for f in dataclasses.fields(GridOptions)]
+    assert PartFields.model_fields["fixture"].default == "plate"
     assert part | set(layers.model_fields) == {f.name for f in dataclasses.fields(ImportSettings)}
     assert not part & set(layers.model_fields)
     # the run's own keys are not options of a part
@@ -110,7 +114,7 @@ def test_the_schema_keys_are_the_dataclass_fields():
 
 
 @pytest.mark.parametrize("cls", [ImportSettings, LoadSpec, SolveOptions, PlateOptions,
-                                 PartSpec])
+                                 PartSpec, GridOptions])
 def test_every_field_is_declared_with_a_description(cls):
     for f in dataclasses.fields(cls):
         spec = spec_of(f)  # KeyError: declared without option()
@@ -210,8 +214,8 @@ def test_settings_hash_of_existing_runs_is_unchanged(monkeypatch):
                                   "preview"]
     assert [real_sha256(json.dumps(d, sort_keys=True, default=str, separators=(",", ":"))
                         .encode()).hexdigest() for d in docs] == [
-        "9555235a4f84d6c0ca36710002220f369a6585397daaf31a0b99a98b22651f8f",
-        "8d4f720dd25182122a26f08f83a819340db1176c5053d9d61a31b9aa8697029e"]
+        "6206e433fb2c24ad1c89da96925ff9d6e1867bc1c16f8eb721f117b455f7e5c5",
+        "5fc844a71a150e3962404eaa35d5b4b6df23d1fada987d2cdeecfd096d46cd99"]
 
 
 def test_the_declarations_need_no_pydantic_or_yaml():

@@ -16,17 +16,19 @@ from dataclasses import dataclass, field
 from fnmatch import fnmatchcase
 
 import numpy as np
-from ezdxf.math import BSpline, bulge_center
+from ezdxf.math import bulge_center
 
 from .. import limits
 from ..errors import LimitExceeded, PartTimeout
 from ..model import Arc, Curve, Loop, Segment
+from ._blocks import _clipped, expand_block
+from ._curves import MAX_TURN, _ellipse_pieces, make_curve, sample_bspline
+
+__all__ = ["MAX_TURN", "Collected", "DrawnPiece", "LayerTable", "Origin", "Reader", "Roles",
+           "_ellipse_pieces", "make_curve", "sample_bspline"]
 
 DrawnPiece = Segment | Arc | Curve  # a piece as read from the drawing (model.Piece: any piece)
 
-#: Tangent turn allowed between neighbouring curve samples; the interpolated
-#: tangent between them is then within half of it of the true one.
-MAX_TURN = math.radians(0.5)
 _MAX_DEPTH = 16  # nested INSERTs deeper than this are a reference cycle
 _TAU = 2.0 * math.pi
 
@@ -97,6 +99,8 @@ ANNOTATION = frozenset({
 })
 #: Layers that CAD programs never plot (dimension definition points).
 NEVER_PLOTTED = frozenset({"DEFPOINTS"})
+#: Why a keep-out entity is left out: said as a warning, never silently.
+HIDDEN_KEEPOUT = "keep-out on a frozen or switched-off layer"
 _MAX_ITEMS = 2000  # per reason: what ``check -v`` can list, counts stay exact
 
 
@@ -174,126 +178,6 @@ def _flat(extrusion) -> float:
     return math.copysign(1.0, z) if abs(abs(z) - 1.0) < 1e-9 else 0.0
 
 
-def _unit(d: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """Normalised derivatives; where one vanishes (a cusp, doubled control
-    points) the local secant stands in."""
-    n = np.linalg.norm(d, axis=1)
-    bad = n <= 1e-12 * max(float(n.max(initial=0.0)), 1e-300)
-    if bad.any():
-        d = d.copy()
-        d[bad] = fallback[bad]
-        n = np.linalg.norm(d, axis=1)
-    return d / np.where(n > 0, n, 1.0)[:, None]
-
-
-def make_curve(pts: np.ndarray, der: np.ndarray) -> Curve | None:
-    """A Curve from samples and derivatives: coincident neighbours dropped (a
-    spline with doubled control points samples one spot twice), zero
-    derivatives replaced by the local secant. None when nothing is left."""
-    keep = np.ones(len(pts), bool)
-    keep[1:] = np.hypot(*np.diff(pts, axis=0).T) > 1e-12 * max(
-        float(np.abs(pts).max(initial=0.0)), 1.0)
-    pts, der = pts[keep], der[keep]
-    if len(pts) < 2:
-        return None
-    return Curve(pts, _unit(der, _secants(pts)))
-
-
-def _secants(p: np.ndarray) -> np.ndarray:
-    s = np.empty_like(p)
-    s[1:-1] = p[2:] - p[:-2]
-    s[0] = p[1] - p[0]
-    s[-1] = p[-1] - p[-2]
-    return s
-
-
-def sample_bspline(spline: BSpline, rel: float) -> tuple[np.ndarray, np.ndarray]:
-    """Points and derivatives along a B-spline, refined until the chord error
-    is below ``rel`` times the curve's size and the tangent turns less than
-    MAX_TURN between neighbours. Tangents are the spline's own derivative."""
-    ctrl = np.array([(p[0], p[1]) for p in spline.control_points])
-    size = float(np.hypot(*(ctrl.max(axis=0) - ctrl.min(axis=0)))) or 1.0
-    tol = rel * size
-    knots = np.unique(np.clip(np.asarray(spline.knots(), float), 0.0, spline.max_t))
-    per = max(4, 2 * spline.degree)
-    t = np.unique(np.concatenate(
-        [np.linspace(a, b, per + 1) for a, b in zip(knots[:-1], knots[1:], strict=False)]
-        or [np.array([0.0, spline.max_t])]))
-
-    def ev(params):
-        d = np.array(list(spline.derivatives(params, n=1)), dtype=float)
-        return d[:, 0, :2], d[:, 1, :2]
-
-    _check_samples(len(t), "SPLINE")
-    pts, der = ev(t)
-    for _ in range(24):
-        mid = 0.5 * (t[:-1] + t[1:])
-        mp, md = ev(mid)
-        chord = pts[1:] - pts[:-1]
-        clen = np.hypot(chord[:, 0], chord[:, 1])
-        off = mp - pts[:-1]
-        cross = np.abs(chord[:, 0] * off[:, 1] - chord[:, 1] * off[:, 0])
-        err = np.where(clen > 0, cross / np.where(clen > 0, clen, 1.0), np.hypot(*off.T))
-        u = _unit(der, _secants(pts))
-        turn = np.arccos(np.clip(np.einsum("ij,ij->i", u[:-1], u[1:]), -1.0, 1.0))
-        bad = ((err > tol) | (turn > MAX_TURN)) & (np.diff(t) > 1e-12 * max(spline.max_t, 1))
-        if not bad.any():
-            break
-        _check_samples(len(t) + int(bad.sum()), "SPLINE")
-        t = np.concatenate([t, mid[bad]])
-        order = np.argsort(t, kind="stable")
-        t = t[order]
-        pts = np.concatenate([pts, mp[bad]])[order]
-        der = np.concatenate([der, md[bad]])[order]
-    return pts, der
-
-
-def _check_samples(n: int, what: str) -> None:
-    if n > limits.MAX_CURVE_SAMPLES:
-        raise LimitExceeded(f"{what} needs more than {limits.MAX_CURVE_SAMPLES:,} samples "
-                            "(limit MAX_CURVE_SAMPLES; a larger flatten_rel needs fewer)")
-
-
-def _ellipse_params(start: float, span: float, a: float, b: float, rel: float) -> np.ndarray:
-    """Parameters of an ellipse's samples: the union of an even parameter grid
-    (chord error <= rel * a, since |P''| <= a) and an even grid in the normal's
-    angle psi (tangent turn <= MAX_TURN; t = atan2(b sin psi, a cos psi)). A thin
-    ellipse turns fast only near its tips, so this costs ~1,400 samples at any
-    axis ratio where an even parameter grid fine enough for the tips needs ~1/ratio."""
-    n_t = max(3, int(math.ceil(span / math.sqrt(8.0 * rel))) + 1)
-    n_psi = int(math.ceil(_TAU / MAX_TURN)) + 1
-    _check_samples(n_t + n_psi, "ELLIPSE")
-    t_grid = np.linspace(0.0, span, n_t)
-    psi = np.linspace(0.0, _TAU, n_psi)
-    t_psi = np.mod(np.arctan2(b * np.sin(psi), a * np.cos(psi)) - start, _TAU)
-    t_psi = t_psi[t_psi < span]
-    t = np.unique(np.concatenate([t_grid, t_psi]))
-    keep = np.ones(len(t), bool)
-    keep[1:] = np.diff(t) > 1e-15 * max(span, 1.0)
-    t = t[keep]
-    t[-1] = span
-    return start + t
-
-
-def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[DrawnPiece | None, bool]:
-    """An ELLIPSE (ezdxf ConstructionEllipse, WCS) as one piece, and whether it
-    is a full ellipse. A circular one becomes an exact Arc."""
-    span = float(ce.param_span)
-    full = span >= _TAU - 1e-9
-    a = float(np.hypot(ce.major_axis[0], ce.major_axis[1]))
-    b = a * float(ce.ratio)
-    centre = _xy(ce.center)
-    if abs(ce.ratio - 1.0) < 1e-9:
-        p0 = _xy(ce.start_point) - centre
-        return Arc(centre, a, math.atan2(p0[1], p0[0]), (_TAU if full else span) * sign), full
-    params = _ellipse_params(float(ce.start_param), span, a, b, rel)
-    pts = np.array([(v[0], v[1]) for v in ce.vertices(params)])
-    tan = np.array([(v[0], v[1]) for v in ce.tangents(params)])
-    if full:
-        pts[-1] = pts[0]
-    return make_curve(pts, tan), full
-
-
 def _bulge_pieces(pts: np.ndarray, bulges: np.ndarray, closed: bool, sign: float,
                   min_len: float) -> list[DrawnPiece]:
     """Polyline vertices (WCS, mm) with bulges as segments and exact arcs."""
@@ -326,6 +210,7 @@ class Reader:
         self.min_len = min_len
         self.out = Collected()
         self.entities = 0  # read so far, blocks expanded (limits.MAX_ENTITIES)
+        self.clipped: list[str] = []  # INSERTs with an XCLIP boundary, read whole
         self.handlers: dict[str, Callable] = {
             "LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
             "ELLIPSE": self._ellipse, "SPLINE": self._spline,
@@ -370,6 +255,8 @@ class Reader:
         if layer.upper() in NEVER_PLOTTED:
             return f"on layer {layer.upper()} (never plotted)"
         if self.table.hidden(layer):
+            if self.roles.of(layer) == "keepout":
+                return HIDDEN_KEEPOUT
             return "on a frozen or switched-off layer"
         if self.table.dashed(linetype):
             return f"linetype {linetype.upper()} (construction line, not continuous)"
@@ -386,7 +273,8 @@ class Reader:
 
     # -- traversal ---------------------------------------------------------
     def read(self, entities, parent_layer: str | None = None, path: str = "",
-             depth: int = 0, parent_ltype: str = "") -> Collected:
+             depth: int = 0, parent_ltype: str = "", outer=None) -> Collected:
+        """Read ``entities``; INSERTs among them still need ``outer`` applied."""
         for e in entities:
             self._count(1)
             kind = e.dxftype()
@@ -397,12 +285,15 @@ class Reader:
             try:
                 linetype = self._linetype(e, layer, parent_ltype)
                 role = self.roles.of(layer)
-                why = self._noise(e, kind, layer, linetype if role != "hinge" else "")
+                # a hinge mark or a keep-out counts whatever its linetype: a
+                # keep-out drawn dashed is still a safety constraint
+                why = self._noise(e, kind, layer,
+                                  linetype if role not in ("hinge", "keepout") else "")
                 if why is not None:
                     self.ignore(why, e, layer, path)
                     continue
                 if kind == "INSERT":
-                    self._insert(e, layer, path, depth, linetype)
+                    self._insert(e, layer, path, depth, linetype, outer)
                     continue
                 handler = self.handlers.get(kind)
                 if handler is None:
@@ -434,13 +325,22 @@ class Reader:
                                          f"({type(exc).__name__}: {exc})")
         return self.out
 
-    def _insert(self, e, layer: str, path: str, depth: int, linetype: str = "") -> None:
+    def _insert(self, e, layer: str, path: str, depth: int, linetype: str = "",
+                outer=None) -> None:
+        """Expand an INSERT (or MINSERT array). ``outer`` is the transform of
+        the block this INSERT sits in, still to be applied: nested INSERTs are
+        never transformed as INSERTs (one inside a non-uniformly scaled block
+        cannot be represented as an INSERT, and ezdxf approximates it); their
+        entities get the exact composite instead (see :func:`expand_block`)."""
         handle = e.dxf.get("handle") or "?"
         attribs = len(getattr(e, "attribs", ()) or ())
         if attribs:
             self.ignore("ATTRIB (annotation)", e, layer, path, attribs)
         if self.roles.of(layer) == "hinge":
-            at = _xy(e.ocs().to_wcs(e.dxf.insert)) * self.s
+            at = e.ocs().to_wcs(e.dxf.insert)
+            if outer is not None:
+                at = outer.transform(at)
+            at = _xy(at) * self.s
             _real(at)
             self.out.marks.append((at, self._origin(e, layer, path)))
         if depth >= _MAX_DEPTH:
@@ -458,9 +358,12 @@ class Reader:
         blk = e.block()
         self._count(copies * (len(blk) if blk is not None else 0), check_only=True,
                     where=f"INSERT #{handle} of block {block!r} ({copies:,} copies)")
+        if _clipped(e):
+            self.clipped.append(f"INSERT #{here} of block {block!r} on layer {layer}")
         for ref in e.multi_insert():  # MINSERT arrays; a plain INSERT yields itself
-            children = list(ref.virtual_entities(skipped_entity_callback=skipped))
-            self.read(children, layer, here, depth + 1, linetype)
+            m = ref.matrix44() if outer is None else ref.matrix44() * outer
+            children = list(expand_block(ref, m, skipped))
+            self.read(children, layer, here, depth + 1, linetype, outer=m)
 
     def _count(self, n: int, check_only: bool = False, where: str = "") -> None:
         """Refuse a drawing past limits.MAX_ENTITIES, blocks expanded: checked
@@ -490,10 +393,16 @@ class Reader:
         c = _xy(e.ocs().to_wcs(e.dxf.center)) * self.s
         r = float(e.dxf.radius) * self.s
         _real(c, r, (e.dxf.start_angle, e.dxf.end_angle))
-        sweep = math.radians((e.dxf.end_angle - e.dxf.start_angle) % 360.0)
-        if r <= self.min_len or sweep * r <= self.min_len:
+        a0, a1 = float(e.dxf.start_angle), float(e.dxf.end_angle)
+        sweep = math.radians((a1 - a0) % 360.0)
+        full = sweep == 0.0 and a0 != a1  # 0 -> 360, 90 -> 450: a whole circle
+        if r <= self.min_len or not full and sweep * r <= self.min_len:
             return
         p0 = _xy(e.start_point) * self.s - c
+        if full:
+            self._loop(layer, [Arc(c, r, math.atan2(p0[1], p0[0]), _TAU * sign)],
+                       self._origin(e, layer, path))
+            return
         self._open(layer, [Arc(c, r, math.atan2(p0[1], p0[0]), sweep * sign)],
                    self._origin(e, layer, path))
 
@@ -577,6 +486,10 @@ class Reader:
             self._skip("POLYLINE mesh or polyface")
 
     def _poly(self, layer, path, e, pts, bulges, closed, sign):
+        if closed and len(pts) == 2 and not np.any(bulges):
+            # there and back along one line: no area, only one reading (Inkscape
+            # flags the straight pieces of an outline closed): an open segment
+            closed = False
         if not closed and len(pts) > 2 and np.hypot(*(pts[-1] - pts[0])) <= self.min_len:
             closed = True  # ends on its start: closed in all but the flag
         pieces = _bulge_pieces(pts, bulges, closed, sign, self.min_len)

@@ -9,7 +9,6 @@ not (yet) prepared as parts; :meth:`DxfImporter.load_with_report` adds what
 
 from __future__ import annotations
 
-import math
 import re
 import time
 from collections import defaultdict
@@ -44,19 +43,21 @@ from ._chain import (
     reading_order,
 )
 from ._entities import LayerTable, Origin, Reader, Roles
-from ._loops import (
-    Gap,
-    Outline,
-    RawLoop,
-    chain,
-    circle_of,
-    closed_loops,
-    nest,
-    piece_ends,
+from ._loops import Gap, RawLoop, chain, closed_loops, piece_ends
+from ._nest import Outline, circle_of, nest
+from ._notes import (
+    _close_with,
+    _drop_non_parts,
+    _leftovers,
+    _no_links,
+    _paper_space,
+    _read_notes,
+    _skipped,
+    source_version,
 )
 from ._read import drawing_units, open_document, quiet_ezdxf
 
-__all__ = ["DxfImporter", "ImportReport", "Outlines", "read_outlines"]
+__all__ = ["DxfImporter", "ImportReport", "Outlines", "SheetRead", "read_outlines"]
 
 _POINT = re.compile(r"\[\s*([-+0-9.eE]+)\s+([-+0-9.eE]+)")
 
@@ -133,6 +134,19 @@ class ImportReport:
     ignored_items: dict[str, tuple[str, ...]] = field(default_factory=dict)
     part: int | None = None  # k of ``{stem}-{k}`` on a sheet read with parts: each
     parts_skipped: tuple[str, ...] = ()  # groups of the sheet that are not parts
+    #: with parts: each, the link outlines that could not be read (an open
+    #: outline, a self-crossing loop): each fails alone, the other parts are read
+    failures: tuple[ImportFailure, ...] = ()
+
+
+@dataclass(frozen=True)
+class SheetRead:
+    """A drawing read with ``parts: each``: the parts that could be read (each
+    with its report) and, one error each, the link outlines that could not,
+    so a caller can fail those alone and go on with the rest."""
+
+    parts: tuple[tuple[Part, ImportReport], ...]
+    failures: tuple[ImportFailure, ...]
 
 
 def _validate(raw: RawLoop, origins) -> tuple[RawLoop | None, Issue | None]:
@@ -189,35 +203,25 @@ def _extent(got) -> float:
     return float(np.hypot(*(hi - lo)))
 
 
-def _paper_space(doc) -> tuple[int, list[str]]:
-    """Entities on paper-space layouts (title blocks, viewports): never read."""
-    items = []
-    try:
-        for layout in doc.layouts:
-            if layout.is_modelspace:
-                continue
-            for e in layout:
-                items.append(f"{e.dxftype()} #{e.dxf.get('handle') or '?'} on layout "
-                             f"{layout.name}")
-    except Exception:  # noqa: BLE001 - a damaged layout: nothing to report
-        pass
-    return len(items), items[:2000]
-
-
 POOL = ""  # the key of the loops of every link layer, read together (links: "*")
 
 
 def _nest_layer(layer: str, good: list[RawLoop], join_tol: float, loops, outlines,
-                borders) -> int:
+                borders, find_borders: bool = True) -> int:
     """Outer loops and holes of one layer's (or the pool's) loops, recorded in
     ``loops``/``outlines``/``borders``; returns the duplicates dropped."""
     polys = np.array([r.polygon for r in good], dtype=object)
-    nested, dropped, frames = nest(good, polys, join_tol)
+    nested, dropped, frames = nest(good, polys, join_tol, find_borders)
     for f in frames:
-        c = good[f].polygon.bounds
-        borders.append(f"layer {good[f].layer}: the outline from ({c[0]:.1f}, {c[1]:.1f}) "
-                       f"to ({c[2]:.1f}, {c[3]:.1f}) encloses outlines that have holes of "
-                       "their own: read as a sheet border, not a part")
+        c = good[f.index].polygon.bounds
+        borders.append(f"layer {good[f.index].layer}: the rectangle from ({c[0]:.1f}, "
+                       f"{c[1]:.1f}) to ({c[2]:.1f}, {c[3]:.1f}) is read as a sheet border, "
+                       f"not a part: it encloses {f.encloses} of the {f.others} other "
+                       f"outlines and holds {f.parts} outlines with holes of their own and {f.cut} "
+                       "round holes"
+                       + (f"; {len(f.furniture)} outlines drawn against it (a title "
+                          "block) go with it" if f.furniture else "")
+                       + " (borders: none reads it as a part)")
     keep = [i for i in range(len(good)) if i not in set(dropped)]
     remap = {old: new for new, old in enumerate(keep)}
     loops[layer] = tuple(good[i] for i in keep)
@@ -253,6 +257,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     warnings = list(notes)
     if units.warning:
         warnings.append(units.warning)
+    warnings.extend(_read_notes(got, reader))
     loops: dict[str, tuple[RawLoop, ...]] = {}
     outlines: list[Outline] = []
     gaps: list[Gap] = []
@@ -266,6 +271,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     # tool is still a hole); they are pooled under the layer key POOL
     pool = settings.links.strip() == "*"
     pooled: list[RawLoop] = []
+    find_borders = settings.borders == "auto"
     for layer in sorted(set(got.open_pieces) | set(got.closed)):
         raws = closed_loops(layer, got.closed.get(layer, []))
         found, layer_gaps, dup, joined = chain(layer, got.open_pieces.get(layer, []), join_tol)
@@ -284,10 +290,11 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
         if pool and layer_roles.get(layer) == "link":
             pooled.extend(good)
             continue
-        dups += _nest_layer(layer, good, join_tol, loops, outlines, borders)
+        dups += _nest_layer(layer, good, join_tol, loops, outlines, borders,
+                            find_borders and layer_roles.get(layer) == "link")
     if pooled:
         layer_roles[POOL] = "link"
-        dups += _nest_layer(POOL, pooled, join_tol, loops, outlines, borders)
+        dups += _nest_layer(POOL, pooled, join_tol, loops, outlines, borders, find_borders)
     warnings.extend(joins)
     if dups:
         warnings.append(f"{dups} duplicate or overlapping entities or loops merged")
@@ -300,7 +307,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     marks = np.array([m for m, _ in got.marks]).reshape(-1, 2)
     ignored = {why: len(v) for why, v in sorted(got.ignored.items())}
     items = {why: tuple(x for x in v if x) for why, v in sorted(got.ignored.items())}
-    return Outlines(name, doc.dxfversion, units.name, units.scale,
+    return Outlines(name, source_version(data, doc.dxfversion), units.name, units.scale,
                     tuple(sorted(got.layers)), loops, tuple(outlines), tuple(gaps),
                     tuple(issues), marks, tuple(got.origins),
                     {k: v for k, v in layer_roles.items() if v}, tuple(warnings),
@@ -359,57 +366,6 @@ def _link_names(outs: list[Outline], loops) -> list[str]:
     return names
 
 
-def _close_with(width: float) -> str:
-    """A join_tol (two significant digits, rounded up) that closes a gap."""
-    if not np.isfinite(width) or width <= 0:
-        return ""
-    e = math.floor(math.log10(width)) - 1
-    v = math.ceil(width * 1.05 / 10 ** e) * 10 ** e
-    return f"; join_tol: {v:.{max(0, -e)}f} would close it"
-
-
-def _no_links(out: Outlines, settings: ImportSettings, link_layers, name: str) -> NoLinks:
-    if not link_layers:
-        seen = ", ".join(out.layers[:12]) or "none"
-        return NoLinks(f"no outline on a layer matching {settings.links!r} "
-                       f"(layers: {seen})", source=name)
-    ign = sum(out.ignored.values())
-    top = max(out.ignored.items(), key=lambda kv: kv[1])[0] if ign else ""
-    many = ", most" if len(out.ignored) > 1 else ""
-    why = (f"; {ign} entit{'y' if ign == 1 else 'ies'} ignored{many}: {top} "
-           "(see fixturegen check)" if ign else "")
-    shown = ", ".join(link_layers[:12]) + (" ..." if len(link_layers) > 12 else "")
-    return NoLinks(f"no closed outline on layers {shown}{why}", source=name)
-
-
-def _skipped(out: Outlines) -> str:
-    """The entities that could not be read, for an error that may be their
-    consequence (a check that fails prints no warnings)."""
-    n = len(out.skipped)
-    if not n:
-        return ""
-    return (f"; {n} entit{'y' if n == 1 else 'ies'} could not be read, first: "
-            f"{out.skipped[0]}")
-
-
-def _leftovers(out: Outlines, link_layers: set[str]) -> list[str]:
-    """What a drawing read with ``links: "*"`` leaves over, as warnings."""
-    w = []
-    gaps = sorted((g for g in out.gaps if g.layer in link_layers),
-                  key=lambda g: (g.layer, g.at[0], g.at[1]))
-    if gaps:
-        layers = sorted({g.layer for g in gaps})
-        w.append(f"{len(gaps)} open ends of linework ignored (not closed outlines) on "
-                 f"layer{'s' if len(layers) > 1 else ''} {', '.join(layers[:6])}"
-                 f"{' ...' if len(layers) > 6 else ''}; first: "
-                 f"{gaps[0].describe(out.origins)}")
-    issues = [i for i in out.issues if i.layer in link_layers]
-    if issues:
-        more = f" (and {len(issues) - 1} more)" if len(issues) > 1 else ""
-        w.append(f"{len(issues)} closed loops ignored: {issues[0].message}{more}")
-    return w
-
-
 def _build(path: Path, settings: ImportSettings
            ) -> tuple[list[tuple[Part, ImportReport]], list[str]]:
     """The parts of a drawing (one, or every hinge-joined group with
@@ -425,6 +381,34 @@ def _build(path: Path, settings: ImportSettings
         raise type(exc)(exc.detail + note, source=exc.source) from exc
 
 
+def _bad_outlines(out: Outlines, name: str, lenient: bool, alone: bool, any_links: bool
+                  ) -> list[ImportFailure]:
+    """Open outlines and bad loops: raised as the drawing's error, except those
+    on link layers of a sheet (``alone``: parts: each with links found), which
+    are returned to fail alone, and leftovers that ``links: "*"`` forgives."""
+    failures: list[ImportFailure] = []
+    for role in ("link", "keepout"):
+        if role == "link" and lenient and any_links:
+            continue
+        gaps = sorted((g for g in out.gaps if out.roles.get(g.layer) == role),
+                      key=lambda g: (g.layer, g.at[0], g.at[1]))
+        if role == "link" and alone:
+            failures.extend(OpenOutline(g.describe(out.origins) + _close_with(g.width),
+                                        source=name) for g in gaps)
+        elif gaps:
+            more = f" (and {len(gaps) - 1} more)" if len(gaps) > 1 else ""
+            raise OpenOutline(gaps[0].describe(out.origins) + more
+                              + _close_with(gaps[0].width), source=name)
+    for issue in out.issues:
+        if lenient and any_links and out.roles.get(issue.layer) == "link":
+            continue
+        if alone and out.roles.get(issue.layer) == "link":
+            failures.append(issue.kind(issue.message, source=name))
+            continue
+        raise issue.kind(issue.message, source=name)
+    return failures
+
+
 def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
            ) -> tuple[list[tuple[Part, ImportReport]], list[str]]:
     """:func:`_build` after the drawing is read."""
@@ -433,31 +417,28 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
     lenient = settings.links.strip() == "*"
     link_layers = sorted(k for k, v in out.roles.items() if v == "link")
     extra: list[str] = []
+    failures: list[ImportFailure] = []
     has_links = any(out.loops.get(k) for k in link_layers)
     if not link_layers or not has_links and not any(
             g.layer in link_layers for g in out.gaps) and not any(
             i.layer in link_layers for i in out.issues):
         raise _no_links(out, settings, link_layers, name)
     outs = out.of_role("link")
-    for role in ("link", "keepout"):
-        if role == "link" and lenient and outs:
-            continue
-        gaps = sorted((g for g in out.gaps if out.roles.get(g.layer) == role),
-                      key=lambda g: (g.layer, g.at[0], g.at[1]))
-        if gaps:
-            more = f" (and {len(gaps) - 1} more)" if len(gaps) > 1 else ""
-            raise OpenOutline(gaps[0].describe(out.origins) + more
-                              + _close_with(gaps[0].width), source=name)
-    for issue in out.issues:
-        if lenient and outs and out.roles.get(issue.layer) == "link":
-            continue
-        raise issue.kind(issue.message, source=name)
+    failures.extend(_bad_outlines(out, name, lenient, each and bool(outs), bool(outs)))
+    for f in failures:
+        extra.append(f"not read: {f.detail}")
     if lenient:
         extra.extend(_leftovers(out, set(link_layers)))
     if not outs:
         raise NoLinks(f"no closed outline on layers {', '.join(link_layers[:12])}",
                       source=name)
     names = _link_names(outs, out.loops)
+    if lenient or each:
+        outs, names = _drop_non_parts(outs, names, out, settings, extra)
+        if not outs:
+            raise NoLinks(f"no part: every outline is smaller than min_part_area "
+                          f"({settings.min_part_area:g} mm2) or text ({extra[-1]})",
+                          source=name)
     links, infos, kept, flat, discs = [], [], [], [], 0
     for nm, o in zip(names, outs, strict=True):
         loops = out.loops[o.layer]
@@ -502,7 +483,7 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
         for h in o.holes:
             c = circle_of(out.loops[o.layer][h])
             if c is not None:
-                holes.append((k, c[0]))
+                holes.append((k, c[0], c[1]))  # link, centre, radius
     if settings.hinge_source == "holes":
         hinges = hinges_from_holes(holes, infos, settings.hole_tol, name, problems)
     elif settings.hinge_source == "layer":
@@ -567,8 +548,11 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
             hinge_source=settings.hinge_source, hinge_marks=len(out.marks), loops=out.count,
             seconds=time.perf_counter() - t0, warnings=tuple(warnings),
             join_tol=out.join_tol, ignored=out.ignored, ignored_items=out.ignored_items,
-            part=k if each else None, parts_skipped=tuple(sheet))
+            part=k if each else None, parts_skipped=tuple(sheet),
+            failures=tuple(failures))
         built.append((part, report))
+    if not built and failures:
+        raise failures[0]
     if not built:
         raise ChainError(f"no part: {len(groups)} groups of links, none a serial chain "
                          f"({sheet[0] if sheet else 'no links'})", source=name)
@@ -597,3 +581,9 @@ class DxfImporter:
                                ) -> list[tuple[Part, ImportReport]]:
         path = Path(path)
         return _guard(path, lambda: _build(path, settings or ImportSettings())[0])
+
+    def load_sheet(self, path, settings: ImportSettings | None = None) -> SheetRead:
+        """Every part of a sheet, and the outlines that failed alone (with
+        ``parts: each``; otherwise one bad outline fails the drawing)."""
+        found = self.load_parts_with_report(path, settings)
+        return SheetRead(tuple(found), found[0][1].failures if found else ())

@@ -75,6 +75,10 @@ class PdfReporter:
             extra = buildable_page(result, doc.width)
             if extra:
                 story += [PageBreak()] + extra
+            if result.grid is not None:
+                from .grid_sheet import grid_page
+
+                story += [PageBreak()] + grid_page(result, doc.width, doc.height)
             paint = footer_painter(_footer_text(result, context))
             doc.build(story, onFirstPage=paint, onLaterPages=paint)
 
