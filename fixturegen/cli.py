@@ -262,10 +262,10 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out) -> int:
     write each part's outputs as it is done, all of a part's or none."""
     import dataclasses
 
+    from ._text import plural
     from .batch import run_part
     from .batch.executors import EXECUTORS, Resources
     from .batch.jobs import pieces_of
-    from ._text import plural
     from .batch.output import OutputWriteError, remove_unwritten, write_outputs
     from .config import printable
     from .errors import PartTimeout

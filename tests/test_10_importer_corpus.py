@@ -7,7 +7,6 @@ Without the corpus folder these tests are skipped, and say so; in CI
 from __future__ import annotations
 
 import os
-import time
 from pathlib import Path
 
 import pytest
@@ -151,9 +150,7 @@ def test_corpus_parts_as_a_sheet(name):
 
 @pytest.mark.parametrize("name", sorted(EXPECTED))
 def test_corpus_outlines(name):
-    t0 = time.perf_counter()
-    out = read_outlines(CORPUS / name, ALL)
-    assert time.perf_counter() - t0 < 20
+    out = read_outlines(CORPUS / name, ALL)  # its time: benchmarks/bench_import.py
     got = (out.count, len(out.of_role("link")), len(out.gaps), len(out.issues))
     assert got == EXPECTED[name]
     for loops in out.loops.values():

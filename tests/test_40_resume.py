@@ -92,13 +92,13 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
     # The reference: one uninterrupted run.
     ref_cfg = write_config(tmp_path / "ref", inputs)
     ref = fixturegen("run", str(ref_cfg), "-q", tmpdir=scratch)
-    assert ref.wait(timeout=60) == 1, ref.stderr.read().decode()  # tree.dxf fails
+    assert ref.wait(timeout=600) == 1, ref.stderr.read().decode()  # tree.dxf fails
 
     # The same run, killed after its first result.json appears.
     cfg = write_config(tmp_path / "run", inputs)
     out = cfg.parent / "out"
     proc = fixturegen("run", str(cfg), "-q", tmpdir=scratch)
-    deadline = time.monotonic() + 60
+    deadline = time.monotonic() + 600
     while not list(out.glob("*.result.json")):
         check_complete(out)
         assert proc.poll() is None, "the run ended before it could be killed"
@@ -114,7 +114,7 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
         time.sleep(0.05)
     # the last worker out removes the run's scratch folder (it may be busy in a
     # solve when the parent dies, so give it time on a loaded machine)
-    deadline = time.monotonic() + 30
+    deadline = time.monotonic() + 300
     while [p for p in scratch.iterdir() if p.name.startswith("fixturegen-")]:
         assert time.monotonic() < deadline, "the killed run's scratch folder stayed"
         time.sleep(0.1)

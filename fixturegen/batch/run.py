@@ -38,8 +38,16 @@ from .output import (
 )
 from .progress import Progress
 from .resume import check_resumable, part_done, resumable
-from .summary import (NOT_RUN, Row, not_run, row_of, summary_csv, summary_html, summary_json,
-                      summary_pdf)
+from .summary import (
+    NOT_RUN,
+    Row,
+    not_run,
+    row_of,
+    summary_csv,
+    summary_html,
+    summary_json,
+    summary_pdf,
+)
 from .worker import run_part
 
 #: Prefix of a run's scratch folder in $TMPDIR (the run's pid follows it).

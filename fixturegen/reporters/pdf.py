@@ -36,8 +36,8 @@ from ._draw import (
     standard_scale,
     ticks,
 )
-from ._labels import Space
 from ._fonts import fonts, fonts_for, pdf_escape, pdf_text
+from ._labels import Space
 from ._layout import CELL_CHARS, label, short, side_by_side
 
 __all__ = ["PdfReporter", "sheet_drawing", "footer_painter", "MM", "LINK_FILLS"]
