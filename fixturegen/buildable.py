@@ -147,11 +147,13 @@ def check(result: Result, process: Process, rules: SolveOptions) -> Buildable:
     if not result.force_closure or plate is None:
         return Buildable(False, ("no force-closure grasp: no plate",))
     by_id = {lc.id: lc for lc in result.locators}
-    for h in plate.holes if process.zone > 0 else ():
-        if h.position_zone is None:
-            reasons.append(f"{h.id} ({h.locator}): no certified position zone "
-                           "(solver.tolerances is off)")
-        elif h.position_zone < process.zone - 1e-9:
+    holes = plate.holes if process.zone > 0 else ()
+    unknown = [h.id for h in holes if h.position_zone is None]
+    if unknown:  # one reason, not one per hole: the cause is one setting
+        reasons.append(f"{', '.join(unknown)}: no certified position zone "
+                       "(solver.tolerances is off)")
+    for h in holes:
+        if h.position_zone is not None and h.position_zone < process.zone - 1e-9:
             lim = by_id.get(h.limited_by or h.locator, by_id[h.locator])
             minus, plus = lim.tolerance_mm or (0.0, 0.0)
             reasons.append(f"{h.id} ({h.locator}): position zone {h.position_zone:.3f} mm < "

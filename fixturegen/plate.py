@@ -131,9 +131,10 @@ class Plate:
     def min_zone(self) -> float | None:
         """The smallest hole zone (diameter, mm); None without tolerances."""
         zones = [h.position_zone for h in self.holes]
-        if not zones or any(z is None for z in zones):
+        known = [z for z in zones if z is not None]
+        if not zones or len(known) < len(zones):
             return None
-        return float(min(zones))  # type: ignore[type-var]
+        return float(min(known))
 
     def to_plate(self, p) -> np.ndarray:
         """Drawing points ``(..., 2)`` in plate coordinates."""

@@ -141,11 +141,13 @@ def test_a_20_link_part_with_long_and_foreign_texts_makes_a_whole_report(tmp_pat
     not black boxes: the part is not lost to a LayoutError."""
     import dataclasses
 
-    from fixturegen.options import PlateOptions, SolveOptions
+    from fixturegen.options import PartSpec, PlateOptions, SolveOptions
     from fixturegen.plate import with_plate
 
+    # the drawing alone: 20 overlapping bars leave no grasp 0.2 mm clear of the others
     result = solve(bar_chain(20), SolveOptions(candidates=2000, restarts=1, kicks=2,
-                                                tolerances=False))
+                                                tolerances=False),
+                   PlateOptions(part=PartSpec(profile_tolerance=0.0)))
     links = list(result.part.links)
     links[0] = dataclasses.replace(links[0], name="中文 😀 Ωμέγα Жук")
     links[1] = dataclasses.replace(links[1], name="y" * 2000)

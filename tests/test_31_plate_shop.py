@@ -7,6 +7,7 @@ from __future__ import annotations
 import csv
 import itertools
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -206,7 +207,7 @@ def test_the_builtin_catalogue_ships_with_the_package():
 
     assert read_entries() == entries
     text = (Path(__file__).resolve().parents[1] / "pyproject.toml").read_text()
-    assert '"fixturegen" = ["clamp_catalog.yaml"]' in text
+    assert re.search(r'"fixturegen" = \[[^]]*"clamp_catalog.yaml"', text)
 
 
 # -- the bill of materials --------------------------------------------------------
@@ -263,8 +264,8 @@ def test_holes_csv_rows_are_the_plates_holes(plated, tmp_path):
         if r["depth"] != "THRU":
             assert float(r["depth"]) < float(r["drill_depth"]) < plate.thickness
     cb = [r for r in rows if r["operation"] == "drill and counterbore"]
-    assert [(float(r["x"]), float(r["y"])) for r in cb] == pytest.approx(
-        [tuple(q) for q in plate.fastening])
+    assert [float(v) for r in cb for v in (r["x"], r["y"])] == pytest.approx(
+        [float(v) for q in plate.fastening for v in q])
     assert len(rows) == len(plate.holes) + len(taps) + 4
     # every hole of the drawing is a row, at the same place
     doc = _dxf(plated, tmp_path)

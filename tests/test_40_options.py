@@ -58,7 +58,7 @@ SAME_WORDS = [
     ("plate", PlateOptions, "thickness", "0", 0),
     ("plate", PlateOptions, "fit", '""', ""),
     ("plate", PlateOptions, "clamp_envelope", "[1.0e9, 20]", (1e9, 20.0)),
-    ("plate", PlateOptions, "margin", "5000", 5000),
+    ("plate", PlateOptions, "margin", "5e6", 5e6),
     ("", ImportSettings, "hinge_source", "pins", "pins"),
     ("", ImportSettings, "flatten_rel", "0.5", 0.5),
     ("layers", ImportSettings, "links", "3", 3),

@@ -37,9 +37,10 @@ def imported(args: list[str], banned: tuple[str, ...]) -> list[str]:
     return ast.literal_eval(run.stdout.strip().splitlines()[-1])
 
 
-def test_solve_without_config_imports_no_pydantic_or_yaml(tmp_path):
+def test_solve_without_config_imports_no_pydantic_or_the_config_reader(tmp_path):
+    # the clamp catalogue is YAML, read with yaml.safe_load alone (no schema, no pydantic)
     assert imported(["solve", str(SAMPLES / "pliers.dxf"), "--out", str(tmp_path), "-q"],
-                    CONFIG) == []
+                    tuple(m for m in CONFIG if m != "yaml")) == []
     assert (tmp_path / "pliers.result.json").is_file()  # the guard ran a whole solve
 
 

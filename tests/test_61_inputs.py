@@ -20,15 +20,15 @@ SAMPLES = ROOT / "samples"
 
 
 @pytest.mark.parametrize(("yaml", "line"), [
-    ("solver: {pin_diameter: 1e300}", "solver.pin_diameter: must be <= 1000.0 (got 1e+300)"),
+    ("solver: {pin_diameter: 1e300}", "solver.pin_diameter: must be <= 1000000.0 (got 1e+300)"),
     ("solver: {min_pin_gap: 1e300}", "solver.min_pin_gap: must be <= 10000.0 (got 1e+300)"),
     ("solver: {torque_scale: 1e-300}", "solver.torque_scale: must be >= 1e-06 (got 1e-300)"),
-    ("solver: {pin_clearance: 1e300}", "solver.pin_clearance: must be <= 1000.0 (got 1e+300)"),
+    ("solver: {pin_clearance: 1e300}", "solver.pin_clearance: must be <= 1000000.0 (got 1e+300)"),
     ("solver: {reference_point: [1e300, 0]}",
      "solver.reference_point[0]: must be <= 1000000000000.0 (got 1e+300)"),
     ("solver: {load: {force: [1e20, 0]}}",
      "solver.load.force[0]: must be <= 1000000000.0 (got 1e+20)"),
-    ("plate: {thickness: 1e300}", "plate.thickness: must be <= 1000.0 (got 1e+300)"),
+    ("plate: {thickness: 1e300}", "plate.thickness: must be <= 500.0 (got 1e+300)"),
 ])
 def test_huge_finite_options_are_config_errors(tmp_path, capsys, yaml, line):
     """They gave OverflowError / LinAlgError, or a load check that silently

@@ -140,7 +140,9 @@ def test_solve_each_gives_each_part_its_own_timeout(tmp_path, capsys, monkeypatc
     status, out, err = cli(capsys, "solve", tmp_path / "sheet.dxf", "--each", "--timeout", "8",
                            "--config", cfg, "--out", tmp_path / "out")
     assert status == 1
-    assert err.strip() == f"{tmp_path / 'sheet.dxf'} part 2: timed out after 8 s"
+    errors = [line for line in err.strip().splitlines()
+              if "not buildable" not in line]  # FAST certifies no hole zones
+    assert errors == [f"{tmp_path / 'sheet.dxf'} part 2: timed out after 8 s"]
     assert sorted(p.name for p in (tmp_path / "out").glob("*.result.json")) == [
         "sheet-1.result.json", "sheet-3.result.json"]
     assert "part 1: Q1" in out and "part 3: Q1" in out
@@ -190,7 +192,8 @@ def test_an_interrupted_run_writes_the_summary_of_what_was_done(tmp_path, capsys
     doc = json.loads((out / "summary.json").read_text())
     assert [(p["source"], p["status"]) for p in doc["parts"]] == [
         ("a.dxf", "ok"), ("b.dxf", "not run"), ("c.dxf", "not run")]
-    assert doc["counts"] == {"parts": 3, "ok": 1, "failed": 0, "not_run": 2}
+    assert doc["counts"] == {"parts": 3, "ok": 1, "attention": 1, "failed": 0,
+                             "not_run": 2}
     assert doc["parts"][1]["error_kind"] == "not_run"
     assert (out / "summary.csv").read_text().count(",not run,") == 2
 
@@ -230,7 +233,7 @@ def test_a_run_on_a_full_disk_still_writes_its_summary_and_final_line(tmp_path, 
     _full_disk_for(monkeypatch, ".fixture.dxf")
     status, _, err = cli(capsys, "run", cfg)
     assert status == 1
-    assert "1 parts: 0 ok, 1 failed" in err.strip().splitlines()[-1]
+    assert "1 part: 0 ok, 0 need attention, 1 failed" in err.strip().splitlines()[-1]
     doc = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert doc["parts"][0]["error"] == "cannot write pliers.fixture.dxf: No space left on device"
     assert doc["parts"][0]["error_kind"] == "output"
@@ -320,8 +323,9 @@ def test_control_characters_and_percent_codes_are_escaped(tmp_path, capsys):
     texts = [e.dxf.text for e in plate.modelspace().query("TEXT")]
     mine = [t for t in texts if "steel" in t]
     assert mine and all("\t" not in t and "\x00" not in t for t in texts)
-    assert [e.plain_text() for e in plate.modelspace().query("TEXT")
-            if "steel" in e.dxf.text][0].endswith("steel %%c%%d plate\\x00")
+    shown = [e.plain_text() for e in plate.modelspace().query("TEXT") if "steel" in e.dxf.text]
+    assert "steel %%c%%d plate\\x00" in shown  # the material's own text reads back as given
+    assert all("steel %%c%%d plate\\x00" in t for t in shown)  # and in the stock line
 
 
 # ---------------------------------------------------------------- kill -9
