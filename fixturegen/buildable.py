@@ -207,26 +207,29 @@ def _webs(result: Result, process: Process) -> list[str]:
 
 
 def tradeoff_rows(designs: list[tuple[float | None, float]], zones: list[float],
-                  final: tuple[float, float]) -> tuple[tuple[float, float], ...]:
+                  final: tuple[float, float, bool]
+                  ) -> tuple[tuple[float, float | None], ...]:
     """``(zone, q1)`` rows: the best Q1 among the certified designs whose
-    smallest zone is at least ``zone`` (0 when none is), never rising with
-    the zone; the row at the required zone is the chosen design's Q1.
+    smallest zone is at least ``zone``, never rising with the zone; None where
+    no design met on the way leaves it (the search looks no further than the
+    requirement, so a row above it may stay unknown). When the chosen design
+    is buildable, the row at the required zone is its Q1.
 
     designs : (smallest zone or None, Q1) of every design certified on the
-    way; final : (required zone, Q1 of the chosen design).
+    way; final : (required zone, Q1 of the chosen design, whether it meets it).
     """
-    req, q_final = final
-    rows = []
+    req, q_final, ok = final
+    rows: list[tuple[float, float | None]] = []
     for z in sorted(set(zones) | {req}):
-        if abs(z - req) < 1e-12:
-            rows.append((z, q_final))
-            continue
         qs = [q for mz, q in designs if (mz if mz is not None else 0.0) >= z - 1e-9]
-        if z <= req:
+        if ok and z <= req + 1e-12:
             qs.append(q_final)  # the chosen design leaves at least the required zone
-        rows.append((z, max(qs, default=0.0)))
+        if ok and abs(z - req) < 1e-12:
+            qs = [q_final]  # the answer at the requirement is the design returned
+        rows.append((z, max(qs) if qs else None))
     # never rising with the zone (a design that leaves more also leaves less)
-    out: list[tuple[float, float]] = []
+    out: list[tuple[float, float | None]] = []
     for z, q in reversed(rows):
-        out.append((z, max(q, out[-1][1]) if out else q))
+        above = out[-1][1] if out else None
+        out.append((z, q if above is None else above if q is None else max(q, above)))
     return tuple(reversed(out))

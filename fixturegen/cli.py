@@ -85,6 +85,9 @@ def _parser() -> argparse.ArgumentParser:
                         "else 300)")
     s.add_argument("--budget", metavar="SECONDS", type=float,
                    help="anytime search: best grasp found in this many seconds")
+    s.add_argument("--strict", action="store_true",
+                   help="exit 1 when the part has a warning or a plate that cannot be built "
+                        "(strict: true in --config)")
 
     r = sub.add_parser("run", parents=[common], help="run a YAML-configured production batch",
                        description="Solve every input of a production config; write each "
@@ -254,10 +257,11 @@ def _cmd_solve(args, out) -> int:
         raise _Usage(f"{part}: cannot read ({exc.strerror})") from None
     except ImportFailure as exc:
         raise ImportFailure(exc.detail, source=str(part)) from None
-    return _solve_parts(args, dataclasses.replace(job, data=data), limit, out_dir, out)
+    strict = args.strict or bool(cfg is not None and cfg.strict)
+    return _solve_parts(args, dataclasses.replace(job, data=data), limit, out_dir, out, strict)
 
 
-def _solve_parts(args, job, limit: float | None, out_dir: Path, out) -> int:
+def _solve_parts(args, job, limit: float | None, out_dir: Path, out, strict: bool) -> int:
     """Run the job (a sheet: each of its parts, each with the time limit) and
     write each part's outputs as it is done, all of a part's or none."""
     import dataclasses
@@ -301,6 +305,8 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out) -> int:
         if sub.ok and sub.buildable is False:
             print(f"{label}: not buildable to the process: "
                   f"{printable('; '.join(sub.not_buildable))}", file=sys.stderr)
+        if sub.ok and strict and (sub.buildable is False or (sub.facts or {}).get("warnings")):
+            status = EXIT_FAILED  # it needs attention, and --strict makes that fail
         return None
 
     try:

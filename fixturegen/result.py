@@ -118,7 +118,7 @@ class Result:
     load_check: LoadCheck | None = None
     plate: Plate | None = None
     buildable: Buildable | None = None
-    tradeoff: tuple[tuple[float, float], ...] = ()  # (zone diameter mm, best Q1 leaving it)
+    tradeoff: tuple[tuple[float, float | None], ...] = ()  # (zone mm, best Q1 leaving it)
     alternatives: tuple[Alternative, ...] = ()
     grid: GridDesign | None = None  # with ``fixture: grid`` (docs/grid.md)
 
@@ -189,7 +189,8 @@ class Result:
         if self.buildable is not None:
             doc["buildable"] = {"ok": self.buildable.ok, "reasons": list(self.buildable.reasons)}
         if self.tradeoff:
-            doc["tradeoff"] = [{"zone": _r(z, 3), "q1": _r(q, 9)} for z, q in self.tradeoff]
+            doc["tradeoff"] = [{"zone": _r(z, 3), "q1": None if q is None else _r(q, 9)}
+                               for z, q in self.tradeoff]
         if self.buildable is not None:
             doc["alternatives"] = [
                 {"locators": [locator_json(lc) for lc in a.locators], "q1": _r(a.q1, 9),

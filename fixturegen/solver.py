@@ -70,9 +70,10 @@ def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions |
     alts = _alternatives(chosen_problem, found, result, plate, options.alternatives)
     certified = [(d[0].plate.min_zone if d[0].plate else None, d[0].quality_final)
                  for d in designs] + [(a.min_zone, a.q1) for a in alts]
+    verdict = check(result, process, rules)
     rows = tradeoff_rows(certified, list(plate.tradeoff_zones),
-                         (process.zone, result.quality_final))
-    return replace(result, buildable=check(result, process, rules), tradeoff=rows,
+                         (process.zone, result.quality_final, meets(result, process)))
+    return replace(result, buildable=verdict, tradeoff=rows,
                    alternatives=alts, seconds=time.perf_counter() - t0)
 
 

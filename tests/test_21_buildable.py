@@ -205,7 +205,10 @@ def test_tradeoff_falls_with_the_zone_and_its_required_row_is_the_result(solved,
     zones = [r["zone"] for r in rows]
     assert zones == sorted(zones) and 0.0 in zones and 0.05 in zones
     qs = [r["q1"] for r in rows]
-    assert all(a >= b for a, b in zip(qs, qs[1:], strict=False))
+    known = [q for q in qs if q is not None]
+    assert qs[:len(known)] == known  # unknown (null) rows only above every known one
+    assert all(a >= b for a, b in zip(known, known[1:], strict=False))
+    assert all(q != 0 for q in qs)  # never a 0 that reads as "no force closure"
     req = doc["plate"]["position_zone_required"]
     assert [r["q1"] for r in rows if r["zone"] == req] == [doc["quality"]["final"]]
     assert doc["buildable"] == {"ok": True, "reasons": []}
@@ -242,6 +245,9 @@ def test_a_requirement_no_design_meets_still_gives_the_best_grasp_and_says_why()
     text = " ".join(result.buildable.reasons)
     assert "required 5 mm" in text and "limited by L" in text
     assert any("limited by" in w for w in result.plate.warnings)
+    # the required row does not claim the chosen design leaves the zone it misses
+    rows = {r["zone"]: r["q1"] for r in result.to_json()["tradeoff"]}
+    assert rows[5.0] is None and rows[0.0] is not None
 
 
 def test_solve_refuses_options_of_the_wrong_kind():

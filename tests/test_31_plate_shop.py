@@ -366,8 +366,17 @@ def test_the_fixture_dxf_has_its_extents(chain3, tmp_path):
     out = tmp_path / "f.fixture.dxf"
     DxfReporter().write(chain3, out, CTX)
     doc = ezdxf.readfile(out)
-    lo, hi = np.array(doc.header["$EXTMIN"]), np.array(doc.header["$EXTMAX"])
-    assert np.all(hi[:2] > lo[:2]) and np.all(np.abs([*lo[:2], *hi[:2]]) < 1e5)
+    lo, hi = np.array(doc.header["$EXTMIN"])[:2], np.array(doc.header["$EXTMAX"])[:2]
+    assert np.all(hi > lo)
+    # they hold the drawing and reach little past it: ezdxf's own bounding box of
+    # every entity (glyphs rendered) against the header, within 10 % of the size
+    from ezdxf import bbox
+
+    full = bbox.extents(doc.modelspace())
+    f_lo, f_hi = np.array(full.extmin)[:2], np.array(full.extmax)[:2]
+    slack = 0.1 * (f_hi - f_lo)
+    assert np.all(lo <= f_lo + slack) and np.all(hi >= f_hi - slack)
+    assert np.all(lo >= f_lo - slack) and np.all(hi <= f_hi + slack)
 
 
 # -- the template: fewest sheets ----------------------------------------------------

@@ -33,19 +33,21 @@ def buildable_page(result: Result, width: float) -> list:
     story.append(Spacer(1, 3 * MM))
     rows = doc.get("tradeoff", [])
     if rows:
-        best = max(r["q1"] for r in rows) or 1.0
+        best = max((r["q1"] for r in rows if r["q1"]), default=None) or 1.0
         table = [["position zone \u00d8 (mm)", "best Q1 found", "share of zone 0"]]
         for r in rows:
             mark = "  (required)" if req is not None and abs(r["zone"] - req) < 1e-9 else ""
             table.append([f"{r['zone']:.3f}{mark}",
-                          f"{r['q1']:.4g}" if r["q1"] > 0 else "none found",
-                          f"{r['q1'] / best:.3f}" if r["q1"] > 0 else ""])
+                          f"{r['q1']:.4g}" if r["q1"] else "none found",
+                          f"{r['q1'] / best:.3f}" if r["q1"] else ""])
         story += [Paragraph("The price in Q1 of the hole zone", st["h"]),
                   _table(table, [m * MM for m in (48, 30, 30)], (0,)),
                   Paragraph(escape(
                       "Each row is the best certified design found on the way whose "
                       "smallest hole zone is at least the row's; a finer machine (a smaller "
-                      "zone) buys the Q1 of the rows above the required one."), st["small"]),
+                      "zone) buys the Q1 of the rows above the required one. 'none found': "
+                      "no design met on the way leaves that zone (the search looks no "
+                      "further than the required zone)."), st["small"]),
                   Spacer(1, 3 * MM)]
     alts = doc.get("alternatives", [])
     if alts:

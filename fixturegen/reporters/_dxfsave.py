@@ -13,6 +13,7 @@ Python set, which changes with the hash seed: they are written sorted.
 from __future__ import annotations
 
 import contextlib
+import math
 import re
 import threading
 from pathlib import Path
@@ -62,9 +63,7 @@ def set_extents(doc) -> None:
     for e in msp:
         kind = e.dxftype()
         if kind == "TEXT":
-            p, h = e.dxf.insert, float(e.dxf.height)
-            w = len(e.dxf.text) * h
-            pts += [(p.x - w, p.y - h), (p.x + w, p.y + 2 * h)]
+            pts += _text_box(e)
         elif kind == "DIMENSION":  # its text stands above the dimension line
             h = 2.0 * float(e.get_dim_style().dxf.get("dimtxt", 2.5) or 2.5)
             pts += [(q.x + dx, q.y + dy)
@@ -108,6 +107,32 @@ def _escape_texts(doc) -> None:
     for entity in doc.entitydb.values():
         if entity.dxftype() in ("TEXT", "ATTRIB", "ATTDEF") and entity.dxf.hasattr("text"):
             entity.dxf.text = dxf_text(entity.dxf.text)
+
+
+#: Where a TEXT's box starts left of its alignment point, in text widths, by
+#: ``halign`` (left, center, right, aligned, middle, fit), and below it, in
+#: heights, by ``valign`` (baseline, bottom, middle, top).
+_HALIGN = {0: 0.0, 1: 0.5, 2: 1.0, 3: 0.0, 4: 0.5, 5: 0.0}
+_VALIGN = {0: 0.0, 1: 0.0, 2: 0.5, 3: 1.0}
+
+
+def _text_box(e) -> list[tuple[float, float]]:
+    """The corners of a TEXT's box from its alignment, height and rotation; a
+    glyph's advance taken as the height (wider than any of our fonts' glyphs),
+    so the extents hold the text but do not reach far past it."""
+    h = float(e.dxf.height)
+    halign, valign = int(e.dxf.get("halign", 0)), int(e.dxf.get("valign", 0))
+    aligned = (halign or valign) and e.dxf.hasattr("align_point")
+    p = e.dxf.align_point if aligned else e.dxf.insert
+    w = len(e.dxf.text) * h
+    if halign in (3, 5) and aligned:  # spans insert -> align point
+        p, w = e.dxf.insert, max(w, abs(e.dxf.align_point.x - e.dxf.insert.x))
+    x0 = -_HALIGN.get(halign, 0.0) * w
+    y0 = -_VALIGN.get(valign, 0.0) * h - 0.3 * h  # descenders below the baseline
+    a = math.radians(float(e.dxf.get("rotation", 0.0)))
+    c, s = math.cos(a), math.sin(a)
+    return [(p.x + c * x - s * y, p.y + s * x + c * y)
+            for x in (x0, x0 + w) for y in (y0, y0 + 1.3 * h)]
 
 
 def save_deterministic(doc, out_path: Path) -> None:
