@@ -81,6 +81,15 @@ def reference(part, seeds: int, old: dict | None) -> dict:
             "locators": best_pts}
 
 
+def shape_of(part) -> str:
+    """A fingerprint of the part's geometry (links, outline length, area,
+    hinges), so a cached best of a part that has since changed is not kept."""
+    length = sum(loop.length for lk in part.links for loop in lk.loops)
+    area = sum(lk.polygon.area for lk in part.links)
+    hinges = ";".join(f"{h.point[0]:.6f},{h.point[1]:.6f}" for h in part.hinges)
+    return f"{part.n}:{length:.6f}:{area:.6f}:{hinges}"
+
+
 def load() -> dict:
     return json.loads(CACHE.read_text()) if CACHE.exists() else {}
 
@@ -92,10 +101,13 @@ def main() -> None:
     args = ap.parse_args()
     cache = {} if args.force else load()
     for part in benchmark_parts():
-        if part.name in cache and cache[part.name].get("method", 1) >= METHOD:
+        old = cache.get(part.name)
+        if old is not None and old.get("shape") != shape_of(part):
+            old = None  # the part itself changed: its old best says nothing of it
+        if old is not None and old.get("method", 1) >= METHOD:
             continue
-        cache[part.name] = {**reference(part, args.seeds, cache.get(part.name)),
-                            "method": METHOD}
+        cache[part.name] = {**reference(part, args.seeds, old), "method": METHOD,
+                            "shape": shape_of(part)}
         print(f"{part.name}: Q1 {cache[part.name]['q1']:.6g} "
               f"({cache[part.name]['seconds']:.0f} s)", flush=True)
         tmp = CACHE.with_suffix(".tmp")

@@ -62,11 +62,14 @@ def buildable_page(result: Result, width: float) -> list:
                           "" if a["preload"] is None else f"{a['preload']:.3f}",
                           "yes" if a["buildable"] else "no",
                           Paragraph(escape(where), st["small"])])
+        asked = result.options.alternatives
+        fewer = (f" {len(alts)} of the {asked} asked: the search's other optima share all but "
+                 "one contact with these." if len(alts) < asked else "")
         story += [Paragraph("Ranked alternatives (the chosen design is #1)", st["h"]),
                   _table(table, [m * MM for m in (14, 18, 28, 14, 24, 18, width / MM - 125)],
                          (0, 3, 5, 6)),
                   Paragraph(escape(
                       "Each alternative differs from the chosen design and from the others in "
                       "at least two contacts; all are certified like the chosen one "
-                      "(result.json alternatives)."), st["small"])]
+                      f"(result.json alternatives).{fewer}"), st["small"])]
     return story
