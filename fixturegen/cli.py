@@ -155,6 +155,17 @@ def _each(settings, args):
         settings.import_settings, parts="each"))
 
 
+def _flag(options, flag: str, key: str, value):
+    """``options`` with ``key`` set from ``--flag``, checked by the option's own
+    declaration: the words of YAML and the API (``--seed: must be >= 0 (got
+    -1)``, as ``solver.seed: must be >= 0 (got -1)`` in a config)."""
+    try:
+        return options.with_changes(**{key: value})
+    except ConfigError as exc:
+        detail = str(exc).split(f"{key}: ", 1)[-1]
+        raise _Usage(f"--{flag}: {detail}") from None
+
+
 def _time_limit(args, cfg) -> float | None:
     """Seconds ``solve``/``check`` may spend: --timeout, else the config's
     (``cfg``, the loaded config or None), else
@@ -221,16 +232,10 @@ def _cmd_solve(args, out) -> int:
     _drawing_file(part)
     settings, formats, cfg = _settings(args.config, part)
     settings = _each(settings, args)
-    if args.seed is not None:
-        if args.seed < 0:
-            raise _Usage(f"--seed must be >= 0 (got {args.seed})")
-        settings = dataclasses.replace(
-            settings, solve_options=settings.solve_options.with_changes(seed=args.seed))
-    if args.budget is not None:
-        if not args.budget > 0 or math.isinf(args.budget):
-            raise _Usage(f"--budget must be a finite number of seconds > 0 (got {args.budget})")
-        settings = dataclasses.replace(
-            settings, solve_options=settings.solve_options.with_changes(budget_s=args.budget))
+    for flag, key in (("seed", "seed"), ("budget", "budget_s")):
+        if getattr(args, flag) is not None:
+            settings = dataclasses.replace(settings, solve_options=_flag(
+                settings.solve_options, flag, key, getattr(args, flag)))
     out_dir: Path = args.out if args.out is not None else part.parent
     from .batch import check_output_folder
 
