@@ -24,6 +24,9 @@ STRATEGIES = ("default", "paper")
 UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um",
          "mil", "uin", "dm", "km", "nm", "yd", "mi", "us_ft", "us_in", "us_yd", "us_mi")
 CLAMP_PATTERN = r"^(auto|none|L[1-9][0-9]*)$"
+#: auto, none, outer, or an fnmatch layer pattern (no blank or control characters
+#: at the ends, so a stray space does not quietly match nothing)
+BORDERS_PATTERN = r"^[^\s\x00-\x1f](?:[^\x00-\x1f]*[^\s\x00-\x1f])?$"
 #: What a part's fixture is built as: a drilled plate or pins on a modular grid.
 FIXTURES = ("plate", "grid")
 
@@ -49,10 +52,15 @@ class ImportSettings(Options):
     parts: str = option("one", choices=("one", "each"),
                         doc="one (the drawing is one part) or each (every group of "
                             "hinge-joined links is a part of its own)")
-    borders: str = option("auto", choices=("auto", "none"),
+    borders: str = option("auto", pattern=BORDERS_PATTERN,
+                          pattern_words="auto, none, outer or a layer-name pattern",
                           doc="auto (a rectangle round nearly every outline, holding parts "
-                              "and without round holes, is a sheet border and left out) or "
-                              "none (every outline may be a part)")
+                              "or one part in a drawing frame, without round holes, is a "
+                              "sheet border and left out), "
+                              "none (every outline may be a part), outer (the rectangle "
+                              "round every other outline is a border, evidence or not) or "
+                              "a layer-name pattern (every outline on those layers is "
+                              "border or title block)")
     min_part_area: float = option(1.0, ge=0, le=1e12,
                                   doc="on a sheet (parts: each or links \"*\"), outlines "
                                       "of less material area are left out (specks), mm2")

@@ -37,7 +37,10 @@ join_tol: null
 # part of its own (a sheet of parts), written as {stem}-1, {stem}-2, ...
 parts: one
 # On a sheet: auto leaves out a sheet border (a rectangle round nearly every
-# outline, holding parts, itself not cut); none: every outline may be a part.
+# outline, holding parts or one part in a drawing frame, itself not cut);
+# none: every outline may be a part; outer: the rectangle round every other
+# outline is a border whatever it holds; a layer pattern ("BORDER*"): every
+# outline on those layers is border or title block.
 borders: auto
 # On a sheet, outlines of less material area than this are specks, mm2.
 min_part_area: 1.0

@@ -7,7 +7,8 @@ from evidence, not from nesting depth alone: see :func:`border_evidence`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from fnmatch import fnmatchcase
 
 import numpy as np
 import shapely
@@ -45,6 +46,7 @@ class Border:
     parts: int  # of its direct holes, those with holes of their own (not round)
     cut: int  # ... and those that are round holes (bolt holes, counterbores)
     furniture: tuple[int, ...] = ()  # outlines drawn against it (title block cells)
+    rule: str = ""  # the evidence that decided, in words
 
 
 def _classify(order, containers, frames, area):
@@ -61,59 +63,135 @@ def _classify(order, containers, frames, area):
     return is_outer, holes
 
 
-def border_evidence(i: int, loops: list[RawLoop], polys, holes, is_outer, containers,
-                    live: set[int]) -> Border | None:
+@dataclass(frozen=True)
+class _Nesting:
+    """One round of nesting: what :func:`border_evidence` looks at."""
+
+    loops: list[RawLoop]
+    polys: np.ndarray
+    holes: dict[int, list[int]]
+    is_outer: dict[int, bool]
+    containers: dict[int, list[int]]
+    live: set[int]
+    tol: float
+
+    def inside(self, h: int) -> list[int]:
+        return [k for k in self.live if h in self.containers.get(k, ())]
+
+    def islands(self, h: int) -> list[int]:
+        return [k for k in self.inside(h) if self.is_outer.get(k)]
+
+
+def _round_cut(nst: _Nesting, h: int) -> bool:
+    """A round hole holding nothing but circles: a bolt hole or counterbore."""
+    return circle_of(nst.loops[h]) is not None and all(
+        circle_of(nst.loops[k]) is not None for k in nst.islands(h))
+
+
+def _surround(i: int, nst: _Nesting) -> tuple[int, int] | None:
+    """(loops inside, other loops) when outer loop ``i`` is a rectangle round
+    nearly every other outline (a frame near the drawing's extents), else None."""
+    poly = nst.polys[i]
+    rect = shapely.minimum_rotated_rectangle(poly)
+    if rect.area <= 0 or poly.area < BORDER_RECTANGLE * rect.area:
+        return None
+    inside = sum(1 for k in nst.live if k != i and i in nst.containers.get(k, ()))
+    others = len(nst.live) - 1
+    if others < 1 or inside < BORDER_ENCLOSES * others:
+        return None
+    return inside, others
+
+
+def furniture_of(i: int, nst: _Nesting) -> list[int]:
+    """Direct holes of ``i`` that touch its edge and hold nothing (a title
+    block's cells, drawn against the frame): frame, not parts."""
+    edge = nst.polys[i].exterior
+    return [h for h in nst.holes.get(i, []) if not nst.inside(h)
+            and edge.distance(nst.polys[h].exterior) <= nst.tol]
+
+
+def _one_part(i: int, held: int, nst: _Nesting) -> str | None:
+    """Why a frame holding one outline ``held`` is a border, or None: a part
+    drawn alone in a drawing frame is the commonest single-part drawing, and
+    without this its outline would be the frame's cut-out."""
+    if set(nst.holes.get(i, [])) - {held} - set(furniture_of(i, nst)):
+        return None  # other cut-outs, not against the edge: a panel, not a frame
+    isl = nst.islands(held)
+    if isl and all(not nst.inside(k) for k in isl) and any(
+            circle_of(nst.loops[k]) is not None for k in isl):
+        return f"the one outline it holds has {len(isl)} holes of its own"
+    if furniture_of(i, nst):
+        return "a title block is drawn against it"
+    layer = nst.loops[i].layer
+    if not any(nst.loops[k].layer == layer for k in nst.live if k != i):
+        return f"it is alone on layer {layer}"
+    return None
+
+
+def border_evidence(i: int, nst: _Nesting) -> Border | None:
     """Outer loop ``i`` as a sheet border, or None. A border is a rectangle
     that encloses (nearly) every other outline of the drawing, holds at least
     two outlines with holes of their own (parts; empty cut-outs prove
     nothing: a panel's cut-outs look like holeless parts) and is not itself
     cut: no more of its direct holes are round holes holding nothing but
-    circles (bolt holes, counterbores, or washers) than parts. So a front
-    panel, a plate with counterbores, a plate with a window holding another
-    plate and a part nested in another's cut-out stay parts."""
-    poly = polys[i]
-    rect = shapely.minimum_rotated_rectangle(poly)
-    if rect.area <= 0 or poly.area < BORDER_RECTANGLE * rect.area:
-        return None
-    inside = sum(1 for k in live if k != i and i in containers.get(k, ()))
-    others = len(live) - 1
-    if others < BORDER_PARTS or inside < BORDER_ENCLOSES * others:
+    circles (bolt holes, counterbores, or washers) than parts. One held part
+    is enough when the rectangle has no round hole at all and either that
+    part has holes of its own, a title block is drawn against the frame, or
+    the frame is alone on its layer (:func:`_one_part`). So a front panel, a
+    plate with counterbores, a plate with a window holding another plate and
+    a part nested in another's cut-out stay parts."""
+    around = _surround(i, nst)
+    if around is None or around[1] < 1:
         return None
     parts = cut = 0
-    for h in holes.get(i, []):
-        islands = [k for k in live if h in containers.get(k, ()) and is_outer.get(k)]
-        if circle_of(loops[h]) is not None and all(
-                circle_of(loops[k]) is not None for k in islands):
+    held = []
+    for h in nst.holes.get(i, []):
+        if _round_cut(nst, h):
             cut += 1  # a round hole, maybe with a counterbore: a cut (or a washer)
-        elif islands:
+        elif nst.islands(h):
             parts += 1  # an outline with holes of its own: a part
-    if parts < BORDER_PARTS or cut > parts:
+            held.append(h)
+    if parts >= BORDER_PARTS and cut <= parts and around[1] >= BORDER_PARTS:
+        return Border(i, *around, parts, cut,
+                      rule=f"it holds {parts} outlines with holes of their own and {cut} "
+                           "round holes")
+    if parts != 1 or cut:
         return None
-    return Border(i, inside, others, parts, cut)
+    rule = _one_part(i, held[0], nst)
+    return None if rule is None else Border(i, *around, parts, cut, rule=rule)
 
 
-def _with_furniture(b: Border, loops, polys, holes, is_outer, containers, live,
-                    tol: float) -> Border:
-    """The border with the outlines inside it that touch its edge and hold
-    nothing (a title block's cells, drawn against the frame): frame, not parts."""
-    edge = polys[b.index].exterior
-    found = []
-    for h in holes.get(b.index, []):
-        inner = [k for k in live if h in containers.get(k, ())]
-        if not inner and edge.distance(polys[h].exterior) <= tol:
-            found.append(h)
-    return Border(b.index, b.encloses, b.others, b.parts, b.cut, tuple(found))
+def _forced(nst: _Nesting, order: list[int], mode: str) -> list[Border]:
+    """Borders the user names: ``outer`` (the rectangles round nearly every
+    other outline, evidence or not) or a layer pattern (every loop on those
+    layers; loops inside another such loop go with it)."""
+    if mode == "outer":
+        return [Border(i, *a, 0, 0, rule="borders: outer names it") for i in order
+                if nst.is_outer[i] and (a := _surround(i, nst))]
+    pat = mode.upper()
+    named = [i for i in order if fnmatchcase(nst.loops[i].layer.upper(), pat)]
+    out = []
+    for i in named:
+        if any(c in named for c in nst.containers.get(i, ())):
+            continue
+        inside = [k for k in nst.live if k != i and i in nst.containers.get(k, ())]
+        out.append(Border(i, len(inside), len(nst.live) - 1, 0, 0,
+                          tuple(k for k in named if k in inside),
+                          rule=f"its layer {nst.loops[i].layer} matches borders: {mode!r}"))
+    return out
 
 
-def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: bool = True
+def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: str = "auto"
          ) -> tuple[list[Outline], list[int], list[Border]]:
     """Outer loops and their holes among the loops of one layer, the indices
     of duplicate loops dropped, and the sheet borders left out.
 
     A loop is a hole of every outer loop that contains it, unless it also lies
     inside one of that outer loop's holes (then it is an island: a new outer
-    loop). With ``borders``, an outer loop that :func:`border_evidence` shows
-    to be a sheet border is left out and the rest classified again.
+    loop). With ``borders`` ``auto``, an outer loop that :func:`border_evidence`
+    shows to be a sheet border is left out and the rest classified again;
+    ``outer`` or a layer pattern names borders first (:func:`_forced`);
+    ``none`` finds none.
     """
     n = len(loops)
     if n == 0:
@@ -128,25 +206,30 @@ def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: bool
             containers.setdefault(i, []).append(j)
     area = shapely.area(polys)
     frames: dict[int, Border] = {}
-    for _ in range(4):
+    for rnd in range(4):
         live = {i for i in range(n) if i not in dropped and i not in frames}
         order = sorted(live, key=lambda i: -area[i])
         is_outer, holes = _classify(order, containers, frames, area)
-        if not borders:
+        nst = _Nesting(loops, polys, holes, is_outer, containers, live, join_tol)
+        if borders == "none" or (rnd and borders != "auto"):
             break
-        found = [b for i in order if is_outer[i] and not [
-            c for c in containers.get(i, []) if c not in frames] and (
-            b := border_evidence(i, loops, polys, holes, is_outer, containers, live))]
+        if borders != "auto":
+            found = _forced(nst, order, borders)
+        else:
+            found = [b for i in order if is_outer[i] and not [
+                c for c in containers.get(i, []) if c not in frames] and (
+                b := border_evidence(i, nst))]
         if not found:
             break
         for b in found:
-            b = _with_furniture(b, loops, polys, holes, is_outer, containers, live,
-                                join_tol)
+            if not b.furniture:
+                b = replace(b, furniture=tuple(furniture_of(b.index, nst)))
             frames[b.index] = b
             frames.update((k, b) for k in b.furniture)
     outlines = [Outline(loops[i].layer, i, tuple(sorted(holes.get(i, []))))
                 for i in order if is_outer[i]]
-    return outlines, sorted(dropped), [b for k, b in sorted(frames.items()) if k == b.index]
+    return (outlines, sorted(dropped),
+            [b for k, b in sorted(frames.items()) if k == b.index])
 
 
 def _duplicates(polys: np.ndarray, tol: float) -> list[int]:

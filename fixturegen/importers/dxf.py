@@ -207,9 +207,9 @@ POOL = ""  # the key of the loops of every link layer, read together (links: "*"
 
 
 def _nest_layer(layer: str, good: list[RawLoop], join_tol: float, loops, outlines,
-                borders, find_borders: bool = True) -> int:
+                borders, find_borders: str = "auto") -> int:
     """Outer loops and holes of one layer's (or the pool's) loops, recorded in
-    ``loops``/``outlines``/``borders``; returns the duplicates dropped."""
+    ``loops``/``outlines``/``borders`` (the warnings); returns the duplicates dropped."""
     polys = np.array([r.polygon for r in good], dtype=object)
     nested, dropped, frames = nest(good, polys, join_tol, find_borders)
     for f in frames:
@@ -217,10 +217,9 @@ def _nest_layer(layer: str, good: list[RawLoop], join_tol: float, loops, outline
         borders.append(f"layer {good[f.index].layer}: the rectangle from ({c[0]:.1f}, "
                        f"{c[1]:.1f}) to ({c[2]:.1f}, {c[3]:.1f}) is read as a sheet border, "
                        f"not a part: it encloses {f.encloses} of the {f.others} other "
-                       f"outlines and holds {f.parts} outlines with holes of their own and {f.cut} "
-                       "round holes"
-                       + (f"; {len(f.furniture)} outlines drawn against it (a title "
-                          "block) go with it" if f.furniture else "")
+                       f"outlines and {f.rule}"
+                       + (f"; with it go {plural(len(f.furniture), 'outline')} drawn "
+                          "against or in it (a title block)" if f.furniture else "")
                        + " (borders: none reads it as a part)")
     keep = [i for i in range(len(good)) if i not in set(dropped)]
     remap = {old: new for new, old in enumerate(keep)}
@@ -271,7 +270,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     # tool is still a hole); they are pooled under the layer key POOL
     pool = settings.links.strip() == "*"
     pooled: list[RawLoop] = []
-    find_borders = settings.borders == "auto"
+    find_borders = settings.borders
     for layer in sorted(set(got.open_pieces) | set(got.closed)):
         raws = closed_loops(layer, got.closed.get(layer, []))
         found, layer_gaps, dup, joined = chain(layer, got.open_pieces.get(layer, []), join_tol)
@@ -291,7 +290,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
             pooled.extend(good)
             continue
         dups += _nest_layer(layer, good, join_tol, loops, outlines, borders,
-                            find_borders and layer_roles.get(layer) == "link")
+                            find_borders if layer_roles.get(layer) == "link" else "none")
     if pooled:
         layer_roles[POOL] = "link"
         dups += _nest_layer(POOL, pooled, join_tol, loops, outlines, borders, find_borders)

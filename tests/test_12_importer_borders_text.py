@@ -1,0 +1,138 @@
+"""Sheets whose frame, text or logo could be taken for parts, and parts that
+could be taken for a frame or text: one part in a drawing frame, a rectangle
+round holeless parts, vertical text, short labels, a logo, a row of small
+plates with bolt holes. Read with the settings of the shipped ``sheet`` template."""
+
+from __future__ import annotations
+
+import ezdxf
+import pytest
+
+from fixturegen.errors import ConfigError
+from fixturegen.importers import ImportSettings
+from fixturegen.importers.dxf import DxfImporter
+
+SHEET = ImportSettings(links="*", hinge_source="holes", parts="each")
+
+
+def _new():
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    return doc, doc.modelspace()
+
+
+def _rect(msp, x, y, w, h, layer="0"):
+    msp.add_lwpolyline([(x, y), (x + w, y), (x + w, y + h), (x, y + h)], close=True,
+                       dxfattribs={"layer": layer})
+
+
+def _bracket(msp, x, y, layer="0", holes=True):
+    """An L bracket of 1218 mm2 (with its two bolt holes)."""
+    msp.add_lwpolyline([(x, y), (x + 60, y), (x + 60, y + 15), (x + 15, y + 15),
+                        (x + 15, y + 40), (x, y + 40)], close=True, dxfattribs={"layer": layer})
+    if holes:
+        for cx, cy in ((50, 7.5), (7.5, 30)):
+            msp.add_circle((x + cx, y + cy), 3, dxfattribs={"layer": layer})
+
+
+def _read(doc, tmp_path, name, **changes):
+    path = tmp_path / f"{name}.dxf"
+    doc.saveas(path)
+    return DxfImporter().load_parts(path, SHEET.with_changes(**changes))
+
+
+def _areas(parts):
+    return sorted(round(lk.area) for p in parts for lk in p.links)
+
+
+# --- one part in a drawing frame ------------------------------------------------
+
+def _framed(layers=("0", "0", "0"), title=True):
+    doc, msp = _new()
+    _rect(msp, -20, -20, 420, 297, layers[0])
+    if title:
+        _rect(msp, 250, -20, 150, 40, layers[1])  # a title block against the frame
+    _bracket(msp, 60, 80, layers[2])
+    return doc
+
+
+@pytest.mark.parametrize("layers,title", [
+    (("0", "0", "0"), True),
+    (("Border (ANSI)", "Title (ANSI)", "Visible (ANSI)"), True),
+    (("0", "0", "0"), False),
+    (("BORDER", "", "CUT"), False),
+], ids=["same-layer", "inventor", "no-title-block", "own-layer"])
+def test_one_part_in_a_frame_is_that_part(tmp_path, layers, title):
+    parts = _read(_framed(layers, title), tmp_path, "framed")
+    assert _areas(parts) == [1218]
+    assert len(parts[0].links[0].holes) == 2
+    said = [w for w in parts[0].warnings if "sheet border" in w]
+    assert len(said) == 1 and "(-20.0, -20.0) to (400.0, 277.0)" in said[0]
+
+
+def test_the_border_warning_says_which_rule_decided(tmp_path):
+    said = {}
+    for name, doc in [("holes", _framed(title=False)), ("title", _framed()),
+                      ("layer", _framed(("BORDER", "", "CUT"), False))]:
+        said[name] = next(w for w in _read(doc, tmp_path, name)[0].warnings
+                          if "sheet border" in w)
+    assert "holds has 2 holes of its own" in said["holes"]
+    assert "title block" in said["title"]
+    doc, msp = _new()  # a frame alone on its layer, holding a part with only a slot
+    _rect(msp, 0, 0, 300, 200, "BORDER")
+    _rect(msp, 40, 40, 100, 60, "CUT")
+    _rect(msp, 60, 60, 40, 10, "CUT")
+    parts = _read(doc, tmp_path, "slot")
+    assert _areas(parts) == [6000 - 400]
+    assert any("alone on layer BORDER" in w for w in parts[0].warnings)
+
+
+def test_a_plate_with_a_window_holding_a_plate_is_still_two_parts(tmp_path):
+    doc, msp = _new()  # a frame without bolt holes, its window holding a plate
+    _rect(msp, 0, 0, 300, 200)
+    _rect(msp, 10, 10, 280, 180)
+    _rect(msp, 40, 40, 200, 100)
+    msp.add_circle((60, 60), 4)
+    msp.add_circle((220, 120), 4)
+    assert len(_read(doc, tmp_path, "window")) == 2
+
+
+def test_a_frame_with_a_bolt_hole_is_a_part(tmp_path):
+    doc, msp = _new()  # a plate with one bolt hole round a part: the plate is cut
+    _rect(msp, 0, 0, 200, 150)
+    msp.add_circle((10, 10), 3)
+    _bracket(msp, 40, 40)
+    parts = _read(doc, tmp_path, "cut")
+    assert not any("read as a sheet border" in w for w in parts[0].warnings)
+    assert max(_areas(parts)) > 20000
+
+
+def test_a_panel_with_cut_outs_holding_one_part_is_a_part(tmp_path):
+    doc, msp = _new()  # empty cut-outs besides the one that holds a part
+    _rect(msp, 0, 0, 300, 200, "PANEL")
+    _rect(msp, 200, 50, 40, 40, "CUT")
+    _rect(msp, 250, 50, 40, 40, "CUT")
+    _bracket(msp, 40, 40, "CUT")
+    parts = _read(doc, tmp_path, "panel")
+    assert not any("read as a sheet border" in w for w in parts[0].warnings)
+    assert max(_areas(parts)) > 50000
+
+
+def test_borders_can_name_the_frame_layer(tmp_path):
+    doc, msp = _new()  # a frame and its title block cells on layers of their own
+    _rect(msp, 0, 0, 400, 200, "FRAME")
+    _rect(msp, 300, 0, 100, 30, "FRAME")
+    _rect(msp, 310, 5, 30, 10, "FRAME")  # a cell inside the title block
+    for i in range(5):
+        _bracket(msp, 20 + 55 * i, 60, "CUT", holes=False)
+    parts = _read(doc, tmp_path, "named", borders="FR*")
+    assert _areas(parts) == [1275] * 5
+    said = [w for w in parts[0].warnings if "sheet border" in w]
+    assert len(said) == 1 and "matches borders: 'FR*'" in said[0]
+    assert "with it go 2 outlines" in said[0]
+
+
+def test_borders_takes_a_pattern_but_no_blank():
+    assert ImportSettings(borders="Border (ANSI)").borders == "Border (ANSI)"
+    with pytest.raises(ConfigError, match="outer or a layer-name pattern"):
+        ImportSettings(borders=" ")
