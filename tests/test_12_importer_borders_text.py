@@ -136,3 +136,36 @@ def test_borders_takes_a_pattern_but_no_blank():
     assert ImportSettings(borders="Border (ANSI)").borders == "Border (ANSI)"
     with pytest.raises(ConfigError, match="outer or a layer-name pattern"):
         ImportSettings(borders=" ")
+
+
+# --- a rectangle round holeless parts -------------------------------------------
+
+def _round_holeless(layer="0"):
+    doc, msp = _new()
+    _rect(msp, 0, 0, 400, 200, layer)
+    for i in range(5):
+        _bracket(msp, 20 + 75 * i, 20, "0", holes=False)
+    return doc
+
+
+def test_a_rectangle_round_holeless_parts_says_how_to_read_it_as_a_border(tmp_path):
+    parts = _read(_round_holeless(), tmp_path, "panel")
+    assert len(parts) == 1 and len(parts[0].links[0].holes) == 5  # kept: truly ambiguous
+    said = [w for w in parts[0].warnings if "rectangle round every other outline" in w]
+    assert len(said) == 1
+    assert "(0.0, 0.0) to (400.0, 200.0)" in said[0] and "5 cut-outs" in said[0]
+    assert "borders: outer" in said[0]
+    outer = _read(_round_holeless(), tmp_path, "outer", borders="outer")
+    assert _areas(outer) == [1275] * 5
+    named = _read(_round_holeless("BORDER"), tmp_path, "named", borders="border")
+    assert _areas(named) == [1275] * 5
+
+
+def test_a_single_panel_drawing_gets_no_border_doubt(tmp_path):
+    doc, msp = _new()  # parts: one, a panel with cut-outs on its link layer
+    _rect(msp, 0, 0, 400, 200, "LINK")
+    for i in range(5):
+        _rect(msp, 20 + 75 * i, 20, 40, 40, "LINK")
+    doc.saveas(tmp_path / "p.dxf")
+    part = DxfImporter().load(tmp_path / "p.dxf", ImportSettings())
+    assert not any("sheet border" in w for w in part.warnings)

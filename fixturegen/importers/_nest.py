@@ -181,10 +181,29 @@ def _forced(nst: _Nesting, order: list[int], mode: str) -> list[Border]:
     return out
 
 
+def _doubts(nst: _Nesting, order: list[int]) -> list[tuple[int, int]]:
+    """(outline, cut-outs) for rectangles round every other outline that stay
+    parts for want of evidence (no round hole; two or more cut-outs, or one
+    that holds something): a panel with cut-outs and a sheet border round holeless parts
+    look the same, so the user hears of it."""
+    out = []
+    for i in order:
+        if not nst.is_outer[i] or any(c in nst.live for c in nst.containers.get(i, ())):
+            continue
+        cuts = [h for h in nst.holes.get(i, []) if not _round_cut(nst, h)]
+        if len(cuts) < len(nst.holes.get(i, [])):
+            continue  # drilled: a plate, never a border of one part
+        if (len(cuts) >= BORDER_PARTS or any(nst.inside(h) for h in cuts)) and (
+                a := _surround(i, nst)) and a[0] == a[1]:
+            out.append((i, len(cuts)))
+    return out
+
+
 def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: str = "auto"
-         ) -> tuple[list[Outline], list[int], list[Border]]:
+         ) -> tuple[list[Outline], list[int], list[Border], list[tuple[int, int]]]:
     """Outer loops and their holes among the loops of one layer, the indices
-    of duplicate loops dropped, and the sheet borders left out.
+    of duplicate loops dropped, the sheet borders left out and the outlines
+    that may be borders (:func:`_doubts`, with ``auto``).
 
     A loop is a hole of every outer loop that contains it, unless it also lies
     inside one of that outer loop's holes (then it is an island: a new outer
@@ -195,7 +214,7 @@ def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: str 
     """
     n = len(loops)
     if n == 0:
-        return [], [], []
+        return [], [], [], []
     dropped = set(_duplicates(polys, join_tol))
     tree = shapely.STRtree(polys)
     inner, outer_ = tree.query(polys, predicate="within")  # polys[inner] within polys[outer]
@@ -206,6 +225,7 @@ def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: str 
             containers.setdefault(i, []).append(j)
     area = shapely.area(polys)
     frames: dict[int, Border] = {}
+    doubts: list[tuple[int, int]] = []
     for rnd in range(4):
         live = {i for i in range(n) if i not in dropped and i not in frames}
         order = sorted(live, key=lambda i: -area[i])
@@ -220,6 +240,7 @@ def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: str 
                 c for c in containers.get(i, []) if c not in frames] and (
                 b := border_evidence(i, nst))]
         if not found:
+            doubts = _doubts(nst, order) if borders == "auto" else []
             break
         for b in found:
             if not b.furniture:
@@ -229,7 +250,7 @@ def nest(loops: list[RawLoop], polys: np.ndarray, join_tol: float, borders: str 
     outlines = [Outline(loops[i].layer, i, tuple(sorted(holes.get(i, []))))
                 for i in order if is_outer[i]]
     return (outlines, sorted(dropped),
-            [b for k, b in sorted(frames.items()) if k == b.index])
+            [b for k, b in sorted(frames.items()) if k == b.index], doubts)
 
 
 def _duplicates(polys: np.ndarray, tol: float) -> list[int]:

@@ -207,11 +207,12 @@ POOL = ""  # the key of the loops of every link layer, read together (links: "*"
 
 
 def _nest_layer(layer: str, good: list[RawLoop], join_tol: float, loops, outlines,
-                borders, find_borders: str = "auto") -> int:
+                borders, find_borders: str = "auto", sheet: bool = False) -> int:
     """Outer loops and holes of one layer's (or the pool's) loops, recorded in
-    ``loops``/``outlines``/``borders`` (the warnings); returns the duplicates dropped."""
+    ``loops``/``outlines``/``borders`` (the warnings; on a ``sheet`` also the
+    rectangles that may be borders); returns the duplicates dropped."""
     polys = np.array([r.polygon for r in good], dtype=object)
-    nested, dropped, frames = nest(good, polys, join_tol, find_borders)
+    nested, dropped, frames, doubts = nest(good, polys, join_tol, find_borders)
     for f in frames:
         c = good[f.index].polygon.bounds
         borders.append(f"layer {good[f.index].layer}: the rectangle from ({c[0]:.1f}, "
@@ -221,6 +222,13 @@ def _nest_layer(layer: str, good: list[RawLoop], join_tol: float, loops, outline
                        + (f"; with it go {plural(len(f.furniture), 'outline')} drawn "
                           "against or in it (a title block)" if f.furniture else "")
                        + " (borders: none reads it as a part)")
+    for i, n in doubts if sheet else ():
+        c = good[i].polygon.bounds
+        borders.append(f"layer {good[i].layer}: the outline from ({c[0]:.1f}, {c[1]:.1f}) "
+                       f"to ({c[2]:.1f}, {c[3]:.1f}) is a rectangle round every other "
+                       f"outline, read as a part with {n} cut-outs; if it is a sheet border "
+                       "round holeless parts, borders: outer (or a pattern matching its "
+                       "layer) reads them as parts")
     keep = [i for i in range(len(good)) if i not in set(dropped)]
     remap = {old: new for new, old in enumerate(keep)}
     loops[layer] = tuple(good[i] for i in keep)
@@ -271,6 +279,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     pool = settings.links.strip() == "*"
     pooled: list[RawLoop] = []
     find_borders = settings.borders
+    sheet = pool or settings.parts == "each"
     for layer in sorted(set(got.open_pieces) | set(got.closed)):
         raws = closed_loops(layer, got.closed.get(layer, []))
         found, layer_gaps, dup, joined = chain(layer, got.open_pieces.get(layer, []), join_tol)
@@ -290,10 +299,11 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
             pooled.extend(good)
             continue
         dups += _nest_layer(layer, good, join_tol, loops, outlines, borders,
-                            find_borders if layer_roles.get(layer) == "link" else "none")
+                            find_borders if layer_roles.get(layer) == "link" else "none", sheet)
     if pooled:
         layer_roles[POOL] = "link"
-        dups += _nest_layer(POOL, pooled, join_tol, loops, outlines, borders, find_borders)
+        dups += _nest_layer(POOL, pooled, join_tol, loops, outlines, borders, find_borders,
+                            sheet)
     warnings.extend(joins)
     if dups:
         warnings.append(f"{dups} duplicate or overlapping entities or loops merged")
