@@ -5,8 +5,12 @@ plates with bolt holes. Read with the settings of the shipped ``sheet`` template
 
 from __future__ import annotations
 
+import math
+
 import ezdxf
+import numpy as np
 import pytest
+from ezdxf.math import Matrix44
 
 from fixturegen.errors import ConfigError
 from fixturegen.importers import ImportSettings
@@ -169,3 +173,59 @@ def test_a_single_panel_drawing_gets_no_border_doubt(tmp_path):
     doc.saveas(tmp_path / "p.dxf")
     part = DxfImporter().load(tmp_path / "p.dxf", ImportSettings())
     assert not any("sheet border" in w for w in part.warnings)
+
+
+# --- text, labels and logos -------------------------------------------------------
+
+def _text(msp, x, y, n, h, rot=0.0, seed=3, rings=False):
+    """A row of ``n`` glyph outlines of height ``h`` (varied widths and tops),
+    turned ``rot`` degrees about (x, y); with ``rings`` every other glyph is an
+    o (a ring with a round counter)."""
+    rng = np.random.default_rng(seed)
+    m = Matrix44.z_rotate(math.radians(rot))
+    cx = x
+    for k in range(n):
+        w = float(rng.choice([0.4, 0.55, 0.65, 0.75, 0.85])) * h
+        top = h * float(rng.choice([0.72, 1.0]))
+        if rings and k % 2:
+            w = 0.8 * h
+            c = m.transform((cx + w / 2 - x, h * 0.4, 0))
+            msp.add_circle((x + c[0], y + c[1]), 0.4 * h)
+            msp.add_circle((x + c[0], y + c[1]), 0.28 * h)
+        else:
+            pts = [(cx, y), (cx + w, y), (cx + w * 0.8, y + top), (cx + w * 0.2, y + top)]
+            pts = [m.transform((px - x, py - y, 0)) for px, py in pts]
+            msp.add_lwpolyline([(x + p[0], y + p[1]) for p in pts], close=True)
+        cx += w + 0.15 * h
+
+
+def _plate(msp, x, y, w, h, holes):
+    _rect(msp, x, y, w, h)
+    for a, b in holes:
+        msp.add_circle((x + a, y + b), 2)
+
+
+def _small_plates(doc_holes=True):
+    doc, msp = _new()
+    _plate(msp, 0, 100, 400, 250, ((20, 20), (380, 20), (20, 230), (380, 230)))
+    x = 0
+    for w in (22, 30, 26, 34, 24, 28):  # packed 4 mm apart, each with two bolt holes
+        _plate(msp, x, 0, w, 40, ((w / 2, 8), (w / 2, 32)) if doc_holes else ())
+        x += w + 4
+    return doc
+
+
+def test_a_row_of_small_plates_with_bolt_holes_is_parts(tmp_path):
+    parts = _read(_small_plates(), tmp_path, "plates")
+    assert len(parts) == 7
+    assert not any("read as text" in w for w in parts[0].warnings)
+
+
+def test_glyphs_with_round_counters_are_still_text(tmp_path):
+    doc, msp = _new()
+    for i in range(3):
+        _bracket(msp, 10 + 90 * i, 10)
+    _text(msp, 20, 100, 16, 5, rings=True)
+    parts = _read(doc, tmp_path, "rings")
+    assert _areas(parts) == [1218] * 3
+    assert any("16 outlines read as text" in w for w in parts[0].warnings)

@@ -12,7 +12,7 @@ import numpy as np
 from ..errors import NoLinks
 from . import ImportSettings
 from ._entities import HIDDEN_KEEPOUT, Reader
-from ._nest import Outline
+from ._nest import Outline, circle_of
 from ._text import left_out
 
 if TYPE_CHECKING:
@@ -120,19 +120,39 @@ def _leftovers(out: Outlines, link_layers: set[str]) -> list[str]:
     return w
 
 
+#: A round hole of at least this diameter (mm; an M1.6 tap drill) ...
+DRILL_MIN = 1.25
+#: ... and at most this share of its outline's narrower side is a drilled hole:
+#: a bolt or pin hole, which no glyph has (a glyph's round counter, as in an o,
+#: fills most of the glyph).
+DRILL_SHARE = 0.5
+
+
+def _drilled(hole, shell) -> bool:
+    """Whether ``hole`` (a RawLoop) is a drilled hole of the outline ``shell``."""
+    c = circle_of(hole)
+    if c is None:
+        return False
+    x0, y0, x1, y1 = shell.bounds
+    return DRILL_MIN <= 2 * c[1] <= DRILL_SHARE * min(x1 - x0, y1 - y0)
+
+
 def _drop_non_parts(outs: list[Outline], names: list[str], out: Outlines,
                     settings: ImportSettings, notes: list[str]
                     ) -> tuple[list[Outline], list[str]]:
     """A sheet's outlines less specks and text glyphs (:mod:`._text`), the
-    reasons appended to ``notes``."""
-    shells, areas = [], []
-    for o in outs:
+    reasons appended to ``notes``. An outline with a drilled hole is never a
+    glyph: a row of small plates with bolt holes is parts."""
+    shells, areas, drilled = [], [], set()
+    for k, o in enumerate(outs):
         loops = out.loops[o.layer]
         shell = loops[o.outer].polygon
         shells.append(shell)
         areas.append(shell.area - sum(loops[h].polygon.area for h in o.holes))
+        if any(_drilled(loops[h], shell) for h in o.holes):
+            drilled.add(k)
     gone = left_out(shells, np.array(areas, float), settings.min_part_area,
-                    settings.text_rule)
+                    settings.text_rule, keep=drilled)
     notes.extend(gone.notes)
     drop = set(gone.small) | set(gone.text)
     return ([o for i, o in enumerate(outs) if i not in drop],
