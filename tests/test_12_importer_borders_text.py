@@ -229,3 +229,65 @@ def test_glyphs_with_round_counters_are_still_text(tmp_path):
     parts = _read(doc, tmp_path, "rings")
     assert _areas(parts) == [1218] * 3
     assert any("16 outlines read as text" in w for w in parts[0].warnings)
+
+
+def _brackets_and(draw):
+    doc, msp = _new()
+    for i in range(3):
+        _bracket(msp, 10 + 90 * i, 10)
+    draw(msp)
+    return doc
+
+
+@pytest.mark.parametrize("rot", [90, -90, 60])
+def test_text_that_runs_up_the_sheet_is_text(tmp_path, rot):
+    doc = _brackets_and(lambda msp: _text(msp, 300, 10, 20, 5, rot=rot))
+    parts = _read(doc, tmp_path, "vertical")
+    assert _areas(parts) == [1218] * 3
+    assert any("20 outlines read as text" in w for w in parts[0].warnings)
+
+
+def test_a_three_letter_label_is_text(tmp_path):
+    doc = _brackets_and(lambda msp: _text(msp, 20, 80, 3, 8))
+    parts = _read(doc, tmp_path, "label")
+    assert _areas(parts) == [1218] * 3
+    assert any("3 outlines read as text" in w for w in parts[0].warnings)
+    turned = _brackets_and(lambda msp: _text(msp, 300, 10, 3, 8, rot=90))
+    assert _areas(_read(turned, tmp_path, "turned")) == [1218] * 3
+
+
+def test_three_small_parts_that_are_not_tiny_stay_parts(tmp_path):
+    def three(msp):  # three holeless plates of 180-300 mm2 (15-25 % of a bracket)
+        x = 20
+        for w in (12, 16, 20):
+            _rect(msp, x, 80, w, 15)
+            x += w + 3
+    parts = _read(_brackets_and(three), tmp_path, "three")
+    assert len(parts) == 6
+    assert not any("read as text" in w for w in parts[0].warnings)
+
+
+def test_three_copies_of_a_tiny_part_stay_parts(tmp_path):
+    def copies(msp):
+        for k in range(3):
+            _rect(msp, 20 + 8 * k, 80, 5, 8)
+    assert len(_read(_brackets_and(copies), tmp_path, "copies")) == 6
+
+
+def test_a_logo_is_listed_as_a_possible_logo(tmp_path):
+    def star(msp):
+        t = np.linspace(0, 2 * math.pi, 11)[:-1]
+        r = np.where(np.arange(10) % 2 == 0, 12.5, 5.0)
+        msp.add_lwpolyline([(150 + rr * math.cos(a), 100 + rr * math.sin(a))
+                            for a, rr in zip(t, r, strict=True)], close=True)
+    parts = _read(_brackets_and(star), tmp_path, "logo")
+    assert len(parts) == 4  # listed, not dropped: a small bare part is a part too
+    said = [w for w in parts[0].warnings if "may be a logo" in w]
+    assert len(said) == 1 and "(150.0, 100.0)" in said[0] and "min_part_area" in said[0]
+    gone = _read(_brackets_and(star), tmp_path, "gone", min_part_area=200)
+    assert _areas(gone) == [1218] * 3
+
+
+def test_parts_with_holes_are_no_logos(tmp_path):
+    parts = _read(_small_plates(), tmp_path, "plates")
+    assert not any("may be a logo" in w for w in parts[0].warnings)

@@ -158,3 +158,29 @@ def _drop_non_parts(outs: list[Outline], names: list[str], out: Outlines,
     return ([o for i, o in enumerate(outs) if i not in drop],
             [nm for i, nm in enumerate(names) if i not in drop])
 
+
+
+#: On a sheet, a part of one link without holes and under this share of the
+#: largest link's material area may be a logo: listed, still fixtured (only a
+#: warning, so the share is generous; a star logo beside small brackets is 15 %).
+LOGO_SHARE = 0.2
+
+
+def _logos(groups: list[list[int]], infos, outs: list[Outline]) -> list[str]:
+    """A warning listing the sheet's parts that may be logos: one link, no
+    holes, far smaller than the largest link. A logo's outline is a closed
+    shape like any part, so only its size and bareness tell; the user decides."""
+    if len(infos) < 2:
+        return []
+    big = max(lk.area for lk in infos)
+    found = [g[0] for g in groups if len(g) == 1 and not outs[g[0]].holes
+             and infos[g[0]].area < LOGO_SHARE * big]
+    if not found:
+        return []
+    top = max(infos[i].area for i in found)
+    x, y = infos[found[0]].centroid
+    return [f"{len(found)} part{'s' if len(found) > 1 else ''} may be a logo, not a part "
+            f"(one link, no holes, under {LOGO_SHARE:.0%} of the largest link's area), "
+            f"fixtured all the same; first: {infos[found[0]].name} at ({x:.1f}, {y:.1f}); "
+            f"min_part_area above {top:.0f} mm2 leaves {'them' if len(found) > 1 else 'it'} "
+            "out (and any part as small)"]

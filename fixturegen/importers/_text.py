@@ -9,16 +9,26 @@ height at less than its height's distance in one line.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import shapely
+import shapely.affinity
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-#: Glyphs in a row: at least this many for a word or a line of text.
+#: Glyphs in a row: at least this many for a word or a line of text ...
 MIN_GLYPHS = 4
+#: ... or this many (a short label) when each is under SHORT_SHARE of the
+#: median material area of the outlines that are no glyph candidates (three
+#: small parts side by side are seldom that much smaller than the rest).
+MIN_SHORT = 3
+SHORT_SHARE = 0.1
+#: A row whose centres are within this angle of the x axis is found as
+#: drawn; other clusters are turned onto their own direction first.
+LEVEL_DEG = 5.0
 #: A glyph is small: its bounding box's diagonal at most this share of the
 #: largest outline's.
 GLYPH_SHARE = 0.15
@@ -37,15 +47,18 @@ def _at(b) -> str:
     return f"({b[0]:.1f}, {b[1]:.1f})"
 
 
-def text_rows(boxes: np.ndarray, areas: np.ndarray) -> np.ndarray:
+def text_rows(boxes: np.ndarray, areas: np.ndarray, small: np.ndarray | None = None
+              ) -> np.ndarray:
     """Indices of the boxes ``(N, 4)`` (xmin, ymin, xmax, ymax) that stand in
     rows of text: neighbours of about the same height (within a factor 2),
     bottoms or middles level (within 0.35 of the height), at most 1.2 heights
     apart; a connected row of MIN_GLYPHS or more that is at least three
     heights long and of varied shapes (``areas``): a row of copies of one
-    small part, as a nested layout has them, is parts, not text."""
+    small part, as a nested layout has them, is parts, not text. A row of
+    MIN_SHORT whose boxes are all ``small`` (a mask) is a label when it is
+    1.5 heights long and of two shapes or more."""
     n = len(boxes)
-    if n < MIN_GLYPHS:
+    if n < MIN_SHORT:
         return np.empty(0, int)
     h = np.maximum(boxes[:, 3] - boxes[:, 1], 1e-12)
     cx = 0.5 * (boxes[:, 0] + boxes[:, 2])
@@ -67,14 +80,56 @@ def text_rows(boxes: np.ndarray, areas: np.ndarray) -> np.ndarray:
     out = []
     for c in range(k):
         sel = np.nonzero(label == c)[0]
-        if len(sel) < MIN_GLYPHS:
+        short = len(sel) < MIN_GLYPHS
+        if short and (len(sel) < MIN_SHORT or small is None or not small[sel].all()):
             continue
         width = boxes[sel, 2].max() - boxes[sel, 0].min()
         shape = np.column_stack([np.log(np.maximum(areas[sel], 1e-300)),
                                  np.log(np.maximum(boxes[sel, 2] - boxes[sel, 0], 1e-300))])
         kinds = len(np.unique(np.round(shape / 0.05), axis=0))
-        if width >= 3 * float(np.median(h[sel])) and kinds >= max(3, 0.3 * len(sel)):
+        long, varied = (1.5, 2) if short else (3, max(3, 0.3 * len(sel)))
+        if width >= long * float(np.median(h[sel])) and kinds >= varied:
             out.extend(sel.tolist())
+    return np.array(sorted(out), int)
+
+
+def turned_rows(shells: np.ndarray, areas: np.ndarray, small: np.ndarray | None
+                ) -> np.ndarray:
+    """:func:`text_rows` along each cluster's own direction (vertical text,
+    a label at an angle): outlines of about one size whose boxes are within
+    1.2 sizes of each other form a cluster; one that does not run along x
+    (LEVEL_DEG) is turned onto the principal axis of its box centres and its
+    rows found there."""
+    n = len(shells)
+    if n < MIN_SHORT:
+        return np.empty(0, int)
+    b = shapely.bounds(shells)
+    size = np.maximum(np.maximum(b[:, 2] - b[:, 0], b[:, 3] - b[:, 1]), 1e-12)
+    cen = 0.5 * (b[:, :2] + b[:, 2:])
+    pairs = cKDTree(cen).query_pairs(2.5 * float(np.median(size)) + float(size.max()),
+                                     output_type="ndarray")
+    if len(pairs) == 0:
+        return np.empty(0, int)
+    i, j = pairs[:, 0], pairs[:, 1]
+    gap = np.hypot(*np.maximum(0, np.maximum(b[i, :2] - b[j, 2:], b[j, :2] - b[i, 2:])).T)
+    sm = np.maximum(size[i], size[j])
+    ok = (np.minimum(size[i], size[j]) >= 0.5 * sm) & (gap <= 1.2 * sm)
+    k, label = connected_components(coo_matrix((np.ones(ok.sum()), (i[ok], j[ok])),
+                                               shape=(n, n)), directed=False)
+    out: list[int] = []
+    for c in range(k):
+        sel = np.nonzero(label == c)[0]
+        if len(sel) < MIN_SHORT:
+            continue
+        d = cen[sel] - cen[sel].mean(axis=0)
+        w, v = np.linalg.eigh(d.T @ d)
+        ang = math.degrees(math.atan2(v[1, -1], v[0, -1]))
+        if min(abs(ang) % 180, 180 - abs(ang) % 180) <= LEVEL_DEG:
+            continue  # along x: text_rows finds it as drawn
+        turned = [shapely.affinity.rotate(g, -ang, origin=(0, 0)) for g in shells[sel]]
+        rows = text_rows(shapely.bounds(np.array(turned, dtype=object)), areas[sel],
+                         None if small is None else small[sel])
+        out.extend(sel[rows].tolist())
     return np.array(sorted(out), int)
 
 
@@ -122,14 +177,19 @@ def left_out(shells: list, areas: np.ndarray, min_area: float, text_rule: bool,
         notes.append(f"{len(small)} outline{'s' if len(small) > 1 else ''} of less than "
                      f"min_part_area ({min_area:g} mm2) material left out, first at "
                      f"{_at(b)}")
-    if text_rule and n >= MIN_GLYPHS:
-        boxes = shapely.bounds(np.array(shells, dtype=object))
+    if text_rule and n >= MIN_SHORT:
+        arr = np.array(shells, dtype=object)
+        boxes = shapely.bounds(arr)
         diag = np.hypot(boxes[:, 2] - boxes[:, 0], boxes[:, 3] - boxes[:, 1])
-        cand = np.nonzero(diag <= GLYPH_SHARE * diag.max())[0]
-        cand = np.array([i for i in cand if i not in keep and i not in set(small)], int)
+        pool = np.nonzero(diag <= GLYPH_SHARE * diag.max())[0]
+        cand = np.array([i for i in pool if i not in keep and i not in set(small)], int)
+        rest = np.setdiff1d(np.arange(n), pool)
+        tiny = (areas[cand] < SHORT_SHARE * float(np.median(areas[rest]))) if len(
+            rest) else None
         if len(cand):
-            outer = shapely.area(np.array(shells, dtype=object))
-            rows = cand[text_rows(boxes[cand], outer[cand])]
+            outer = shapely.area(arr)
+            rows = np.union1d(cand[text_rows(boxes[cand], outer[cand], tiny)],
+                              cand[turned_rows(arr[cand], outer[cand], tiny)])
             text = _punctuation(boxes, cand, rows).tolist()
         if text:
             notes.append(f"{len(text)} outlines read as text, not parts (small outlines of "

@@ -49,6 +49,7 @@ from ._notes import (
     _close_with,
     _drop_non_parts,
     _leftovers,
+    _logos,
     _no_links,
     _paper_space,
     _read_notes,
@@ -512,6 +513,7 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
             b = np.array([infos[i].shell.bounds for i in g])
             boxes.append((b[:, 0].min(), b[:, 1].min(), b[:, 2].max(), b[:, 3].max()))
         groups = [groups[i] for i in reading_order(boxes)]
+        extra.extend(_logos(groups, infos, outs))
     else:
         groups = [list(range(len(infos)))]
     warnings = [*out.warnings, *extra]
