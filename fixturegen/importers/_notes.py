@@ -12,7 +12,7 @@ import numpy as np
 from ..errors import NoLinks
 from . import ImportSettings
 from ._entities import HIDDEN_KEEPOUT, Reader
-from ._nest import Outline
+from ._nest import Outline, circle_of
 from ._text import left_out
 
 if TYPE_CHECKING:
@@ -120,21 +120,67 @@ def _leftovers(out: Outlines, link_layers: set[str]) -> list[str]:
     return w
 
 
+#: A round hole of at least this diameter (mm; an M1.6 tap drill) ...
+DRILL_MIN = 1.25
+#: ... and at most this share of its outline's narrower side is a drilled hole:
+#: a bolt or pin hole, which no glyph has (a glyph's round counter, as in an o,
+#: fills most of the glyph).
+DRILL_SHARE = 0.5
+
+
+def _drilled(hole, shell) -> bool:
+    """Whether ``hole`` (a RawLoop) is a drilled hole of the outline ``shell``."""
+    c = circle_of(hole)
+    if c is None:
+        return False
+    x0, y0, x1, y1 = shell.bounds
+    return DRILL_MIN <= 2 * c[1] <= DRILL_SHARE * min(x1 - x0, y1 - y0)
+
+
 def _drop_non_parts(outs: list[Outline], names: list[str], out: Outlines,
                     settings: ImportSettings, notes: list[str]
                     ) -> tuple[list[Outline], list[str]]:
     """A sheet's outlines less specks and text glyphs (:mod:`._text`), the
-    reasons appended to ``notes``."""
-    shells, areas = [], []
-    for o in outs:
+    reasons appended to ``notes``. An outline with a drilled hole is never a
+    glyph: a row of small plates with bolt holes is parts."""
+    shells, areas, drilled = [], [], set()
+    for k, o in enumerate(outs):
         loops = out.loops[o.layer]
         shell = loops[o.outer].polygon
         shells.append(shell)
         areas.append(shell.area - sum(loops[h].polygon.area for h in o.holes))
+        if any(_drilled(loops[h], shell) for h in o.holes):
+            drilled.add(k)
     gone = left_out(shells, np.array(areas, float), settings.min_part_area,
-                    settings.text_rule)
+                    settings.text_rule, keep=drilled)
     notes.extend(gone.notes)
     drop = set(gone.small) | set(gone.text)
     return ([o for i, o in enumerate(outs) if i not in drop],
             [nm for i, nm in enumerate(names) if i not in drop])
 
+
+
+#: On a sheet, a part of one link without holes and under this share of the
+#: largest link's material area may be a logo: listed, still fixtured (only a
+#: warning, so the share is generous; a star logo beside small brackets is 15 %).
+LOGO_SHARE = 0.2
+
+
+def _logos(groups: list[list[int]], infos, outs: list[Outline]) -> list[str]:
+    """A warning listing the sheet's parts that may be logos: one link, no
+    holes, far smaller than the largest link. A logo's outline is a closed
+    shape like any part, so only its size and bareness tell; the user decides."""
+    if len(infos) < 2:
+        return []
+    big = max(lk.area for lk in infos)
+    found = [g[0] for g in groups if len(g) == 1 and not outs[g[0]].holes
+             and infos[g[0]].area < LOGO_SHARE * big]
+    if not found:
+        return []
+    top = max(infos[i].area for i in found)
+    x, y = infos[found[0]].centroid
+    return [f"{len(found)} part{'s' if len(found) > 1 else ''} may be a logo, not a part "
+            f"(one link, no holes, under {LOGO_SHARE:.0%} of the largest link's area), "
+            f"fixtured all the same; first: {infos[found[0]].name} at ({x:.1f}, {y:.1f}); "
+            f"min_part_area above {top:.0f} mm2 leaves {'them' if len(found) > 1 else 'it'} "
+            "out (and any part as small)"]
