@@ -297,7 +297,8 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out) -> int:
         elif not args.quiet:
             files = ", ".join(printable(str(out_dir / n)) for n, _ in sub.files)
             print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
-                  f"{plural(sub.links or 0, 'link')}; wrote {files}", file=out)
+                  f"{plural(sub.links or 0, 'link')}{_grid_words(sub.facts)}; wrote {files}",
+                  file=out)
         if sub.ok and sub.buildable is False:
             print(f"{label}: not buildable to the process: "
                   f"{printable('; '.join(sub.not_buildable))}", file=sys.stderr)
@@ -308,6 +309,18 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out) -> int:
     except PartTimeout as exc:  # the alarm rang just outside the part's own handler
         raise PartTimeout(f"{part}: {exc}") from None
     return status
+
+
+def _grid_words(facts) -> str:
+    """``, grid Q1 x`` or ``, no grid fixture: <reason>`` for a grid part."""
+    from .config import printable
+
+    facts = facts or {}
+    if facts.get("grid_q1") is not None:
+        return f", grid Q1 {facts['grid_q1']:.4g}"
+    if facts.get("grid_reason") is not None:
+        return f", no grid fixture: {printable(facts['grid_reason'])}"
+    return ""
 
 
 def _cmd_check(args, out) -> int:

@@ -295,6 +295,58 @@ def test_a_grid_run_writes_the_grid_key_the_grid_dxf_and_the_setup_sheet(tmp_pat
     assert "Grid setup" in text and "J1" in text
 
 
+def _strict_grid_run(tmp_path, grid: str):
+    import csv
+    import io
+
+    from fixturegen.batch import run_batch
+    from fixturegen.config import load_config
+
+    samples = Path(__file__).resolve().parents[1] / "samples"
+    (tmp_path / "pliers.dxf").write_bytes((samples / "pliers.dxf").read_bytes())
+    (tmp_path / "run.yaml").write_text(
+        "inputs: [pliers.dxf]\nexecutor: serial\nstrict: true\nfixture: grid\n"
+        f"grid: {grid}\nreport: {{formats: [json, pdf], summary_pdf: true}}\n"
+        "solver: {candidates: 500, restarts: 2, kicks: 2, pin_diameter: 8.0, "
+        "tolerances: false}\n", encoding="utf-8")
+    stream = io.StringIO()
+    report = run_batch(load_config(tmp_path / "run.yaml"), stream=stream)
+    out = tmp_path / "out"
+    row = json.loads((out / "summary.json").read_text())["parts"][0]
+    csv_row = next(csv.DictReader((out / "summary.csv").open(encoding="utf-8")))
+    return report, row, csv_row, stream.getvalue(), out
+
+
+def test_a_grid_run_is_judged_by_its_grid_design_not_by_drilled_plate_rules(tmp_path):
+    """No tolerances (nothing is drilled) is no warning: --strict passes when the
+    design is found; the grid Q1 is on the console and in every summary."""
+    from pypdf import PdfReader
+
+    report, row, csv_row, console, out = _strict_grid_run(tmp_path, "{}")
+    doc = json.loads((out / "pliers.result.json").read_text())
+    assert doc["grid"]["q1"] > 0 and "buildable" not in doc
+    assert report.exit_status == 0, row["warnings"]
+    assert row["attention"] is False and row["warnings"] == [] and row["buildable"] is None
+    assert row["grid_q1"] == pytest.approx(doc["grid"]["q1"]) and row["grid_reason"] is None
+    assert float(csv_row["grid_q1"]) == pytest.approx(doc["grid"]["q1"])
+    assert f"grid Q1 {doc['grid']['q1']:.4g}" in console
+    assert "grid Q1" in (out / "summary.html").read_text()
+    assert "grid Q1" in "".join(p.extract_text() for p in PdfReader(out / "summary.pdf").pages)
+    text = "".join(p.extract_text() for p in PdfReader(out / "pliers.report.pdf").pages)
+    assert "Fixture plate" not in text and "NOT buildable" not in text and "Grid setup" in text
+
+
+def test_a_grid_run_without_a_design_needs_attention_and_fails_strict(tmp_path):
+    report, row, csv_row, console, out = _strict_grid_run(tmp_path, "{size: [2, 2]}")
+    assert report.exit_status == 1
+    assert row["status"] == "ok" and row["attention"] is True and row["grid_q1"] is None
+    assert "outside the grid plate" in row["grid_reason"]
+    assert row["warnings"] == [f"no grid fixture: {row['grid_reason']}"]
+    assert csv_row["grid_q1"] == "" and "no grid fixture" in console
+    html = (out / "summary.html").read_text()
+    assert "no grid fixture: " in html and ">none</td>" in html
+
+
 def test_a_plate_run_writes_no_grid(tmp_path):
     report = _run(tmp_path, "")
     assert report.exit_status == 0

@@ -95,7 +95,7 @@ def test_summary_files(mixed_run):
     rows = list(csv.DictReader((out / "summary.csv").open(encoding="utf-8")))
     assert list(rows[0]) == ["source", "status", "links", "quality_initial", "quality",
                              "seconds", "error", "clamp", "preload", "part", "warnings",
-                             "buildable", "hole_zone", "set_force"]
+                             "buildable", "hole_zone", "set_force", "grid_q1"]
     assert [r["source"] for r in rows] == sources
     assert [r["status"] for r in rows] == [p["status"] for p in doc["parts"]]
     parse_output(out / "summary.pdf")

@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 from common import QUICK, SAMPLES, run_config_text
 
-from fixturegen.batch.facts import part_facts
+from fixturegen.batch.facts import facts_fields, part_facts
 from fixturegen.batch.summary import Row
 from fixturegen.plugins import BUILTIN_SUFFIXES
 
@@ -155,6 +155,28 @@ def test_facts_read_verdicts_zones_and_set_force_defensively():
     clean = Row("a.dxf", "ok", None, 0.1, 1.0, None, 2, 0.1,
                 **part_facts({"buildable": {"ok": True}}))
     assert not clean.attention
+
+
+def test_facts_of_a_grid_part_come_from_its_grid_design():
+    """The drilled plate beside a grid design does not count: not its warnings,
+    verdict or zones; no design is a warning with the search's reason."""
+    plate = {"warnings": ["no certified locator tolerances"], "holes": [{"position_zone": 0.01}],
+             "clamp": {"set_force": 50.0}}
+    found = part_facts({"warnings": ["w"], "buildable": {"ok": False, "reasons": ["H1"]},
+                        "plate": plate, "grid": {"q1": 0.12, "clamp": {"set_force": 30.0}}})
+    assert found["warnings"] == ("w",) and found["buildable"] is None
+    assert found["hole_zone"] is None and found["set_force"] == 30.0
+    assert found["grid_q1"] == 0.12 and found["grid_reason"] is None
+    row = Row("a.dxf", "ok", None, 0.1, 1.0, None, 2, 0.1, **facts_fields(found))
+    assert row.grid and row.attention  # the import warning "w" still counts
+    none = part_facts({"plate": plate, "grid": {"q1": None, "reason": "outside the plate"}})
+    assert none["warnings"] == ("no grid fixture: outside the plate",)
+    row = Row("a.dxf", "ok", None, 0.1, 1.0, None, 2, 0.1, **facts_fields(none))
+    assert row.grid and row.attention and row.to_json()["grid_reason"] == "outside the plate"
+    clean = Row("a.dxf", "ok", None, 0.1, 1.0, None, 2, 0.1,
+                **facts_fields(part_facts({"plate": plate, "grid": {"q1": 0.1}})))
+    assert not clean.attention and "grid_q1" in clean.to_json()
+    assert "grid_q1" not in Row("a.dxf", "ok", None, 0.1, 1.0, None, 2, 0.1).to_json()
 
 
 def test_write_outputs_writes_every_default_output(tmp_path):

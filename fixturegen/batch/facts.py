@@ -1,7 +1,8 @@
 """What the summaries show of a part beyond its quality, read from its
 ``result.json`` document: warnings, the plate's verdict, the smallest hole
-zone and the clamp force. The worker and resume both read them here (no
-config or YAML behind it: ``fixturegen solve`` without a config imports it).
+zone and the clamp force; for a grid fixture its Q1 or why there is none.
+The worker and resume both read them here (no config or YAML behind it:
+``fixturegen solve`` without a config imports it).
 """
 
 from __future__ import annotations
@@ -36,9 +37,16 @@ def part_facts(doc: Any) -> dict[str, Any]:
     the document has no verdict); hole_zone: the smallest hole position zone,
     diameter in mm (``position_zone``, else twice ``position_tolerance``);
     set_force: the clamp's ``set_force`` (else its ``preload``), N.
+
+    A document with ``grid`` (``fixture: grid``) is judged by its grid design:
+    the drilled plate beside it is not what the shop builds, so its warnings,
+    verdict and zones do not count; grid_q1 is the design's Q1 and grid_reason
+    why none was found (then also the warning ``no grid fixture: <reason>``).
     """
     if not isinstance(doc, dict):
         return {}
+    if isinstance(doc.get("grid"), dict):
+        return _grid_facts(doc, doc["grid"])
     plate = _dict(doc.get("plate"))
     warnings = list(dict.fromkeys(_strings(doc.get("warnings"))
                                   + _strings(plate.get("warnings"))))
@@ -61,7 +69,22 @@ def part_facts(doc: Any) -> dict[str, Any]:
             "set_force": force if force is not None else _finite(clamp.get("preload"))}
 
 
+def _grid_facts(doc: dict[str, Any], grid: dict[str, Any]) -> dict[str, Any]:
+    """The facts of a grid part: its import warnings, the grid's Q1 or reason."""
+    q1 = _finite(grid.get("q1"))
+    reason = None
+    warnings = _strings(doc.get("warnings"))
+    if q1 is None:
+        reason = printable(str(grid.get("reason") or "the search found no design"))
+        warnings.append(f"no grid fixture: {reason}")
+    return {"warnings": tuple(dict.fromkeys(warnings)), "buildable": None,
+            "buildable_reasons": (), "hole_zone": None,
+            "set_force": _finite(_dict(grid.get("clamp")).get("set_force")),
+            "grid_q1": q1, "grid_reason": reason}
+
+
 def facts_fields(facts: dict[str, Any] | None) -> dict[str, Any]:
     """:func:`part_facts` as :class:`Row` keyword arguments."""
-    keys = ("warnings", "buildable", "buildable_reasons", "hole_zone", "set_force")
+    keys = ("warnings", "buildable", "buildable_reasons", "hole_zone", "set_force", "grid_q1",
+            "grid_reason")
     return {k: facts[k] for k in keys if k in facts} if facts else {}

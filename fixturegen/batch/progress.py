@@ -9,6 +9,14 @@ from typing import TextIO
 from .summary import Row
 
 
+def grid_text(row: Row) -> str:
+    """``, grid Q1 x`` or ``, no grid fixture`` for a grid part (its reason is
+    among the warnings of the summaries), else nothing."""
+    if row.grid_q1 is not None:
+        return f", grid Q1 {row.grid_q1:.4g}"
+    return ", no grid fixture" if row.grid else ""
+
+
 class Progress:
     """tqdm on a terminal, one plain line per part otherwise (logs, CI)."""
 
@@ -36,7 +44,7 @@ class Progress:
         n = self.count + 1
         what = row.source if row.part is None else f"{row.source} part {row.part}"
         if row.status == "ok":
-            text = (f"[{n}/{self.total}] ok     {what}  Q1 {row.quality:.4g}"
+            text = (f"[{n}/{self.total}] ok     {what}  Q1 {row.quality:.4g}{grid_text(row)}"
                     f"  ({row.seconds:.2f} s{', resumed' if row.resumed else ''})")
         else:
             text = f"[{n}/{self.total}] FAILED {what}: {row.error}"

@@ -144,6 +144,8 @@ def _recomputed_quality_agrees(doc: dict) -> bool:
 
 
 def _clamp_of(doc: dict) -> dict[str, Any]:
+    if isinstance(doc.get("grid"), dict):  # the grid's clamp is in the facts
+        return {"clamp": None, "preload": None}
     clamp = (doc.get("plate") or {}).get("clamp") or {}
     return {"clamp": clamp.get("locator"), "preload": clamp.get("preload")}
 

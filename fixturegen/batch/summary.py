@@ -23,7 +23,8 @@ SUMMARY_SCHEMA = "fixturegen.summary/1"
 #: The status of a part an interrupted run never got to (Ctrl-C, SIGTERM).
 NOT_RUN = "not run"
 CSV_COLUMNS = ("source", "status", "links", "quality_initial", "quality", "seconds", "error",
-               "clamp", "preload", "part", "warnings", "buildable", "hole_zone", "set_force")
+               "clamp", "preload", "part", "warnings", "buildable", "hole_zone", "set_force",
+               "grid_q1")
 #: Fields that measure time and differ from run to run (everything else is
 #: deterministic for the same inputs, settings and seeds): ``search.seconds`` and
 #: ``part_seconds`` in result.json, ``seconds`` in summary.json (top level and
@@ -59,6 +60,13 @@ class Row:
     buildable_reasons: tuple[str, ...] = ()
     hole_zone: float | None = None  # the smallest hole position zone (diameter, mm)
     set_force: float | None = None  # the clamp's set force, N (else its preload)
+    grid_q1: float | None = None  # fixture: grid: the grid design's Q1
+    grid_reason: str | None = None  # fixture: grid: why no design was found
+
+    @property
+    def grid(self) -> bool:
+        """A ``fixture: grid`` part (with a design or the reason there is none)."""
+        return self.grid_q1 is not None or self.grid_reason is not None
 
     @property
     def attention(self) -> bool:
@@ -79,6 +87,8 @@ class Row:
                "set_force": self.set_force, "hole_zone": self.hole_zone,
                "buildable": self.buildable, "buildable_reasons": list(self.buildable_reasons),
                "warnings": list(self.warnings), "attention": self.attention}
+        if self.grid:
+            doc.update(grid_q1=self.grid_q1, grid_reason=self.grid_reason)
         if self.part is not None:
             doc["part"] = self.part
         return doc
@@ -135,7 +145,7 @@ def summary_csv(rows: Sequence[Row]) -> str:
                     r.error or "", r.clamp or "", _num(r.preload),
                     "" if r.part is None else r.part, "; ".join(r.warnings),
                     "" if r.buildable is None else str(r.buildable).lower(),
-                    _num(r.hole_zone), _num(r.set_force)])
+                    _num(r.hole_zone), _num(r.set_force), _num(r.grid_q1)])
     return buf.getvalue()
 
 
@@ -152,6 +162,8 @@ def summary_pdf(rows: Sequence[Row], target: Path, config: RunConfig) -> None:
              "warnings": list(r.warnings) + [f"not buildable: {why}" for why in
                                              r.buildable_reasons if r.buildable is False],
              "buildable": r.buildable}
+        if r.grid:
+            d.update(grid_q1=r.grid_q1, grid_reason=r.grid_reason)
         if r.result_obj is not None:
             d["result"] = r.result_obj
         dict_rows.append(d)

@@ -242,7 +242,8 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
             time.perf_counter() - t0
         if json_file is not None:
             files.append((json_file[0], _stamp(json_file[1], job, sha, seconds)))
-        clamp = result.plate.clamp if result.plate is not None else None
+        # a grid part's clamp is the grid design's (its facts), not the drilled plate's
+        clamp = result.plate.clamp if result.plate is not None and result.grid is None else None
         from .facts import part_facts
 
         facts = part_facts(json.loads(files[-1][1]) if json_file is not None

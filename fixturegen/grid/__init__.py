@@ -140,10 +140,12 @@ def _ranked(found: dict, opts: GridOptions, stats: dict, design, none: str,
 
 
 def with_grid(result: Result, options: GridOptions | None = None) -> Result:
-    """``result`` with its grid design (``result.grid``)."""
+    """``result`` with its grid design (``result.grid``). The drilled plate's
+    verdict and zone trade-off are dropped: a grid fixture is judged by its
+    design (the plate stays as the free-pin yardstick, not as what is built)."""
     from dataclasses import replace
 
-    return replace(result, grid=design_grid(result, options))
+    return replace(result, grid=design_grid(result, options), buildable=None, tradeoff=())
 
 
 def _fixture(chain: Chain, sites, opts: GridOptions, q: np.ndarray, link: np.ndarray,

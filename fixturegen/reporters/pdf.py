@@ -39,6 +39,7 @@ from ._draw import (
 from ._fonts import fonts, fonts_for, pdf_escape, pdf_text
 from ._labels import Space
 from ._layout import CELL_CHARS, label, short, side_by_side
+from ._plot import convergence_plot
 
 __all__ = ["PdfReporter", "sheet_drawing", "footer_painter", "MM", "LINK_FILLS"]
 
@@ -70,7 +71,7 @@ class PdfReporter:
                                     subject="force-closure fixture", creator="fixturegen")
             story = _first_page(result, context, doc.width, doc.height)
             story += [PageBreak()] + _second_page(result, context, doc.width, doc.height)
-            if result.plate is not None:
+            if result.plate is not None and result.grid is None:  # grid: nothing drilled
                 story += [PageBreak()] + plate_page(result, doc.width, doc.height)
             extra = buildable_page(result, doc.width)
             if extra:
@@ -268,36 +269,6 @@ def _second_page(result: Result, context: ReportContext, width: float, height: f
             story.append(Paragraph(pdf_escape(f"... and {len(warns) - 40} more "
                                           "(result.json)"), st["small"]))
     return story
-
-
-def convergence_plot(history, width: float, height: float):
-    """Q1 after each improvement step of the search (a LinePlot)."""
-    from reportlab.graphics.charts.lineplots import LinePlot
-    from reportlab.graphics.shapes import Drawing, String
-    from reportlab.lib import colors
-
-    d = Drawing(width, height)
-    values = [float(q) for q in history] or [0.0]
-    lp = LinePlot()
-    lp.x, lp.y = 48, 30
-    lp.width, lp.height = width - 60, height - 42
-    lp.data = [list(enumerate(values))]
-    lp.lines[0].strokeColor = colors.HexColor(NORMAL)
-    lp.lines[0].strokeWidth = 1.2
-    lp.xValueAxis.valueMin = 0
-    lp.xValueAxis.valueMax = max(1, len(values) - 1)
-    lo, hi = min(values), max(values)
-    span = (hi - lo) or abs(hi) or 1.0
-    lp.yValueAxis.valueMin = lo - 0.08 * span
-    lp.yValueAxis.valueMax = hi + 0.08 * span
-    lp.xValueAxis.labels.fontSize = lp.yValueAxis.labels.fontSize = 7
-    digits = max(0, 1 - math.floor(math.log10(span / 5)))
-    lp.yValueAxis.labelTextFormat = f"%.{digits}f"
-    lp.xValueAxis.labelTextFormat = "%d"
-    d.add(lp)
-    d.add(String(lp.x + lp.width / 2, 6, "improvement step", fontSize=8, textAnchor="middle"))
-    d.add(String(lp.x, lp.y + lp.height + 5, "Q1 (Ferrari-Canny L1)", fontSize=8))
-    return d
 
 
 def sheet_drawing(sc: Scene, width: float, height: float, *, pad: float = 0.0,

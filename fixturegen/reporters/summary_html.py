@@ -69,6 +69,19 @@ _COLUMNS = (("preview", None), ("part", "text"), ("status", "num"), ("n", "num")
             ("Q1", "num"), ("smallest hole zone (mm)", "num"), ("buildable", "text"),
             ("clamp", "text"), ("set force (N)", "num"), ("warnings / reason", "text"),
             ("seconds", "num"), ("files", None))
+#: The column a run with grid fixtures adds after Q1 (the grid design's Q1).
+_GRID_COLUMN = ("grid Q1", "num")
+
+
+def _columns(grid: bool) -> tuple[tuple[str, str | None], ...]:
+    if not grid:
+        return _COLUMNS
+    at = [c for c, _ in _COLUMNS].index("Q1") + 1
+    return _COLUMNS[:at] + (_GRID_COLUMN,) + _COLUMNS[at:]
+
+
+def _is_grid(row: Mapping[str, Any]) -> bool:
+    return row.get("grid_q1") is not None or row.get("grid_reason") is not None
 
 
 def _fmt(v: Any, spec: str) -> tuple[str, str]:
@@ -91,7 +104,15 @@ def _state(row: Mapping[str, Any]) -> str:
     return "attention" if row.get("attention") else "ok"
 
 
-def _row(r: Mapping[str, Any]) -> str:
+def _grid_cell(r: Mapping[str, Any]) -> str:
+    """The grid design's Q1; "none" when the search found none (the reason is
+    among the warnings); blank for a part that is not a grid fixture."""
+    if r.get("grid_q1") is not None:
+        return _cell(*_fmt(r["grid_q1"], ".4g"), "num")
+    return _cell("none", "-1", "num") if _is_grid(r) else _cell("", "", "num")
+
+
+def _row(r: Mapping[str, Any], grid: bool = False) -> str:
     state = _state(r)
     label, rank = STATES[state]
     files = [str(f) for f in r.get("outputs") or ()]
@@ -119,7 +140,8 @@ def _row(r: Mapping[str, Any]) -> str:
             + _cell(label, str(rank), f"state-{state}")
             + _cell("" if r.get("links") is None else str(r["links"]),
                     "" if r.get("links") is None else str(r["links"]), "num")
-            + _cell(q1, q1_sort, "num") + _cell(zone, zone_sort, "num")
+            + _cell(q1, q1_sort, "num") + (_grid_cell(r) if grid else "")
+            + _cell(zone, zone_sort, "num")
             + _cell(buildable, buildable) + _cell(str(r.get("clamp") or ""),
                                                   str(r.get("clamp") or ""))
             + _cell(force, force_sort, "num")
@@ -135,21 +157,24 @@ def summary_page(rows: Iterable[Mapping[str, Any]], *, title: str) -> str:
         sheet), ``status`` (ok / failed), ``attention`` (bool), ``links``,
         ``quality``, ``hole_zone`` (mm), ``buildable`` (bool or None),
         ``buildable_reasons``, ``clamp``, ``set_force`` (N), ``warnings``,
-        ``error``, ``seconds`` and ``outputs`` (file names beside the page).
+        ``error``, ``seconds`` and ``outputs`` (file names beside the page);
+        for a grid fixture ``grid_q1`` or ``grid_reason`` (a "grid Q1" column
+        then follows Q1).
     """
     rows = list(rows)
+    grid = any(_is_grid(r) for r in rows)
     counts = {s: sum(_state(r) == s for r in rows) for s in STATES}
     n = len(rows)
     line = (f"{n} part{'' if n == 1 else 's'}: {counts['ok']} ok, {counts['attention']} "
             f"need attention, {counts['failed']} failed. {report_date()}.")
     head = "".join(f'<th data-type="{t}">{escape(c)}</th>' if t else f"<th>{escape(c)}</th>"
-                   for c, t in _COLUMNS)
+                   for c, t in _columns(grid))
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>{escape(title)}</title><style>{_STYLE}</style></head>\n<body>"
             f"<h1>{escape(title)}</h1><p id=\"counts\">{escape(line)}</p>"
             "<p>Click a column head to sort. Thumbnails and file names open the part's "
             "files.</p>\n<table><thead><tr>" + head + "</tr></thead>\n<tbody>\n"
-            + "\n".join(_row(r) for r in rows) + "\n</tbody></table>\n"
+            + "\n".join(_row(r, grid) for r in rows) + "\n</tbody></table>\n"
             f"<script>{_SCRIPT}</script>\n</body></html>\n")
 
 

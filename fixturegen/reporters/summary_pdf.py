@@ -40,6 +40,13 @@ def _notes(r: Mapping[str, Any]) -> list[str]:
     return notes
 
 
+def _grid_q1(r: Mapping[str, Any]) -> str:
+    """The grid design's Q1, "none" when none was found, blank off the grid."""
+    if r.get("grid_q1") is not None:
+        return _num(r["grid_q1"], ".4g")
+    return "none" if r.get("grid_reason") is not None else ""
+
+
 def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str,
                       thumbnails: bool = True) -> None:
     """Write the summary of a production run.
@@ -48,8 +55,9 @@ def write_summary_pdf(rows: Iterable[Mapping[str, Any]], out_path, *, title: str
         ``links``, ``quality_initial``, ``quality``, ``seconds``, ``error`` and
         optionally ``clamp`` and ``set_force`` or ``preload`` (the plate's clamp
         locator and its force, N), ``warnings`` (what needs attention),
-        ``resumed`` (true: done by an earlier run, kept by ``--resume``) and
-        ``result`` (a Result, for the thumbnail).
+        ``resumed`` (true: done by an earlier run, kept by ``--resume``),
+        ``result`` (a Result, for the thumbnail) and, for a grid fixture,
+        ``grid_q1`` or ``grid_reason`` (a "grid Q1" column then follows Q1).
     thumbnails: draw each solved part with its pins in the first column.
     """
     rows = list(rows)
@@ -77,6 +85,11 @@ def _write(rows: list[Mapping[str, Any]], out_path: Path, title: str, thumbnails
     header = ["part", "status", "links", "Q1 initial", "Q1 final", "clamp", "force (N)",
               "seconds", "error / warnings"]
     widths = [m * MM for m in (45, 16, 10, 17, 17, 12, 17, 15, 92 if thumbnails else 128)]
+    grid = any(r.get("grid_q1") is not None or r.get("grid_reason") is not None for r in rows)
+    if grid:  # taken from the notes column, which wraps
+        header.insert(5, "grid Q1")
+        widths.insert(5, 15 * MM)
+        widths[-1] -= 15 * MM
     if thumbnails:
         header.insert(0, "")
         widths.insert(0, thumb_w + 2 * MM)
@@ -96,7 +109,8 @@ def _write(rows: list[Mapping[str, Any]], out_path: Path, title: str, thumbnails
                       + ('<br/><font size="6">resumed</font>' if r.get("resumed") else ""),
                       cell),
             _num(r.get("links"), "d"), _num(r.get("quality_initial"), ".4g"),
-            _num(r.get("quality"), ".4g"), str(r.get("clamp") or ""), _num(force, ".1f"),
+            _num(r.get("quality"), ".4g"),
+            *([_grid_q1(r)] if grid else []), str(r.get("clamp") or ""), _num(force, ".1f"),
             _num(r.get("seconds"), ".2f"),
             [Paragraph(pdf_escape(n), err if status == "failed" else warn)
              for n in _notes(r)],
