@@ -206,8 +206,65 @@ def test_json_follows_the_contract(hinged):
         i, j = lc["grid"]
         assert lc["center"] == [i * doc["pitch"], j * doc["pitch"]]
         assert {"id", "link", "point", "normal"} <= set(lc)
-    assert set(doc["clamp"]) == {"link", "point", "normal", "set_force"}
+    assert set(doc["clamp"]) == {"link", "point", "normal", "set_force", "preload_per_newton"}
     assert doc["clamp"]["set_force"] > 0
+
+
+def test_the_grid_clamp_set_force_is_newtons_by_the_plates_rule(hinged):
+    """set_force = max(seating, safety x preload per newton x disturbance), as the
+    plate's clamp; the per-newton preload is kept beside it."""
+    from fixturegen.options import PlateOptions
+
+    _, result, design = hinged
+    o = PlateOptions()
+    for fx in (design.best, *design.alternatives):
+        cl = fx.clamp
+        assert cl.preload_per_newton is not None and cl.preload_per_newton > 0
+        want = max(o.seating_force, o.safety * cl.preload_per_newton * o.disturbance)
+        assert cl.set_force == pytest.approx(want, rel=1e-12)
+    doc = json.loads(json.dumps(design.to_json(), allow_nan=False))  # never NaN
+    assert doc["clamp"]["set_force"] == pytest.approx(design.best.clamp.set_force, abs=0.051)
+
+
+def test_the_grid_clamp_holds_a_configured_load_on_the_posed_part(hinged):
+    """With solver.load, the set force over the safety factor presses every pin
+    with a force >= 0 against that load on the posed part (solved here)."""
+    import dataclasses
+
+    from fixturegen.options import LoadSpec, PlateOptions
+
+    part, result, _ = hinged
+    load = LoadSpec(force=(400.0, -150.0), moment=2000.0, hinge_moments=(300.0,))
+    loaded = dataclasses.replace(result, options=result.options.with_changes(load=load))
+    design = design_grid(loaded, GridOptions(max_joint_change_deg=10.0))
+    fx = design.best
+    o = PlateOptions()
+    assert fx.clamp.set_force >= o.safety * fx.clamp.preload_per_newton * o.disturbance - 1e-9
+    Ms = [np.asarray(M, float) for M in fx.transforms]
+    posed = [_posed(lk.polygon, M) for lk, M in zip(part.links, Ms, strict=True)]
+    areas = np.array([q.area for q in posed])
+    c = areas @ np.array([q.centroid.coords[0] for q in posed]) / areas.sum()
+    rho = fx.torque_scale
+    H = [_apply(Ms[j], h.point) for j, h in enumerate(part.hinges)]
+    W = np.array([_wrench(np.asarray(lc.point), np.asarray(lc.normal), lc.link - 1, H, c, rho)
+                  for lc in fx.locators])
+    cl = fx.clamp
+    wc = _wrench(np.asarray(cl.point), np.asarray(cl.normal), cl.link - 1, H, c, rho)
+    R = Ms[0][:, :2]  # the load's force turns with link 1
+    v = np.array([*(R @ np.array(load.force)), load.moment / rho, load.hinge_moments[0] / rho])
+    f = np.linalg.solve(W.T, -(cl.set_force / o.safety) * wc - v)
+    assert np.all(f >= -1e-6), f
+
+
+def test_a_clamp_place_without_a_preload_is_passed_over(hinged, monkeypatch):
+    """A place whose clamp cannot press the part on the pins has no force: it is
+    rejected (no NaN set force), and with none left there is no design."""
+    import fixturegen.grid.clamp as grid_clamp
+
+    _, result, _ = hinged
+    monkeypatch.setattr(grid_clamp, "preload", lambda *a: None)
+    design = design_grid(result, GridOptions(max_joint_change_deg=10.0))
+    assert design.best is None and "no clamp place with force closure" in design.reason
 
 
 def test_a_plate_too_small_gives_a_reason_not_a_failure(rigid):
@@ -291,8 +348,11 @@ def test_a_grid_run_writes_the_grid_key_the_grid_dxf_and_the_setup_sheet(tmp_pat
     labels = " ".join(e.dxf.text for e in dxf.modelspace().query("TEXT"))
     for lc in g["locators"]:
         assert f"({lc['grid'][0]}, {lc['grid'][1]})" in labels
+    force = f"{math.ceil(g['clamp']['set_force'])} N"
+    assert f"SET TO {force}" in labels
     text = PdfReader(out / "laptop.report.pdf").pages[-1].extract_text()
     assert "Grid setup" in text and "J1" in text
+    assert f"set the clamp to {force}" in " ".join(text.split())
 
 
 def _strict_grid_run(tmp_path, grid: str):

@@ -159,7 +159,7 @@ def _fixture(chain: Chain, sites, opts: GridOptions, q: np.ndarray, link: np.nda
     c, rho = chain.frame(q)
     H = chain.posed_hinges(q)
     W = wrenches(points, normals, link, H, c, rho)
-    clamp = sites.place(chain, q, W, centres, radius, opts.clamp_envelope, H, c, rho, None)
+    clamp = sites.place(chain, q, W, centres, radius, opts.clamp_envelope, H, c, rho)
     if clamp is None:
         return None, "no clamp place with force closure"
     shift = fit_window(chain, q, holes, radius, opts)
@@ -179,9 +179,9 @@ def _fixture(chain: Chain, sites, opts: GridOptions, q: np.ndarray, link: np.nda
                              tuple(map(float, points[i] + off)),  # type: ignore[arg-type]
                              tuple(map(float, normals[i])))  # type: ignore[arg-type]
                  for r, i in enumerate(order))
-    cl, q1, force = clamp
+    cl, q1, force, per_newton = clamp
     grid_clamp = GridClamp(int(cl[0]) + 1, (float(cl[1][0] + off[0]), float(cl[1][1] + off[1])),
-                           (float(cl[2][0]), float(cl[2][1])), force)
+                           (float(cl[2][0]), float(cl[2][1])), force, per_newton)
     fixture = GridFixture(transforms, tuple(math.degrees(v) for v in q[3:]), locs, grid_clamp,
                           q1, (float(c[0] + off[0]), float(c[1] + off[1])), float(rho),
                           tuple((float(h[0] + off[0]), float(h[1] + off[1])) for h in H))

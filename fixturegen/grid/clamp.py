@@ -15,13 +15,15 @@ import shapely
 from shapely.geometry import Point, Polygon
 
 from ..candidates import Candidates, sample_candidates
+from ..clamps import set_force
 from ..mechanics import wrenches
+from ..options import LoadSpec, PlateOptions
 from ..plate import preload
 from ..tolerances import FC_EPS
 from .pose import Chain
 from .search import posed_candidates
 
-__all__ = ["ClampSites", "wrench_rows", "batch_simplex_quality", "clamp_body"]
+__all__ = ["ClampSites", "ClampRule", "wrench_rows", "batch_simplex_quality", "clamp_body"]
 
 #: Clamp places checked for room, best Q1 first, before giving up.
 TRIES = 60
@@ -67,20 +69,57 @@ def clamp_body(point: np.ndarray, normal: np.ndarray, radius: float,
 
 
 @dataclass(frozen=True)
+class ClampRule:
+    """How the set force follows from the preload, as for the plate's clamp
+    (:func:`fixturegen.clamps.set_force`): ``plate.disturbance`` (N),
+    ``plate.safety``, ``plate.seating_force`` (N) and the configured load."""
+
+    disturbance: float
+    safety: float
+    seating: float
+    load: LoadSpec | None = None
+
+    @classmethod
+    def of(cls, result) -> ClampRule:
+        o = result.plate.options if result.plate is not None else PlateOptions()
+        return cls(o.disturbance, o.safety, o.seating_force, result.options.load)
+
+    def load_vector(self, m: int, angle: float, rho: float) -> np.ndarray | None:
+        """The configured load on the posed part (None without one): its force is
+        given in the drawing's frame and turns with link 1 (``angle``); moments
+        are scaled by the posed part's ``rho`` (as fixture/load.py does)."""
+        if self.load is None:
+            return None
+        v = np.zeros(m)
+        ca, sa = np.cos(angle), np.sin(angle)
+        fx, fy = self.load.force
+        v[0], v[1] = ca * fx - sa * fy, sa * fx + ca * fy
+        v[2] = self.load.moment / rho
+        for j, hm in enumerate(self.load.hinge_moments[: m - 3]):
+            v[3 + j] = hm / rho
+        return v
+
+
+@dataclass(frozen=True)
 class ClampSites:
-    """The candidate contacts of the drawn part (drawing frame), sampled once."""
+    """The candidate contacts of the drawn part (drawing frame), sampled once,
+    and the rule that gives the clamp's set force."""
 
     cand: Candidates
+    rule: ClampRule
 
     @classmethod
     def of(cls, result) -> ClampSites:
         opts = result.options.with_changes(check_pins=False)
-        return cls(sample_candidates(result.part, opts)[0])
+        return cls(sample_candidates(result.part, opts)[0], ClampRule.of(result))
 
     def place(self, chain: Chain, q: np.ndarray, fixed: np.ndarray, centres: np.ndarray,
               radius: float, envelope: tuple[float, float], hinges: np.ndarray,
-              c: np.ndarray, rho: float, load: np.ndarray | None):
-        """``((link, point, normal), q1, set_force)`` of the best clamp place, or None."""
+              c: np.ndarray, rho: float):
+        """``((link, point, normal), q1, set_force, per_newton)`` of the best clamp
+        place, or None: ``per_newton`` is the preload (N per N) of the worst unit
+        load, ``set_force`` (N) the rule's force. A place where the clamp cannot
+        press the part on the pins has no preload and is passed over."""
         pts, nrm = posed_candidates(chain, self.cand, q)
         link = self.cand.link
         W = wrenches(pts, nrm, link, hinges, c, rho)
@@ -105,7 +144,13 @@ class ClampSites:
             if any(body.intersects(poly) for poly in posed) or body.intersects(pins):
                 continue
             Wk = np.vstack([fixed, W[i]])
-            sol = preload(Wk, len(fixed), load)
-            force = float(sol[0]) if sol is not None else float("nan")
-            return (int(link[i]), p, n), float(q1[i]), force
+            worst = preload(Wk, len(fixed), None)
+            load = self.rule.load_vector(Wk.shape[1], float(q[2]), rho)
+            sol = worst if load is None else preload(Wk, len(fixed), load)
+            if worst is None or sol is None:
+                continue
+            r = self.rule
+            force = set_force(float(worst[0]), r.disturbance, r.safety, r.seating,
+                              0.0 if load is None else float(sol[0]))
+            return (int(link[i]), p, n), float(q1[i]), force, float(worst[0])
         return None

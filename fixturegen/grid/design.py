@@ -34,12 +34,15 @@ class GridLocator:
 @dataclass(frozen=True)
 class GridClamp:
     """The sliding clamp: pushes along ``normal`` (into the part) at ``point``;
-    ``set_force`` (N) is the least force that keeps every pin in contact."""
+    ``set_force`` (N) is what the shop sets it to, by the plate's rule (the
+    worst preload per newton ``preload_per_newton`` times the disturbance and
+    the safety factor, at least the seating force), so both fixtures compare."""
 
     link: int
     point: tuple[float, float]
     normal: tuple[float, float]
     set_force: float
+    preload_per_newton: float | None = None
 
 
 @dataclass(frozen=True)
@@ -74,7 +77,9 @@ class GridFixture:
                           "normal": _pt(lc.normal, 12)} for lc in self.locators],
             "clamp": {"link": self.clamp.link, "point": _pt(self.clamp.point, 9),
                       "normal": _pt(self.clamp.normal, 12),
-                      "set_force": _r(self.clamp.set_force)},
+                      "set_force": _r(self.clamp.set_force, 1),
+                      "preload_per_newton": None if self.clamp.preload_per_newton is None
+                      else _r(self.clamp.preload_per_newton)},
             "q1": _r(self.q1, 9),
             "reference_point": _pt(self.reference_point, 9),
             "torque_scale": _r(self.torque_scale, 9),

@@ -18,6 +18,7 @@ from ..grid.setup import clamp_outline, joint_settings, posed_rings
 from ..result import Result
 from . import ReportContext
 from ._dxfsave import new_drawing, save_deterministic
+from ._plate_text import force_text
 
 __all__ = ["GridReporter", "LAYERS"]
 
@@ -80,7 +81,7 @@ def grid_drawing(result: Result):
     tip = np.asarray(fx.clamp.point)
     tail = tip - np.asarray(fx.clamp.normal) * (env[0] + g.pin_diameter)
     msp.add_line(tuple(tail), tuple(tip), dxfattribs={"layer": "GRID-CLAMP"})
-    text(f"CLAMP link {fx.clamp.link}", tail, 0.8 * th)
+    text(f"CLAMP link {fx.clamp.link} SET TO {force_text(fx.clamp.set_force)}", tail, 0.8 * th)
     for js in joint_settings(result.part, fx):
         for q in (js.a, js.b):
             msp.add_circle(q, 0.4 * th, dxfattribs={"layer": "GRID-MARKS"})

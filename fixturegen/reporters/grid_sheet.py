@@ -64,10 +64,24 @@ def grid_page(result: Result, width: float, height: float) -> list:
     right += [Paragraph("Clamp", st["h"]),
               Paragraph(pdf_escape(f"{g.clamp_envelope[0]:g} x {g.clamp_envelope[1]:g} mm body on "
                                f"link {cl.link}, pad at ({cl.point[0]:.3f}, {cl.point[1]:.3f}), "
-                               f"pushing along ({cl.normal[0]:.4f}, {cl.normal[1]:.4f}); set "
-                               f"force {cl.set_force:.3f} per unit of the worst unit load."),
+                               f"pushing along ({cl.normal[0]:.4f}, {cl.normal[1]:.4f}); "
+                               f"{grid_set_text(result)}."),
                         st["cell"])]
     return [title, *side_by_side([drawing], right, width, height)]
+
+
+def grid_set_text(result: Result) -> str:
+    """``set the clamp to X N`` with the rule that gave X (the plate's rule)."""
+    from ..grid.clamp import ClampRule
+    from ._plate_text import force_text
+
+    g = result.grid
+    assert g is not None and g.best is not None
+    cl, rule = g.best.clamp, ClampRule.of(result)
+    per_n = "" if cl.preload_per_newton is None else f"{cl.preload_per_newton:.3g} N/N x "
+    load = "" if rule.load is None else ", and safety x the preload of solver.load"
+    return (f"set the clamp to {force_text(cl.set_force)} ({per_n}{rule.disturbance:g} N "
+            f"disturbance x safety {rule.safety:g}, at least {rule.seating:g} N{load})")
 
 
 def _sheet(result: Result, width: float, height: float):
