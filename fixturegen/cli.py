@@ -245,7 +245,7 @@ def _cmd_solve(args, out) -> int:
 
     job = Job(index=0, source=str(part), path=str(part.resolve()), stem=part.stem,
               settings=settings, formats=tuple(formats),
-              config_hash=settings_hash(settings, formats, __version__))
+              config_hash=settings_hash(settings, formats, __version__), timeout=limit)
     from .batch import read_drawing
 
     try:

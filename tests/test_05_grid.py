@@ -267,6 +267,81 @@ def test_a_clamp_place_without_a_preload_is_passed_over(hinged, monkeypatch):
     assert design.best is None and "no clamp place with force closure" in design.reason
 
 
+@pytest.fixture()
+def counted(monkeypatch):
+    """A clock that ticks once per deadline check: deadlines in units of work."""
+    import itertools
+
+    from fixturegen.grid import budget
+
+    def install():
+        ticks = itertools.count()
+        monkeypatch.setattr(budget, "clock", lambda: next(ticks))
+        return ticks
+
+    return install
+
+
+@pytest.mark.parametrize("which", ["rigid", "hinged"])
+def test_a_passed_deadline_stops_the_search_with_a_reason(which, request):
+    """No work once the deadline has passed: an incomplete search and a reason,
+    not a part that times out."""
+    from fixturegen.grid import budget
+
+    part, result, design = request.getfixturevalue(which)
+    opts = GridOptions(max_joint_change_deg=design.max_joint_change_deg)
+    late = design_grid(result, opts, deadline=budget.clock())
+    assert late.best is None and not late.complete
+    assert late.stats["assignments"] == late.stats["seeds"] == late.stats["solved"] == 0
+    assert late.stats.get("hole_triples", 0) == 0
+    assert "deadline" in late.reason and "deadline" in late.stopped
+    doc = late.to_json()
+    assert doc["q1"] is None and doc["search"]["stopped"] == late.stopped
+
+
+@pytest.mark.parametrize("which", ["rigid", "hinged"])
+def test_a_deadline_midway_keeps_the_best_design_found_so_far(which, request, counted):
+    """Stopped after a third of the checks a whole search makes: less work, a
+    verified design no better than the whole search's, marked incomplete."""
+    import math
+
+    part, result, design = request.getfixturevalue(which)
+    opts = GridOptions(max_joint_change_deg=design.max_joint_change_deg)
+    ticks = counted()
+    whole = design_grid(result, opts, deadline=math.inf)
+    checks = next(ticks)
+    counted()
+    part_way = design_grid(result, opts, deadline=checks // 3)
+    assert not part_way.complete and part_way.stopped and "best design" in part_way.stopped
+    assert part_way.stats["solved"] < whole.stats["solved"]
+    assert part_way.stats.get("hole_triples", 0) <= whole.stats.get("hole_triples", 0)
+    verify(part, part_way)
+    if whole.complete:  # the whole window: nothing found part way is better
+        assert part_way.best.q1 <= whole.best.q1 * (1 + 1e-9)
+    assert part_way.to_json()["search"]["stopped"] == part_way.stopped
+
+
+def test_the_grid_deadline_leaves_the_reports_their_room():
+    from fixturegen.grid.budget import grid_deadline
+    from fixturegen.limits import finish_room
+
+    assert grid_deadline(100.0, None) is None
+    assert grid_deadline(100.0, 300.0) == 100.0 + 300.0 - finish_room(300.0)
+    assert grid_deadline(0.0, 2.0) == 2.0 - finish_room(2.0)
+
+
+def test_a_run_hands_the_part_its_timeout(tmp_path):
+    """The worker takes the grid deadline from the job's timeout (the config's)."""
+    from fixturegen.batch.jobs import plan
+    from fixturegen.config import load_config
+
+    (tmp_path / "a.dxf").write_bytes((Path(__file__).resolve().parents[1] / "samples"
+                                      / "pliers.dxf").read_bytes())
+    (tmp_path / "run.yaml").write_text("inputs: [a.dxf]\ntimeout: 123\nfixture: grid\n",
+                                       encoding="utf-8")
+    assert [j.timeout for j in plan(load_config(tmp_path / "run.yaml"))] == [123.0]
+
+
 def test_a_plate_too_small_gives_a_reason_not_a_failure(rigid):
     part, result, _ = rigid
     design = design_grid(result, GridOptions(size=(2, 2)))

@@ -48,6 +48,9 @@ class Job:
     piece: Any = None
     part: int | None = None
     sheet_parts: int | None = None
+    #: The part's time limit in seconds (None: none), which the executor
+    #: enforces; the grid search stops early enough to leave the reports room.
+    timeout: float | None = None
 
     def sheet_part(self, k: int) -> Job:
         """The job of part ``k`` of a sheet (``parts: each``): outputs ``{stem}-{k}.*``."""
@@ -198,7 +201,8 @@ def plan(config: RunConfig) -> list[Job]:
         jobs.append(Job(index=i, source=source, path=str(path), stem=stem, settings=settings,
                         formats=config.formats,
                         config_hash=settings_hash(settings, config.formats, __version__),
-                        want_result=config.summary_pdf and config.thumbnails))
+                        want_result=config.summary_pdf and config.thumbnails,
+                        timeout=config.timeout))
     for name, source in seen.items():  # a plain name that a sheet's part would take
         head, _, k = name.rpartition("-")
         if k.isdigit() and head in sheets and name not in sheets:

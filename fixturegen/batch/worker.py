@@ -220,8 +220,10 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         result = solve(part, st.solve_options, st.plate)
         if st.fixture == "grid":
             from ..grid import with_grid
+            from ..grid.budget import grid_deadline
 
-            result = with_grid(result, st.grid)
+            # the part's time counts from t0 (the executor's clock starts then)
+            result = with_grid(result, st.grid, deadline=grid_deadline(t0, job.timeout))
         ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
         files: list[tuple[str, bytes]] = []
         json_file: tuple[str, bytes] | None = None

@@ -89,7 +89,8 @@ class GridFixture:
 @dataclass(frozen=True)
 class GridDesign:
     """The grid search's answer: the best force-closure fixture and alternatives,
-    or none with the reason; how the search went."""
+    or none with the reason; how the search went (``stopped``: it ran out of
+    time, so ``complete`` is false)."""
 
     pitch: float
     hole_diameter: float
@@ -103,6 +104,7 @@ class GridDesign:
     seconds: float
     size: tuple[int, int] | None = None
     clamp_envelope: tuple[float, float] = (40.0, 20.0)
+    stopped: str | None = None  # why the search ended before its window did (a deadline)
 
     @property
     def q1(self) -> float | None:
@@ -119,4 +121,6 @@ class GridDesign:
             doc["alternatives"] = [alt.body() for alt in self.alternatives]
         doc["search"] = {"complete": self.complete, "seconds": _r(self.seconds, 4),
                          **self.stats}
+        if self.stopped is not None:
+            doc["search"]["stopped"] = self.stopped
         return doc

@@ -22,13 +22,14 @@ apart, and a root where the third equation only touches zero (a grazing pin).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..model import Arc, Curve, Part, Piece, Segment
 
-__all__ = ["Element", "elements", "rigid_poses", "THETA_STEP"]
+__all__ = ["Element", "elements", "rigid_poses", "pose_chunks", "THETA_STEP"]
 
 #: Sampling of theta for the root brackets, radians (0.2 degrees).
 THETA_STEP = math.radians(0.2)
@@ -185,6 +186,16 @@ def _meet(kind1: int, k1, kind2: int, k2) -> list[np.ndarray]:
 def rigid_poses(part: Part, radius: float, pitch: float) -> tuple[list, dict]:
     """Every pose ``q = (x, y, theta)`` (c's position and the turn, the Chain's
     convention) with three pins tangent, with its holes; and counts."""
+    counts = {"hole_triples": 0, "element_triples": 0, "roots": 0}
+    poses = [pose for chunk in pose_chunks(part, radius, pitch, counts) for pose in chunk]
+    return poses, counts
+
+
+def pose_chunks(part: Part, radius: float, pitch: float, counts: dict,
+                stop: Callable[[], bool] | None = None) -> Iterator[list]:
+    """:func:`rigid_poses` a first hole at a time, so that they can be verified as
+    they come; ``stop()`` true ends the enumeration before the next hole triple
+    (``counts["stopped"]`` is then set)."""
     els = elements(part, radius)
     lo, hi = _bounds(els)
     reach = float(hi.max()) + 1e-6
@@ -195,11 +206,14 @@ def rigid_poses(part: Part, radius: float, pitch: float) -> tuple[list, dict]:
     holes = holes[after & (np.hypot(*holes.T) * pitch <= reach)]
     th = np.arange(0.0, math.pi / 2, THETA_STEP)
     c = np.asarray(part.reference_point, float)
-    poses: list = []
-    counts = {"hole_triples": 0, "element_triples": 0, "roots": 0}
     turned = _Turned.of(els, th)
     for bi in range(len(holes)):
+        poses: list = []
         for ci in range(bi + 1, len(holes)):
+            if stop is not None and stop():
+                counts["stopped"] = True
+                yield poses
+                return
             H = np.array([[0, 0], holes[bi], holes[ci]])
             G = H * pitch
             d = [np.hypot(*(G[1] - G[0])), np.hypot(*(G[2] - G[0])), np.hypot(*(G[2] - G[1]))]
@@ -208,7 +222,7 @@ def rigid_poses(part: Part, radius: float, pitch: float) -> tuple[list, dict]:
             counts["hole_triples"] += 1
             ok = [(lo <= x + 1.0) & (x - 1.0 <= hi) for x in d]  # pairs 01, 02, 12
             poses += _triple(turned, th, G, H, ok, c, counts)
-    return poses, counts
+        yield poses
 
 
 def _triple(turned: _Turned, th: np.ndarray, G: np.ndarray, H: np.ndarray, ok, c, counts
