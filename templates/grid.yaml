@@ -40,5 +40,5 @@ grid:
 
 # ---------------------------------------------------------------- outputs
 report:
-  formats: [json, dxf, pdf, grid]
+  formats: [json, dxf, pdf, grid, preview]
   summary_pdf: true

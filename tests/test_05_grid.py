@@ -482,6 +482,32 @@ def test_a_grid_run_without_a_design_needs_attention_and_fails_strict(tmp_path):
     assert "no grid fixture: " in html and ">none</td>" in html
 
 
+def test_the_grid_template_previews_the_grid_setup(tmp_path):
+    """templates/grid.yaml asks for the preview, and the preview of a grid
+    fixture is its setup: a red circle per pin, the blue clamp, grey holes."""
+    import re
+    from collections import Counter
+
+    from fixturegen.config import parse_config
+    from fixturegen.reporters.preview import preview_svg
+
+    root = Path(__file__).resolve().parents[1]
+    template = parse_config((root / "templates" / "grid.yaml").read_text(encoding="utf-8"),
+                            require_inputs=False)
+    assert "preview" in template.formats and "grid" in template.formats
+    part = bar_chain(2)
+    result = solve(part, FAST)
+    from fixturegen.grid import with_grid
+
+    gridded = with_grid(result, GridOptions(max_joint_change_deg=10.0))
+    svg = preview_svg(gridded)
+    colour = {m[1]: m[2] for m in re.finditer(r"\.(C\d+) \{stroke: (#[0-9a-f]{6})", svg)}
+    drawn = Counter(colour[c] for c in re.findall(r'class="(C\d+)"', svg))
+    assert drawn["#ff0000"] == len(gridded.grid.best.locators) == part.n + 2  # the pins
+    assert drawn["#0000ff"] >= 1 and drawn["#808080"] > part.n + 2  # the clamp, the holes
+    assert svg != preview_svg(result)  # not the drilled plate's picture
+
+
 def test_a_plate_run_writes_no_grid(tmp_path):
     report = _run(tmp_path, "")
     assert report.exit_status == 0

@@ -5,7 +5,8 @@ Drawn by ezdxf's drawing add-on (svg backend) from the same document the
 added on ``PREVIEW-*`` layers. Texts (labels, title block, the drawing's own
 notes) are left out and the view is cut to the plate (else to the part): a
 thumbnail in summary.html must stay a few kilobytes, and a sheet of many
-parts must show only this one.
+parts must show only this one. A grid fixture's preview is its setup
+(``PART.grid.dxf``'s drawing, cut to the posed part, pins and clamp).
 """
 
 from __future__ import annotations
@@ -42,10 +43,13 @@ class PreviewReporter:
 
 
 def preview_svg(result: Result, context: ReportContext | None = None) -> str:
-    """The SVG text of the preview (the fixture drawing with plate and clamp)."""
-    from ezdxf.addons.drawing import Frontend, RenderContext, config, layout, svg
+    """The SVG text of the preview: the fixture drawing with plate and clamp, or
+    for a grid fixture its setup (the posed part, the pins in their grid holes,
+    the holes round them and the clamp) from ``PART.grid.dxf``'s drawing."""
     from ezdxf.math import BoundingBox2d
 
+    if result.grid is not None and result.grid.best is not None:
+        return _grid_preview(result)
     context = context or ReportContext()
     doc = _open(context.source_path) if context.source_path else _new_drawing(result)
     k = 1.0 / result.part.unit_scale
@@ -59,6 +63,31 @@ def preview_svg(result: Result, context: ReportContext | None = None) -> str:
         box = np.array([[x0, y0], [x1, y1]])
     pad = 0.04 * float(np.max(box[1] - box[0]))
     render_box = BoundingBox2d([tuple((box[0] - pad) * k), tuple((box[1] + pad) * k)])
+    return _svg(doc, render_box)
+
+
+def _grid_preview(result: Result) -> str:
+    """The grid setup, cut to the posed part, its pins and the clamp with half a
+    pitch round them (so the nearest holes show the grid)."""
+    from ezdxf.math import BoundingBox2d
+
+    from ..grid.setup import clamp_outline, posed_rings
+    from .grid import grid_drawing
+
+    g = result.grid
+    assert g is not None and g.best is not None
+    fx = g.best
+    pts = np.vstack([r for _, r in posed_rings(result.part, fx)]
+                    + [clamp_outline(fx, g.pin_diameter / 2, g.clamp_envelope)]
+                    + [np.array([lc.center for lc in fx.locators])])
+    pad = 0.5 * g.pitch
+    box = BoundingBox2d([tuple(pts.min(axis=0) - pad), tuple(pts.max(axis=0) + pad)])
+    return _svg(grid_drawing(result), box)
+
+
+def _svg(doc, render_box) -> str:
+    """``doc``'s modelspace as SVG within ``render_box`` (drawing units), texts left out."""
+    from ezdxf.addons.drawing import Frontend, RenderContext, config, layout, svg
 
     def shown(entity) -> bool:
         return (entity.dxftype() not in _HIDDEN_TYPES
