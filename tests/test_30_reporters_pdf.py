@@ -167,3 +167,35 @@ def test_a_20_link_part_with_long_and_foreign_texts_makes_a_whole_report(tmp_pat
 def test_a_latin_1_report_keeps_the_standard_fonts(report):
     pdf, _, _, _ = report
     assert _fonts_of(pdf) and all("Helvetica" in f for f in _fonts_of(pdf))
+
+
+def test_the_grid_setup_sheet_and_grid_dxf_print_mm_to_3_decimals(tmp_path):
+    """The grid pages follow the reports' one format: mm to 3 decimals (marks,
+    distances, pin centres, the clamp pad), joint angles to 3 decimals."""
+    from fixturegen.grid import with_grid
+    from fixturegen.grid.setup import joint_settings
+    from fixturegen.options import GridOptions
+    from fixturegen.reporters.grid import grid_drawing
+
+    part = bar_chain(3)
+    result = with_grid(solve(part, QUICK.with_changes(tolerances=False)), GridOptions())
+    fx = result.grid.best
+    assert fx is not None
+    pdf = tmp_path / "grid.report.pdf"
+    PdfReporter().write(result, pdf, ReportContext())
+    text = " ".join(PdfReader(pdf).pages[-1].extract_text().split())
+    assert "Grid setup" in text
+    settings = joint_settings(part, fx)
+    assert len(settings) == part.n - 1
+    for js in settings:
+        printed = [f"{js.angle_deg:+.3f}", f"{js.distance:.3f}", f"{js.drawn:.3f}",
+                   *(f"{v:.3f}" for v in (*js.a, *js.b))]
+        for p in printed:
+            assert _has_printed(text, p), (js.index, p)
+    for lc in fx.locators:
+        assert all(_has_printed(text, f"{v:.3f}") for v in lc.center)
+    assert all(_has_printed(text, f"{v:.3f}") for v in fx.clamp.point)
+    labels = [e.dxf.text for e in grid_drawing(result).modelspace().query("TEXT")]
+    joints = [t for t in labels if t.startswith("J")]
+    assert len(joints) == part.n - 1
+    assert all(re.fullmatch(r"J\d+ [+-]\d+\.\d{3} deg: \d+\.\d{3} mm", t) for t in joints), joints

@@ -6,6 +6,7 @@ pins in use, their diameter), ``GRID-PART`` (the posed outlines),
 ``GRID-CLAMP`` (the clamp body and its push direction), ``GRID-MARKS`` (the
 joint-setting marks and the distance between them) and ``GRID-TEXT`` (hole
 labels (i, j), joint angles, title). Written with ``fixture: grid`` only.
+Texts give mm to 3 decimals and angles in degrees to 3 decimals.
 """
 
 from __future__ import annotations
@@ -87,7 +88,7 @@ def grid_drawing(result: Result):
             msp.add_circle(q, 0.4 * th, dxfattribs={"layer": "GRID-MARKS"})
         msp.add_line(js.a, js.b, dxfattribs={"layer": "GRID-MARKS"})
         mid = 0.5 * (np.asarray(js.a) + np.asarray(js.b))
-        text(f"J{js.index} {js.angle_deg:+.2f} deg: {js.distance:.2f} mm", mid, 0.8 * th)
+        text(f"J{js.index} {js.angle_deg:+.3f} deg: {js.distance:.3f} mm", mid, 0.8 * th)
     text(f"{result.part.source or result.part.name}: grid {p:g} mm, holes {g.hole_diameter:g}, "
          f"pins {g.pin_diameter:g}, Q1 {fx.q1:.4g} (free pins {result.quality_final:.4g})",
          (lo[0] * p, (lo[1] - 1.5) * p), th)

@@ -3,7 +3,8 @@
 The grid to a standard scale with the holes in use marked by their (i, j)
 labels, the posed part, the clamp and its push, and for each joint the two
 marks whose distance sets it; then the pin table, the joint settings and the
-clamp. The numbers are those of ``result.json["grid"]``.
+clamp. The numbers are those of ``result.json["grid"]``: mm to 3 decimals,
+angles in degrees to 3 decimals, Q1 to 4 significant digits.
 """
 
 from __future__ import annotations
@@ -52,15 +53,15 @@ def grid_page(result: Result, width: float, height: float) -> list:
     right: list = [legend, Paragraph("Pins", st["h"]),
                    _table(pins, [m * MM for m in (12, 12, 22, 22, 22)], (0, 2))]
     joints = [["joint", "change (deg)", "mark A", "mark B", "set A-B (mm)", "drawn (mm)"]]
-    joints += [[f"J{js.index}", f"{js.angle_deg:+.3f}", f"({js.a[0]:.1f}, {js.a[1]:.1f})",
-                f"({js.b[0]:.1f}, {js.b[1]:.1f})", f"{js.distance:.2f}", f"{js.drawn:.2f}"]
+    joints += [[f"J{js.index}", f"{js.angle_deg:+.3f}", f"({js.a[0]:.3f}, {js.a[1]:.3f})",
+                f"({js.b[0]:.3f}, {js.b[1]:.3f})", f"{js.distance:.3f}", f"{js.drawn:.3f}"]
                for js in joint_settings(result.part, fx)]
     cl = fx.clamp
     if len(joints) > 1:
         right += [Paragraph("Joints: open or close until marks A and B are the set distance "
                             "apart (A: the outline corner of the lower link farthest from the "
                             "hinge, B: that of the upper link)", st["h"]),
-                  _table(joints, [m * MM for m in (10, 21, 23, 23, 20, 17)], (0, 2, 3))]
+                  _table(joints, [m * MM for m in (9, 21, 28, 28, 21, 18)], (0, 2, 3))]
     right += [Paragraph("Clamp", st["h"]),
               Paragraph(pdf_escape(f"{g.clamp_envelope[0]:g} x {g.clamp_envelope[1]:g} mm body on "
                                f"link {cl.link}, pad at ({cl.point[0]:.3f}, {cl.point[1]:.3f}), "
@@ -139,7 +140,7 @@ def _sheet(result: Result, width: float, height: float):
         for x, y, name in ((ax, ay, "A"), (bx, by, "B")):
             d.add(Circle(x, y, 1.6, fillColor=violet, strokeColor=violet))
             d.add(String(x + 3, y + 3, f"{name}{js.index}", fontSize=6.5, fillColor=violet))
-        d.add(String((ax + bx) / 2 + 3, (ay + by) / 2, f"J{js.index}: {js.distance:.2f} mm",
+        d.add(String((ax + bx) / 2 + 3, (ay + by) / 2, f"J{js.index}: {js.distance:.3f} mm",
                      fontSize=7, fillColor=violet))
     return d, scale
 
