@@ -88,6 +88,23 @@ def _facet_q1(W):
     return best, best_u
 
 
+#: Posed links may overlap more than drawn by this share of the smallest link's area.
+OVERLAP_TOL = 2e-4
+
+
+def _pairwise_overlap(polys) -> float:
+    return sum(polys[i].intersection(polys[j]).area
+               for i in range(len(polys)) for j in range(i + 1, len(polys)))
+
+
+def overlap_excess(part, Ms) -> float:
+    """How much more area the links posed by ``Ms`` share than the drawn links
+    (shapely on the polygons, not the search's own measure)."""
+    drawn = [lk.polygon for lk in part.links]
+    posed = [_posed(poly, M) for poly, M in zip(drawn, Ms, strict=True)]
+    return _pairwise_overlap(posed) - _pairwise_overlap(drawn)
+
+
 def verify_fixture(part, design: GridDesign, fx: GridFixture) -> None:
     r = design.pin_diameter / 2
     Ms = [np.asarray(M, float) for M in fx.transforms]
@@ -105,6 +122,8 @@ def verify_fixture(part, design: GridDesign, fx: GridFixture) -> None:
         assert angle == pytest.approx(fx.joint_angles_deg[j], abs=1e-7)
         assert abs(angle) <= limit
     posed = [_posed(lk.polygon, M) for lk, M in zip(part.links, Ms, strict=True)]
+    smallest = min(lk.polygon.area for lk in part.links)
+    assert overlap_excess(part, Ms) <= OVERLAP_TOL * smallest + 1e-6  # no new link collision
     holes = [lc.hole for lc in fx.locators]
     assert len(set(holes)) == len(holes) == part.n + 2
     for lc in fx.locators:
@@ -371,6 +390,21 @@ def test_the_checks_catch_a_moved_pin(rigid):
     bad = dataclasses.replace(fx, locators=(moved, *fx.locators[1:]))
     with pytest.raises(AssertionError):
         verify_fixture(part, design, bad)
+
+
+def test_the_overlap_check_catches_a_folded_link(hinged):
+    """The link-link check is not blind: link 2 folded back onto link 1 about
+    their hinge (transforms that still agree there) overlaps far more than drawn."""
+    part, _, design = hinged
+    Ms = [np.asarray(M, float) for M in design.best.transforms]
+    assert overlap_excess(part, Ms) <= OVERLAP_TOL * part.links[0].polygon.area + 1e-6
+    h = np.asarray(part.hinges[0].point, float)
+    fold = np.array([[-1.0, 0.0], [0.0, -1.0]])  # half a turn about the hinge
+    R2 = Ms[0][:, :2] @ fold
+    t2 = _apply(Ms[0], h) - R2 @ h
+    folded = [Ms[0], np.column_stack([R2, t2])]
+    assert np.allclose(_apply(folded[0], h), _apply(folded[1], h))
+    assert overlap_excess(part, folded) > 0.01 * min(lk.polygon.area for lk in part.links)
 
 
 def _run(tmp_path, extra: str):
