@@ -253,7 +253,7 @@ def _cmd_solve(args, out) -> int:
 
     job = Job(index=0, source=str(part), path=str(part.resolve()), stem=part.stem,
               settings=settings, formats=tuple(formats),
-              config_hash=settings_hash(settings, formats, __version__))
+              config_hash=settings_hash(settings, formats, __version__), timeout=limit)
     from .batch import read_drawing
 
     try:
@@ -306,7 +306,8 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out, strict: boo
         elif not args.quiet:
             files = ", ".join(printable(str(out_dir / n)) for n, _ in sub.files)
             print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
-                  f"{plural(sub.links or 0, 'link')}; wrote {files}", file=out)
+                  f"{plural(sub.links or 0, 'link')}{_grid_words(sub.facts)}; wrote {files}",
+                  file=out)
         if sub.ok and sub.buildable is False:
             print(f"{label}: not buildable to the process: "
                   f"{printable('; '.join(sub.not_buildable))}", file=sys.stderr)
@@ -319,6 +320,18 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out, strict: boo
     except PartTimeout as exc:  # the alarm rang just outside the part's own handler
         raise PartTimeout(f"{part}: {exc}") from None
     return status
+
+
+def _grid_words(facts) -> str:
+    """``, grid Q1 x`` or ``, no grid fixture: <reason>`` for a grid part."""
+    from .config import printable
+
+    facts = facts or {}
+    if facts.get("grid_q1") is not None:
+        return f", grid Q1 {facts['grid_q1']:.4g}"
+    if facts.get("grid_reason") is not None:
+        return f", no grid fixture: {printable(facts['grid_reason'])}"
+    return ""
 
 
 def _cmd_check(args, out) -> int:

@@ -88,6 +88,23 @@ def _facet_q1(W):
     return best, best_u
 
 
+#: Posed links may overlap more than drawn by this share of the smallest link's area.
+OVERLAP_TOL = 2e-4
+
+
+def _pairwise_overlap(polys) -> float:
+    return sum(polys[i].intersection(polys[j]).area
+               for i in range(len(polys)) for j in range(i + 1, len(polys)))
+
+
+def overlap_excess(part, Ms) -> float:
+    """How much more area the links posed by ``Ms`` share than the drawn links
+    (shapely on the polygons, not the search's own measure)."""
+    drawn = [lk.polygon for lk in part.links]
+    posed = [_posed(poly, M) for poly, M in zip(drawn, Ms, strict=True)]
+    return _pairwise_overlap(posed) - _pairwise_overlap(drawn)
+
+
 def verify_fixture(part, design: GridDesign, fx: GridFixture) -> None:
     r = design.pin_diameter / 2
     Ms = [np.asarray(M, float) for M in fx.transforms]
@@ -105,6 +122,8 @@ def verify_fixture(part, design: GridDesign, fx: GridFixture) -> None:
         assert angle == pytest.approx(fx.joint_angles_deg[j], abs=1e-7)
         assert abs(angle) <= limit
     posed = [_posed(lk.polygon, M) for lk, M in zip(part.links, Ms, strict=True)]
+    smallest = min(lk.polygon.area for lk in part.links)
+    assert overlap_excess(part, Ms) <= OVERLAP_TOL * smallest + 1e-6  # no new link collision
     holes = [lc.hole for lc in fx.locators]
     assert len(set(holes)) == len(holes) == part.n + 2
     for lc in fx.locators:
@@ -206,8 +225,140 @@ def test_json_follows_the_contract(hinged):
         i, j = lc["grid"]
         assert lc["center"] == [i * doc["pitch"], j * doc["pitch"]]
         assert {"id", "link", "point", "normal"} <= set(lc)
-    assert set(doc["clamp"]) == {"link", "point", "normal", "set_force"}
+    assert set(doc["clamp"]) == {"link", "point", "normal", "set_force", "preload_per_newton"}
     assert doc["clamp"]["set_force"] > 0
+
+
+def test_the_grid_clamp_set_force_is_newtons_by_the_plates_rule(hinged):
+    """set_force = max(seating, safety x preload per newton x disturbance), as the
+    plate's clamp; the per-newton preload is kept beside it."""
+    from fixturegen.options import PlateOptions
+
+    _, result, design = hinged
+    o = PlateOptions()
+    for fx in (design.best, *design.alternatives):
+        cl = fx.clamp
+        assert cl.preload_per_newton is not None and cl.preload_per_newton > 0
+        want = max(o.seating_force, o.safety * cl.preload_per_newton * o.disturbance)
+        assert cl.set_force == pytest.approx(want, rel=1e-12)
+    doc = json.loads(json.dumps(design.to_json(), allow_nan=False))  # never NaN
+    assert doc["clamp"]["set_force"] == pytest.approx(design.best.clamp.set_force, abs=0.051)
+
+
+def test_the_grid_clamp_holds_a_configured_load_on_the_posed_part(hinged):
+    """With solver.load, the set force over the safety factor presses every pin
+    with a force >= 0 against that load on the posed part (solved here)."""
+    import dataclasses
+
+    from fixturegen.options import LoadSpec, PlateOptions
+
+    part, result, _ = hinged
+    load = LoadSpec(force=(400.0, -150.0), moment=2000.0, hinge_moments=(300.0,))
+    loaded = dataclasses.replace(result, options=result.options.with_changes(load=load))
+    design = design_grid(loaded, GridOptions(max_joint_change_deg=10.0))
+    fx = design.best
+    o = PlateOptions()
+    assert fx.clamp.set_force >= o.safety * fx.clamp.preload_per_newton * o.disturbance - 1e-9
+    Ms = [np.asarray(M, float) for M in fx.transforms]
+    posed = [_posed(lk.polygon, M) for lk, M in zip(part.links, Ms, strict=True)]
+    areas = np.array([q.area for q in posed])
+    c = areas @ np.array([q.centroid.coords[0] for q in posed]) / areas.sum()
+    rho = fx.torque_scale
+    H = [_apply(Ms[j], h.point) for j, h in enumerate(part.hinges)]
+    W = np.array([_wrench(np.asarray(lc.point), np.asarray(lc.normal), lc.link - 1, H, c, rho)
+                  for lc in fx.locators])
+    cl = fx.clamp
+    wc = _wrench(np.asarray(cl.point), np.asarray(cl.normal), cl.link - 1, H, c, rho)
+    R = Ms[0][:, :2]  # the load's force turns with link 1
+    v = np.array([*(R @ np.array(load.force)), load.moment / rho, load.hinge_moments[0] / rho])
+    f = np.linalg.solve(W.T, -(cl.set_force / o.safety) * wc - v)
+    assert np.all(f >= -1e-6), f
+
+
+def test_a_clamp_place_without_a_preload_is_passed_over(hinged, monkeypatch):
+    """A place whose clamp cannot press the part on the pins has no force: it is
+    rejected (no NaN set force), and with none left there is no design."""
+    import fixturegen.grid.clamp as grid_clamp
+
+    _, result, _ = hinged
+    monkeypatch.setattr(grid_clamp, "preload", lambda *a: None)
+    design = design_grid(result, GridOptions(max_joint_change_deg=10.0))
+    assert design.best is None and "no clamp place with force closure" in design.reason
+
+
+@pytest.fixture()
+def counted(monkeypatch):
+    """A clock that ticks once per deadline check: deadlines in units of work."""
+    import itertools
+
+    from fixturegen.grid import budget
+
+    def install():
+        ticks = itertools.count()
+        monkeypatch.setattr(budget, "clock", lambda: next(ticks))
+        return ticks
+
+    return install
+
+
+@pytest.mark.parametrize("which", ["rigid", "hinged"])
+def test_a_passed_deadline_stops_the_search_with_a_reason(which, request):
+    """No work once the deadline has passed: an incomplete search and a reason,
+    not a part that times out."""
+    from fixturegen.grid import budget
+
+    part, result, design = request.getfixturevalue(which)
+    opts = GridOptions(max_joint_change_deg=design.max_joint_change_deg)
+    late = design_grid(result, opts, deadline=budget.clock())
+    assert late.best is None and not late.complete
+    assert late.stats["assignments"] == late.stats["seeds"] == late.stats["solved"] == 0
+    assert late.stats.get("hole_triples", 0) == 0
+    assert "deadline" in late.reason and "deadline" in late.stopped
+    doc = late.to_json()
+    assert doc["q1"] is None and doc["search"]["stopped"] == late.stopped
+
+
+@pytest.mark.parametrize("which", ["rigid", "hinged"])
+def test_a_deadline_midway_keeps_the_best_design_found_so_far(which, request, counted):
+    """Stopped after a third of the checks a whole search makes: less work, a
+    verified design no better than the whole search's, marked incomplete."""
+    import math
+
+    part, result, design = request.getfixturevalue(which)
+    opts = GridOptions(max_joint_change_deg=design.max_joint_change_deg)
+    ticks = counted()
+    whole = design_grid(result, opts, deadline=math.inf)
+    checks = next(ticks)
+    counted()
+    part_way = design_grid(result, opts, deadline=checks // 3)
+    assert not part_way.complete and part_way.stopped and "best design" in part_way.stopped
+    assert part_way.stats["solved"] < whole.stats["solved"]
+    assert part_way.stats.get("hole_triples", 0) <= whole.stats.get("hole_triples", 0)
+    verify(part, part_way)
+    if whole.complete:  # the whole window: nothing found part way is better
+        assert part_way.best.q1 <= whole.best.q1 * (1 + 1e-9)
+    assert part_way.to_json()["search"]["stopped"] == part_way.stopped
+
+
+def test_the_grid_deadline_leaves_the_reports_their_room():
+    from fixturegen.grid.budget import grid_deadline
+    from fixturegen.limits import finish_room
+
+    assert grid_deadline(100.0, None) is None
+    assert grid_deadline(100.0, 300.0) == 100.0 + 300.0 - finish_room(300.0)
+    assert grid_deadline(0.0, 2.0) == 2.0 - finish_room(2.0)
+
+
+def test_a_run_hands_the_part_its_timeout(tmp_path):
+    """The worker takes the grid deadline from the job's timeout (the config's)."""
+    from fixturegen.batch.jobs import plan
+    from fixturegen.config import load_config
+
+    (tmp_path / "a.dxf").write_bytes((Path(__file__).resolve().parents[1] / "samples"
+                                      / "pliers.dxf").read_bytes())
+    (tmp_path / "run.yaml").write_text("inputs: [a.dxf]\ntimeout: 123\nfixture: grid\n",
+                                       encoding="utf-8")
+    assert [j.timeout for j in plan(load_config(tmp_path / "run.yaml"))] == [123.0]
 
 
 def test_a_plate_too_small_gives_a_reason_not_a_failure(rigid):
@@ -239,6 +390,21 @@ def test_the_checks_catch_a_moved_pin(rigid):
     bad = dataclasses.replace(fx, locators=(moved, *fx.locators[1:]))
     with pytest.raises(AssertionError):
         verify_fixture(part, design, bad)
+
+
+def test_the_overlap_check_catches_a_folded_link(hinged):
+    """The link-link check is not blind: link 2 folded back onto link 1 about
+    their hinge (transforms that still agree there) overlaps far more than drawn."""
+    part, _, design = hinged
+    Ms = [np.asarray(M, float) for M in design.best.transforms]
+    assert overlap_excess(part, Ms) <= OVERLAP_TOL * part.links[0].polygon.area + 1e-6
+    h = np.asarray(part.hinges[0].point, float)
+    fold = np.array([[-1.0, 0.0], [0.0, -1.0]])  # half a turn about the hinge
+    R2 = Ms[0][:, :2] @ fold
+    t2 = _apply(Ms[0], h) - R2 @ h
+    folded = [Ms[0], np.column_stack([R2, t2])]
+    assert np.allclose(_apply(folded[0], h), _apply(folded[1], h))
+    assert overlap_excess(part, folded) > 0.01 * min(lk.polygon.area for lk in part.links)
 
 
 def _run(tmp_path, extra: str):
@@ -291,8 +457,89 @@ def test_a_grid_run_writes_the_grid_key_the_grid_dxf_and_the_setup_sheet(tmp_pat
     labels = " ".join(e.dxf.text for e in dxf.modelspace().query("TEXT"))
     for lc in g["locators"]:
         assert f"({lc['grid'][0]}, {lc['grid'][1]})" in labels
+    force = f"{math.ceil(g['clamp']['set_force'])} N"
+    assert f"SET TO {force}" in labels
     text = PdfReader(out / "laptop.report.pdf").pages[-1].extract_text()
     assert "Grid setup" in text and "J1" in text
+    assert f"set the clamp to {force}" in " ".join(text.split())
+
+
+def _strict_grid_run(tmp_path, grid: str):
+    import csv
+    import io
+
+    from fixturegen.batch import run_batch
+    from fixturegen.config import load_config
+
+    samples = Path(__file__).resolve().parents[1] / "samples"
+    (tmp_path / "pliers.dxf").write_bytes((samples / "pliers.dxf").read_bytes())
+    (tmp_path / "run.yaml").write_text(
+        "inputs: [pliers.dxf]\nexecutor: serial\nstrict: true\nfixture: grid\n"
+        f"grid: {grid}\nreport: {{formats: [json, pdf], summary_pdf: true}}\n"
+        "solver: {candidates: 500, restarts: 2, kicks: 2, pin_diameter: 8.0, "
+        "tolerances: false}\n", encoding="utf-8")
+    stream = io.StringIO()
+    report = run_batch(load_config(tmp_path / "run.yaml"), stream=stream)
+    out = tmp_path / "out"
+    row = json.loads((out / "summary.json").read_text())["parts"][0]
+    csv_row = next(csv.DictReader((out / "summary.csv").open(encoding="utf-8")))
+    return report, row, csv_row, stream.getvalue(), out
+
+
+def test_a_grid_run_is_judged_by_its_grid_design_not_by_drilled_plate_rules(tmp_path):
+    """No tolerances (nothing is drilled) is no warning: --strict passes when the
+    design is found; the grid Q1 is on the console and in every summary."""
+    from pypdf import PdfReader
+
+    report, row, csv_row, console, out = _strict_grid_run(tmp_path, "{}")
+    doc = json.loads((out / "pliers.result.json").read_text())
+    assert doc["grid"]["q1"] > 0 and "buildable" not in doc
+    assert report.exit_status == 0, row["warnings"]
+    assert row["attention"] is False and row["warnings"] == [] and row["buildable"] is None
+    assert row["grid_q1"] == pytest.approx(doc["grid"]["q1"]) and row["grid_reason"] is None
+    assert float(csv_row["grid_q1"]) == pytest.approx(doc["grid"]["q1"])
+    assert f"grid Q1 {doc['grid']['q1']:.4g}" in console
+    assert "grid Q1" in (out / "summary.html").read_text()
+    assert "grid Q1" in "".join(p.extract_text() for p in PdfReader(out / "summary.pdf").pages)
+    text = "".join(p.extract_text() for p in PdfReader(out / "pliers.report.pdf").pages)
+    assert "Fixture plate" not in text and "NOT buildable" not in text and "Grid setup" in text
+
+
+def test_a_grid_run_without_a_design_needs_attention_and_fails_strict(tmp_path):
+    report, row, csv_row, console, out = _strict_grid_run(tmp_path, "{size: [2, 2]}")
+    assert report.exit_status == 1
+    assert row["status"] == "ok" and row["attention"] is True and row["grid_q1"] is None
+    assert "outside the grid plate" in row["grid_reason"]
+    assert row["warnings"] == [f"no grid fixture: {row['grid_reason']}"]
+    assert csv_row["grid_q1"] == "" and "no grid fixture" in console
+    html = (out / "summary.html").read_text()
+    assert "no grid fixture: " in html and ">none</td>" in html
+
+
+def test_the_grid_template_previews_the_grid_setup(tmp_path):
+    """templates/grid.yaml asks for the preview, and the preview of a grid
+    fixture is its setup: a red circle per pin, the blue clamp, grey holes."""
+    import re
+    from collections import Counter
+
+    from fixturegen.config import parse_config
+    from fixturegen.reporters.preview import preview_svg
+
+    root = Path(__file__).resolve().parents[1]
+    template = parse_config((root / "templates" / "grid.yaml").read_text(encoding="utf-8"),
+                            require_inputs=False)
+    assert "preview" in template.formats and "grid" in template.formats
+    part = bar_chain(2)
+    result = solve(part, FAST)
+    from fixturegen.grid import with_grid
+
+    gridded = with_grid(result, GridOptions(max_joint_change_deg=10.0))
+    svg = preview_svg(gridded)
+    colour = {m[1]: m[2] for m in re.finditer(r"\.(C\d+) \{stroke: (#[0-9a-f]{6})", svg)}
+    drawn = Counter(colour[c] for c in re.findall(r'class="(C\d+)"', svg))
+    assert drawn["#ff0000"] == len(gridded.grid.best.locators) == part.n + 2  # the pins
+    assert drawn["#0000ff"] >= 1 and drawn["#808080"] > part.n + 2  # the clamp, the holes
+    assert svg != preview_svg(result)  # not the drilled plate's picture
 
 
 def test_a_plate_run_writes_no_grid(tmp_path):

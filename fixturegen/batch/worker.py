@@ -220,8 +220,10 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         result = solve(part, st.solve_options, st.plate)
         if st.fixture == "grid":
             from ..grid import with_grid
+            from ..grid.budget import grid_deadline
 
-            result = with_grid(result, st.grid)
+            # the part's time counts from t0 (the executor's clock starts then)
+            result = with_grid(result, st.grid, deadline=grid_deadline(t0, job.timeout))
         ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
         files: list[tuple[str, bytes]] = []
         json_file: tuple[str, bytes] | None = None
@@ -242,7 +244,8 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
             time.perf_counter() - t0
         if json_file is not None:
             files.append((json_file[0], _stamp(json_file[1], job, sha, seconds)))
-        clamp = result.plate.clamp if result.plate is not None else None
+        # a grid part's clamp is the grid design's (its facts), not the drilled plate's
+        clamp = result.plate.clamp if result.plate is not None and result.grid is None else None
         from .facts import part_facts
 
         facts = part_facts(json.loads(files[-1][1]) if json_file is not None

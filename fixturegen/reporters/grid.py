@@ -6,6 +6,7 @@ pins in use, their diameter), ``GRID-PART`` (the posed outlines),
 ``GRID-CLAMP`` (the clamp body and its push direction), ``GRID-MARKS`` (the
 joint-setting marks and the distance between them) and ``GRID-TEXT`` (hole
 labels (i, j), joint angles, title). Written with ``fixture: grid`` only.
+Texts give mm to 3 decimals and angles in degrees to 3 decimals.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from ..grid.setup import clamp_outline, joint_settings, posed_rings
 from ..result import Result
 from . import ReportContext
 from ._dxfsave import new_drawing, save_deterministic
+from ._plate_text import force_text
 
 __all__ = ["GridReporter", "LAYERS"]
 
@@ -80,13 +82,13 @@ def grid_drawing(result: Result):
     tip = np.asarray(fx.clamp.point)
     tail = tip - np.asarray(fx.clamp.normal) * (env[0] + g.pin_diameter)
     msp.add_line(tuple(tail), tuple(tip), dxfattribs={"layer": "GRID-CLAMP"})
-    text(f"CLAMP link {fx.clamp.link}", tail, 0.8 * th)
+    text(f"CLAMP link {fx.clamp.link} SET TO {force_text(fx.clamp.set_force)}", tail, 0.8 * th)
     for js in joint_settings(result.part, fx):
         for q in (js.a, js.b):
             msp.add_circle(q, 0.4 * th, dxfattribs={"layer": "GRID-MARKS"})
         msp.add_line(js.a, js.b, dxfattribs={"layer": "GRID-MARKS"})
         mid = 0.5 * (np.asarray(js.a) + np.asarray(js.b))
-        text(f"J{js.index} {js.angle_deg:+.2f} deg: {js.distance:.2f} mm", mid, 0.8 * th)
+        text(f"J{js.index} {js.angle_deg:+.3f} deg: {js.distance:.3f} mm", mid, 0.8 * th)
     text(f"{result.part.source or result.part.name}: grid {p:g} mm, holes {g.hole_diameter:g}, "
          f"pins {g.pin_diameter:g}, Q1 {fx.q1:.4g} (free pins {result.quality_final:.4g})",
          (lo[0] * p, (lo[1] - 1.5) * p), th)
