@@ -89,3 +89,26 @@ def expand_block(ref, m, skipped) -> Iterable:
                 skipped(ent, "non copyable")
     return transform(copies)
 
+
+
+def block_entities(insert, layer: str, path: str, depth: int = 0, limit: int = 16):
+    """``(entity, effective layer, handle path)`` for every entity in the block
+    of ``insert`` and the blocks nested in it, untransformed: what a block
+    reference that is not drawn would have held (an entity on layer 0 takes
+    the layer of the reference holding it)."""
+    try:
+        block = insert.block()
+    except Exception:  # noqa: BLE001 - a damaged reference holds nothing readable
+        block = None
+    if block is None or depth >= limit:
+        return
+    here = f"{path}>{insert.dxf.get('handle') or '?'}" if path else (
+        insert.dxf.get("handle") or "?")
+    for ent in block:
+        lay = ent.dxf.get("layer", "0") or "0"
+        if lay == "0":
+            lay = layer
+        if ent.dxftype() == "INSERT":
+            yield from block_entities(ent, lay, here, depth + 1, limit)
+        else:
+            yield ent, lay, f"{here}>{ent.dxf.get('handle') or '?'}"

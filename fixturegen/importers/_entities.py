@@ -21,7 +21,7 @@ from ezdxf.math import bulge_center
 from .. import limits
 from ..errors import LimitExceeded, PartTimeout
 from ..model import Arc, Curve, Loop, Segment
-from ._blocks import _clipped, expand_block
+from ._blocks import _clipped, block_entities, expand_block
 from ._curves import MAX_TURN, _ellipse_pieces, make_curve, sample_bspline
 
 __all__ = ["MAX_TURN", "Collected", "DrawnPiece", "LayerTable", "Origin", "Reader", "Roles",
@@ -101,6 +101,9 @@ ANNOTATION = frozenset({
 NEVER_PLOTTED = frozenset({"DEFPOINTS"})
 #: Why a keep-out entity is left out: said as a warning, never silently.
 HIDDEN_KEEPOUT = "keep-out on a frozen or switched-off layer"
+#: ... and why one inside a block reference that is not drawn is left out.
+HIDDEN_BLOCK_KEEPOUT = ("keep-out in a block reference on a frozen, switched-off or "
+                        "never-plotted layer")
 _MAX_ITEMS = 2000  # per reason: what ``check -v`` can list, counts stay exact
 
 
@@ -211,6 +214,7 @@ class Reader:
         self.out = Collected()
         self.entities = 0  # read so far, blocks expanded (limits.MAX_ENTITIES)
         self.clipped: list[str] = []  # INSERTs with an XCLIP boundary, read whole
+        self.hidden_blocks: list[str] = []  # INSERTs not drawn that hold keep-outs
         self.handlers: dict[str, Callable] = {
             "LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
             "ELLIPSE": self._ellipse, "SPLINE": self._spline,
@@ -236,21 +240,23 @@ class Reader:
     def _skip(self, why: str) -> None:
         self.out.skipped[why] += 1
 
-    def ignore(self, why: str, e, layer: str, path: str = "", count: int = 1) -> None:
+    def ignore(self, why: str, e, layer: str, path: str = "", count: int = 1,
+               item: str = "") -> None:
         """Leave an entity out on purpose, remembering why and which one."""
         items = self.out.ignored.setdefault(why, [])
-        own = e.dxf.get("handle") if e is not None else None
-        handle = f"{path}>{own or '?'}" if path else (own or "?")
-        kind = e.dxftype() if e is not None else "?"
+        if not item:
+            own = e.dxf.get("handle") if e is not None else None
+            handle = f"{path}>{own or '?'}" if path else (own or "?")
+            kind = e.dxftype() if e is not None else "?"
+            item = f"{kind} #{handle} on layer {layer}"
         for _ in range(count):
-            if len(items) >= _MAX_ITEMS:
-                items.append("")  # counted, not listed
-            else:
-                items.append(f"{kind} #{handle} on layer {layer}")
+            items.append("" if len(items) >= _MAX_ITEMS else item)  # past it: counted only
 
-    def _noise(self, e, kind: str, layer: str, linetype: str) -> str | None:
-        """Why an entity is not part geometry, or None when it may be."""
-        if kind in ANNOTATION:
+    def _noise(self, e, kind: str, layer: str, linetype: str,
+               role: str | None = None) -> str | None:
+        """Why an entity is not part geometry, or None when it may be (a HATCH
+        on a keep-out layer is a zone drawn filled: its boundary counts)."""
+        if kind in ANNOTATION and not (kind == "HATCH" and role == "keepout"):
             return f"{kind} (annotation)"
         if layer.upper() in NEVER_PLOTTED:
             return f"on layer {layer.upper()} (never plotted)"
@@ -261,6 +267,26 @@ class Reader:
         if self.table.dashed(linetype):
             return f"linetype {linetype.upper()} (construction line, not continuous)"
         return None
+
+    def _keepouts_left_out(self, e, layer: str, path: str, why: str) -> None:
+        """A block reference left out unread (hidden or never-plotted layer)
+        takes its keep-outs with it: each is recorded, so the drop is said
+        (a keep-out is a safety constraint, never dropped silently)."""
+        state = "which never plots" if "never" in why else "frozen or switched off"
+        where = (f"INSERT #{e.dxf.get('handle') or '?'} of block {e.dxf.get('name', '?')!r} "
+                 f"on layer {layer}, {state}")
+        found = False
+        for ent, lay, handle in block_entities(e, layer, path):
+            self._count(1)
+            kind = ent.dxftype()
+            if self.roles.of(lay) != "keepout" or kind in ANNOTATION and kind != "HATCH":
+                continue
+            if kind not in self.handlers or kind == "POINT":
+                continue
+            found = True
+            self.ignore(HIDDEN_BLOCK_KEEPOUT, ent, lay, item=f"{kind} #{handle} on layer {lay}")
+        if found:
+            self.hidden_blocks.append(where)
 
     def _linetype(self, e, layer: str, parent_ltype: str) -> str:
         """The entity's effective linetype: BYLAYER and BYBLOCK resolved."""
@@ -286,11 +312,15 @@ class Reader:
                 linetype = self._linetype(e, layer, parent_ltype)
                 role = self.roles.of(layer)
                 # a hinge mark or a keep-out counts whatever its linetype: a
-                # keep-out drawn dashed is still a safety constraint
-                why = self._noise(e, kind, layer,
-                                  linetype if role not in ("hinge", "keepout") else "")
+                # keep-out drawn dashed is still a safety constraint; an
+                # INSERT's linetype reaches only its BYBLOCK children, so
+                # those are judged, not the INSERT
+                judged = "" if role in ("hinge", "keepout") or kind == "INSERT" else linetype
+                why = self._noise(e, kind, layer, judged, role)
                 if why is not None:
                     self.ignore(why, e, layer, path)
+                    if kind == "INSERT" and why != HIDDEN_KEEPOUT:
+                        self._keepouts_left_out(e, layer, path, why)
                     continue
                 if kind == "INSERT":
                     self._insert(e, layer, path, depth, linetype, outer)

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..errors import NoLinks
 from . import ImportSettings
-from ._entities import HIDDEN_KEEPOUT, Reader
+from ._entities import HIDDEN_BLOCK_KEEPOUT, HIDDEN_KEEPOUT, Reader
 from ._nest import Outline
 from ._text import left_out
 
@@ -46,8 +46,9 @@ def source_version(data: bytes, loaded: str) -> str:
 
 def _read_notes(got, reader: Reader) -> list[str]:
     """Warnings for what the reader left out that could change the fixture:
-    keep-outs on hidden layers (a safety constraint is never dropped
-    silently) and XCLIP'd blocks, which are read whole."""
+    keep-outs on hidden layers or in block references that are not drawn (a
+    safety constraint is never dropped silently) and XCLIP'd blocks, which
+    are read whole."""
     out = []
     hidden = [x for x in got.ignored.get(HIDDEN_KEEPOUT, ()) if x]
     if hidden:
@@ -58,6 +59,17 @@ def _read_notes(got, reader: Reader) -> list[str]:
                    f"{'are' if len(layers) > 1 else 'is'} frozen or switched off "
                    f"(first: {hidden[0].split(' on layer ')[0]}; layers: {{include_hidden: "
                    "true} reads them, or thaw the layer)")
+    inside = [x for x in got.ignored.get(HIDDEN_BLOCK_KEEPOUT, ()) if x]
+    if inside:
+        n = len(got.ignored[HIDDEN_BLOCK_KEEPOUT])
+        first = reader.hidden_blocks[0]
+        fix = ("move the block reference to a plotted layer" if "never plots" in first
+               else "layers: {include_hidden: true} reads it, or thaw the layer")
+        more = (f" and {len(reader.hidden_blocks) - 1} more"
+                if len(reader.hidden_blocks) > 1 else "")
+        out.append(f"{n} keep-out entit{'y' if n == 1 else 'ies'} left out with the block "
+                   f"reference that holds {'it' if n == 1 else 'them'}: {first}{more} "
+                   f"(first: {inside[0].split(' on layer ')[0]}; {fix})")
     if reader.clipped:
         n = len(reader.clipped)
         out.append(f"{n} block reference{'s' if n > 1 else ''} with an XCLIP boundary "

@@ -1,0 +1,76 @@
+"""Drawings that gave a wrong fixture without a word: keep-outs lost with the
+block reference or hatch that holds them or beside a sheet's part, and
+common-line cuts read as one part."""
+
+from __future__ import annotations
+
+import ezdxf
+import pytest
+from shapely.geometry import Point
+
+from fixturegen.importers import ImportSettings, load_part
+
+SHEET = ImportSettings(links="*", hinge_source="holes", parts="each")
+
+
+def _doc():
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    doc.linetypes.add("DASHED2", pattern=[0.6, 0.5, -0.1], description="- -")
+    doc.layers.add("KEEPOUT")
+    msp = doc.modelspace()
+    msp.add_lwpolyline([(0, 0), (100, 0), (100, 20), (40, 60), (0, 60)], close=True,
+                       dxfattribs={"layer": "LINK"})
+    return doc, msp
+
+
+def _keepout_said(part) -> list[str]:
+    return [w for w in part.warnings if "keep-out" in w]
+
+
+# -- G1: keep-outs in a block reference that is itself left out ---------------
+def test_keepout_in_a_dashed_insert_counts(tmp_path):
+    """An INSERT's linetype reaches only its BYBLOCK children: the continuous
+    keep-out circles in a dashed INSERT are drawn solid, so they count."""
+    doc, msp = _doc()
+    blk = doc.blocks.new("KO")
+    for c in [(0, 0), (0, 60), (-72, 60), (28, 0.7)]:
+        blk.add_circle(c, 12, dxfattribs={"layer": "KEEPOUT"})
+    msp.add_blockref("KO", (72.5, 0), dxfattribs={"layer": "LINK", "linetype": "DASHED2"})
+    doc.saveas(tmp_path / "k.dxf")
+    part = load_part(tmp_path / "k.dxf")
+    assert len(part.keepouts) == 4
+    assert any(k.contains(Point(72.5, 0)) for k in part.keepouts)
+
+
+def test_byblock_child_of_a_dashed_insert_is_still_a_construction_line(tmp_path):
+    doc, msp = _doc()
+    blk = doc.blocks.new("C")
+    blk.add_lwpolyline([(0, 0), (10, 0), (10, 10), (0, 10)], close=True,
+                       dxfattribs={"layer": "LINK-2", "linetype": "BYBLOCK"})
+    msp.add_blockref("C", (200, 0), dxfattribs={"layer": "LINK", "linetype": "DASHED2"})
+    doc.saveas(tmp_path / "c.dxf")
+    part = load_part(tmp_path / "c.dxf")
+    assert [lk.name for lk in part.links] == ["LINK"]
+
+
+@pytest.mark.parametrize("state", ["frozen", "off", "defpoints"])
+def test_keepout_in_a_hidden_insert_is_said(tmp_path, state):
+    doc, msp = _doc()
+    layer = "DEFPOINTS" if state == "defpoints" else "BLOCKS"
+    lay = doc.layers.get(layer) if layer in doc.layers else doc.layers.add(layer)
+    if state == "frozen":
+        lay.freeze()
+    elif state == "off":
+        lay.off()
+    doc.blocks.new("KO").add_circle((0, 0), 8, dxfattribs={"layer": "KEEPOUT"})
+    msp.add_blockref("KO", (50, 10), dxfattribs={"layer": layer})
+    doc.saveas(tmp_path / "k.dxf")
+    part = load_part(tmp_path / "k.dxf")
+    assert not part.keepouts
+    said = _keepout_said(part)
+    assert said and layer in said[0] and "block reference" in said[0]
+    if state != "defpoints":
+        assert "include_hidden" in said[0]
+        again = load_part(tmp_path / "k.dxf", ImportSettings(include_hidden=True))
+        assert len(again.keepouts) == 1
