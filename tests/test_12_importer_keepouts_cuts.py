@@ -74,3 +74,55 @@ def test_keepout_in_a_hidden_insert_is_said(tmp_path, state):
         assert "include_hidden" in said[0]
         again = load_part(tmp_path / "k.dxf", ImportSettings(include_hidden=True))
         assert len(again.keepouts) == 1
+
+
+# -- G7: a keep-out drawn as a HATCH -------------------------------------------
+def test_hatch_on_a_keepout_layer_is_a_keepout(tmp_path):
+    doc, msp = _doc()
+    h = msp.add_hatch(color=1, dxfattribs={"layer": "KEEPOUT"})
+    h.paths.add_polyline_path([(40, 5), (60, 5), (60, 15), (40, 15)], is_closed=True)
+    doc.saveas(tmp_path / "k.dxf")
+    part = load_part(tmp_path / "k.dxf")
+    assert [round(k.area, 6) for k in part.keepouts] == [200.0]
+
+
+def test_hatch_edge_path_with_an_island_keeps_its_hole(tmp_path):
+    """Edge paths (lines, arcs) are read like polyline paths; an island path
+    is a hole of the keep-out, as the fill shows it."""
+    doc, msp = _doc()
+    h = msp.add_hatch(color=1, dxfattribs={"layer": "KEEPOUT"})
+    edges = h.paths.add_edge_path()
+    edges.add_arc((50, 10), 8, 0, 360)
+    h.paths.add_polyline_path([(48, 8), (52, 8), (52, 12), (48, 12)], is_closed=True)
+    doc.saveas(tmp_path / "k.dxf")
+    (ko,) = load_part(tmp_path / "k.dxf").keepouts
+    assert ko.area == pytest.approx(3.14159265 * 64 - 16, rel=1e-3)
+    assert not ko.contains(Point(50, 10)) and ko.contains(Point(50, 16))
+
+
+def test_hatch_drawn_over_its_boundary_is_one_keepout(tmp_path):
+    doc, msp = _doc()
+    msp.add_circle((50, 10), 8, dxfattribs={"layer": "KEEPOUT"})
+    h = msp.add_hatch(color=1, dxfattribs={"layer": "KEEPOUT"})
+    h.paths.add_edge_path().add_arc((50, 10), 8, 0, 360)
+    doc.saveas(tmp_path / "k.dxf")
+    assert len(load_part(tmp_path / "k.dxf").keepouts) == 1
+
+
+def test_hatch_on_a_frozen_keepout_layer_is_said(tmp_path):
+    doc, msp = _doc()
+    doc.layers.get("KEEPOUT").freeze()
+    h = msp.add_hatch(color=1, dxfattribs={"layer": "KEEPOUT"})
+    h.paths.add_polyline_path([(40, 5), (60, 5), (60, 15), (40, 15)], is_closed=True)
+    doc.saveas(tmp_path / "k.dxf")
+    part = load_part(tmp_path / "k.dxf")
+    assert not part.keepouts and _keepout_said(part)
+
+
+def test_hatch_on_a_link_layer_is_still_annotation(tmp_path):
+    doc, msp = _doc()
+    h = msp.add_hatch(color=1, dxfattribs={"layer": "LINK"})
+    h.paths.add_polyline_path([(10, 5), (30, 5), (30, 15), (10, 15)], is_closed=True)
+    doc.saveas(tmp_path / "k.dxf")
+    part = load_part(tmp_path / "k.dxf")
+    assert len(part.links) == 1 and not part.links[0].holes

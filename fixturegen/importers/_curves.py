@@ -142,3 +142,24 @@ def _ellipse_pieces(ce, rel: float, sign: float) -> tuple[Arc | Curve | None, bo
         pts[-1] = pts[0]
     return make_curve(pts, tan), full
 
+
+
+def hatch_rings(hatch, rel: float) -> list[np.ndarray]:
+    """The boundary paths of a HATCH (WCS, drawing units) as closed rings,
+    flattened within ``rel`` of each path's size: a zone drawn filled (a
+    keep-out) is its boundary. ezdxf's ``path.from_hatch`` reads polyline and
+    edge paths alike (lines, arcs, ellipses, splines)."""
+    from ezdxf import path as ezpath
+
+    out = []
+    for p in ezpath.from_hatch(hatch):
+        ctrl = np.array([(v[0], v[1]) for v in p.control_vertices()], float).reshape(-1, 2)
+        if len(ctrl) < 3:
+            continue
+        size = float(np.hypot(*np.ptp(ctrl, axis=0)))
+        ring = np.array([(v[0], v[1]) for v in p.flattening(max(rel * size, 1e-12))], float)
+        if len(ring) > 1 and np.allclose(ring[0], ring[-1]):
+            ring = ring[:-1]
+        if len(ring) >= 3:
+            out.append(ring)
+    return out

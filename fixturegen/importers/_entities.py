@@ -22,7 +22,7 @@ from .. import limits
 from ..errors import LimitExceeded, PartTimeout
 from ..model import Arc, Curve, Loop, Segment
 from ._blocks import _clipped, block_entities, expand_block
-from ._curves import MAX_TURN, _ellipse_pieces, make_curve, sample_bspline
+from ._curves import MAX_TURN, _ellipse_pieces, hatch_rings, make_curve, sample_bspline
 
 __all__ = ["MAX_TURN", "Collected", "DrawnPiece", "LayerTable", "Origin", "Reader", "Roles",
            "_ellipse_pieces", "make_curve", "sample_bspline"]
@@ -219,7 +219,7 @@ class Reader:
             "LINE": self._line, "ARC": self._arc, "CIRCLE": self._circle,
             "ELLIPSE": self._ellipse, "SPLINE": self._spline,
             "LWPOLYLINE": self._lwpolyline, "POLYLINE": self._polyline,
-            "POINT": self._point,
+            "POINT": self._point, "HATCH": self._hatch,
         }
 
     # -- bookkeeping -------------------------------------------------------
@@ -469,6 +469,19 @@ class Reader:
             self._loop(layer, [piece], self._origin(e, layer, path))
         else:
             self._open(layer, [piece], self._origin(e, layer, path))
+
+    def _hatch(self, e, layer, path, role):
+        """A HATCH on a keep-out layer (annotation elsewhere): each boundary
+        path is a loop, flattened (a keep-out is a polygon anyway), so a zone
+        drawn only as a fill is not lost; an island path becomes its hole."""
+        if not _flat(e.dxf.extrusion):
+            return self._skip("HATCH not parallel to XY")
+        oid = self._origin(e, layer, path)
+        for ring in hatch_rings(e, self.rel):
+            pts = ring * self.s
+            _real(pts)
+            self._loop(layer, _bulge_pieces(pts, np.zeros(len(pts)), True, 1.0,
+                                            self.min_len), oid)
 
     def _spline(self, e, layer, path, role):
         bs = e.construction_tool().transform(_scale_matrix(self.s))
