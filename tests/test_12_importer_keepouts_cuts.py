@@ -9,6 +9,7 @@ import pytest
 from shapely.geometry import Point
 
 from fixturegen.importers import ImportSettings, load_part
+from fixturegen.importers.dxf import DxfImporter
 
 SHEET = ImportSettings(links="*", hinge_source="holes", parts="each")
 
@@ -126,3 +127,38 @@ def test_hatch_on_a_link_layer_is_still_annotation(tmp_path):
     doc.saveas(tmp_path / "k.dxf")
     part = load_part(tmp_path / "k.dxf")
     assert len(part.links) == 1 and not part.links[0].holes
+
+
+# -- G5: on a sheet, a keep-out beside a part ----------------------------------
+def _sheet(tmp_path, zones, xs=(0, 150)):
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    doc.layers.add("KEEPOUT")
+    msp = doc.modelspace()
+    for x in xs:
+        msp.add_lwpolyline([(x, 0), (x + 100, 0), (x + 100, 20), (x + 40, 60), (x, 60)],
+                           close=True, dxfattribs={"layer": "CUT"})
+        msp.add_circle((x + 20, 20), 3, dxfattribs={"layer": "CUT"})
+    for z in zones:
+        msp.add_lwpolyline(z, close=True, dxfattribs={"layer": "KEEPOUT"})
+    doc.saveas(tmp_path / "s.dxf")
+    return DxfImporter().load_parts(tmp_path / "s.dxf", SHEET)
+
+
+def test_sheet_keepout_beside_a_part_is_its_own(tmp_path):
+    """A zone 1 mm below part 1's edge, where its pins go, is part 1's."""
+    parts = _sheet(tmp_path, [[(10, -1), (90, -1), (90, -15), (10, -15)]])
+    assert [len(p.keepouts) for p in parts] == [1, 0]
+    assert not any("keep-out" in w for w in parts[0].warnings)
+
+
+def test_sheet_keepout_between_two_parts_is_both_parts(tmp_path):
+    parts = _sheet(tmp_path, [[(102, 2), (112, 2), (112, 12), (102, 12)]], xs=(0, 115))
+    assert [len(p.keepouts) for p in parts] == [1, 1]
+
+
+def test_sheet_keepout_far_from_every_part_is_said(tmp_path):
+    parts = _sheet(tmp_path, [[(10, -100), (90, -100), (90, -115), (10, -115)]])
+    assert [len(p.keepouts) for p in parts] == [0, 0]
+    said = [w for w in parts[0].warnings if "keep-out" in w]
+    assert len(said) == 1 and "every part" in said[0] and "first at (" in said[0]

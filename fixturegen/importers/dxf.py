@@ -43,6 +43,7 @@ from ._chain import (
     reading_order,
 )
 from ._entities import LayerTable, Origin, Reader, Roles
+from ._keepouts import attach, keepout_polygons
 from ._loops import Gap, RawLoop, chain, closed_loops, piece_ends
 from ._nest import Outline, circle_of, nest
 from ._notes import (
@@ -492,10 +493,7 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
     else:
         raise ImportFailure(f"unknown hinge_source {settings.hinge_source!r} "
                             "(layer or holes)", source=name)
-    keep_polys = []
-    for o in out.of_role("keepout"):
-        loops = out.loops[o.layer]
-        keep_polys.append(Polygon(loops[o.outer].ring, [loops[h].ring for h in o.holes]))
+    keep_polys = keepout_polygons(out)
     if each:
         groups = groups_of(len(infos), hinges)
         boxes = []
@@ -503,12 +501,16 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
             b = np.array([infos[i].shell.bounds for i in g])
             boxes.append((b[:, 0].min(), b[:, 1].min(), b[:, 2].max(), b[:, 3].max()))
         groups = [groups[i] for i in reading_order(boxes)]
+        group_kos, notes = attach(keep_polys, [shapely.union_all([infos[i].shell for i in g])
+                                               for g in groups])
+        extra.extend(notes)
     else:
         groups = [list(range(len(infos)))]
+        group_kos = [tuple(keep_polys)]
     warnings = [*out.warnings, *extra]
     sheet: list[str] = list(problems or [])
     built: list[tuple[Part, ImportReport]] = []
-    for g in groups:
+    for g, kos in zip(groups, group_kos, strict=True):
         pos = {old: new for new, old in enumerate(g)}
         sub_h = [(p, (pos[i], pos[j])) for p, (i, j) in hinges if i in pos and j in pos]
         sub = [infos[i] for i in g]
@@ -527,8 +529,6 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
             continue
         order = [g[i] for i in order_local]
         k = len(built) + 1
-        shells = shapely.union_all([infos[i].shell for i in order])
-        kos = tuple(kp for kp in keep_polys if not each or kp.intersects(shells))
         part = Part(
             links=tuple(links[i] for i in order),
             hinges=tuple(Hinge(sub_h[h][0], (j, j + 1)) for j, h in enumerate(via)),
