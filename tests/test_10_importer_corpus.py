@@ -27,7 +27,7 @@ EXPECTED = {
     "d2g_132_r2004.dxf": (6, 1, 0, 0),
     "d2g_1997_ac1003.dxf": (6, 4, 0, 0),
     "d2g_blocks_ellipses_turbocad.dxf": (60, 60, 21, 0),  # circles cut in sectors by radii
-    "d2g_demo_r10.dxf": (16, 8, 30, 0),
+    "d2g_demo_r10.dxf": (20, 12, 30, 0),  # a pyramid sketch: crossing lines are cuts
     "d2g_flh001_r12.dxf": (3, 1, 0, 0),
     "d2g_frontplatte_qcad2.dxf": (18, 3, 36, 0),  # lines ending on an edge: T joints
     "d2g_inkscape_old_splines.dxf": (1, 1, 0, 0),
@@ -49,8 +49,9 @@ EXPECTED = {
     "ezdxf_hatches1_r2018_inch.dxf": (16, 10, 0, 0),  # frames in frames: parts
     "ezdxf_issue1106_r12.dxf": (3, 3, 4, 0),
     "ezdxf_polylines_r2018.dxf": (8, 5, 2, 0),
-    "librecad_dim_sample.dxf": (5, 1, 2, 0),
-    "mearm_2of2_inkscape.dxf": (725, 546, 18, 10),  # closed 2-vertex pieces joined
+    "librecad_dim_sample.dxf": (5, 1, 0, 0),  # a LINE along an edge: a duplicate
+    "mearm_2of2_inkscape.dxf": (729, 520, 8, 7),  # closed 2-vertex pieces joined; closed
+    # there-and-back polylines that splines end on are opened, so 4 more plates close
     "obh_lefthand_4mm.dxf": (105, 20, 0, 0),  # the hand plates are parts again
     "openfixture_rfid_fob.dxf": (2, 1, 0, 0),
 }
@@ -62,8 +63,8 @@ PARTS: dict[str, int | tuple[int, str]] = {
     "d2g_132_r2004.dxf": 1,
     "d2g_1997_ac1003.dxf": 4,  # the four letters of "1997" (inner counters are holes)
     "d2g_blocks_ellipses_turbocad.dxf": 60,  # each sector a piece
-    "d2g_demo_r10.dxf": 8,  # all drawn dash-dot on layer 0: read all the same; the
-    # faces of the box sketch (lines meeting at their ends) are pieces of their own
+    "d2g_demo_r10.dxf": 12,  # all drawn dash-dot on layer 0: read all the same; the
+    # faces of the box sketch (lines meeting at their ends or crossing) are pieces
     "d2g_flh001_r12.dxf": 1,
     "d2g_frontplatte_qcad2.dxf": 1,  # the panel: cut-outs on other layers are its holes
     "d2g_inkscape_old_splines.dxf": 1,
@@ -91,8 +92,9 @@ PARTS: dict[str, int | tuple[int, str]] = {
     # lines and arcs: no outline of a part
     "ezdxf_polylines_r2018.dxf": 5,
     "librecad_dim_sample.dxf": 1,
-    "mearm_2of2_inkscape.dxf": 13,  # 497 glyphs of its licence text are text, not
-    # parts; the base plate (open Inkscape pieces flagged closed) is read
+    "mearm_2of2_inkscape.dxf": 11,  # 497 glyphs of its licence text are text, not
+    # parts; the base plate, the arm, a 10-hole and a 2-hole plate (Inkscape pieces
+    # flagged closed, splines ending on them) are read; 6 of their slots were parts
     "obh_lefthand_4mm.dxf": 20,  # the 500 x 300 border left out; the two hand plates
     # (each with a part in a window) are parts, their cut-outs no longer
     "openfixture_rfid_fob.dxf": 1,

@@ -162,3 +162,70 @@ def test_sheet_keepout_far_from_every_part_is_said(tmp_path):
     assert [len(p.keepouts) for p in parts] == [0, 0]
     said = [w for w in parts[0].warnings if "keep-out" in w]
     assert len(said) == 1 and "every part" in said[0] and "first at (" in said[0]
+
+
+# -- G3 / G4: common-line cuts ------------------------------------------------
+def _rect_lines(x0, y0, x1, y1):
+    return [((x0, y0), (x1, y0)), ((x1, y0), (x1, y1)), ((x1, y1), (x0, y1)),
+            ((x0, y1), (x0, y0))]
+
+
+def _cut(tmp_path, lines=(), polys=(), arcs=()):
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    msp = doc.modelspace()
+    for a, b in lines:
+        msp.add_line(a, b, dxfattribs={"layer": "CUT"})
+    for pts in polys:
+        msp.add_lwpolyline(pts, close=True, dxfattribs={"layer": "CUT"})
+    for c, r, a0, a1 in arcs:
+        msp.add_arc(c, r, a0, a1, dxfattribs={"layer": "CUT"})
+    doc.saveas(tmp_path / "c.dxf")
+    parts = DxfImporter().load_parts(tmp_path / "c.dxf", SHEET)
+    return sorted(round(lk.area) for p in parts for lk in p.links), parts
+
+
+@pytest.mark.parametrize("grid, want", [
+    ([((30, 0), (30, 40)), ((0, 20), (60, 20))], [600] * 4),
+    ([((30, 0), (30, 40)), ((60, 0), (60, 40)), ((0, 20), (90, 20))], [600] * 6),
+])
+def test_crossing_common_cut_lines_are_a_grid_of_parts(tmp_path, grid, want):
+    width = 30 * len([g for g in grid if g[0][0] == g[1][0]]) + 30
+    got, parts = _cut(tmp_path, lines=_rect_lines(0, 0, width, 40) + grid)
+    assert got == want
+    assert any("straight lines cross at (30.0, 20.0)" in w for w in parts[0].warnings)
+
+
+@pytest.mark.parametrize("cuts, want", [
+    ([((50, 0), (50, 30))], [1200, 1500]),
+    ([((30, 0), (30, 30)), ((60, 0), (60, 30))], [900, 900, 900]),
+    ([((30, 0), (30, 30)), ((0, 15), (90, 15))], [450, 450, 900, 900]),
+])
+def test_cut_lines_across_a_closed_polyline_outer_divide_it(tmp_path, cuts, want):
+    got, _ = _cut(tmp_path, lines=cuts, polys=[[(0, 0), (90, 0), (90, 30), (0, 30)]])
+    assert got == want
+
+
+def test_cut_line_overshooting_the_edge_is_trimmed_and_said(tmp_path):
+    got, parts = _cut(tmp_path, lines=_rect_lines(0, 0, 90, 30) + [((50, -0.5),
+                                                                     (50, 30.5))])
+    assert got == [1200, 1500]
+    assert any("trimmed" in w and "0.5 mm" in w for w in parts[0].warnings)
+
+
+def test_stray_line_touching_a_polyline_part_leaves_it_whole(tmp_path):
+    """A line that ends on a part's edge at one end only does not cut it."""
+    got, parts = _cut(tmp_path, lines=[((50, 0), (50, -20))],
+                      polys=[[(0, 0), (90, 0), (90, 30), (0, 30)]])
+    assert got == [2700]
+    assert any("open ends" in w for w in parts[0].warnings)
+
+
+def test_arc_across_a_line_is_one_outline_and_said(tmp_path):
+    """A curve crossing a cut cannot be told from artwork: one outline (the
+    union), and a warning names the crossing."""
+    lines = _rect_lines(0, 0, 90, 30) + [((50, 0), (50, 30))]
+    got, parts = _cut(tmp_path, lines=lines, arcs=[((50, 30), 10, 180, 360)])
+    assert got == [2700]
+    said = [w for w in parts[0].warnings if "cross" in w]
+    assert said and "(50.0, 20.0)" in said[0]

@@ -21,6 +21,7 @@ from scipy.spatial import cKDTree
 from shapely.geometry import LineString, Polygon
 
 from ..model import Arc, Curve, Loop, Piece, Segment
+from ._cuts import node_crossings
 from ._entities import DrawnPiece
 
 
@@ -314,10 +315,12 @@ def piece_ends(pieces) -> np.ndarray:
     return np.array([end_xy(p, e) for p in pieces for e in (False, True)], dtype=float)
 
 
-def chain(layer: str, items: list[tuple[DrawnPiece, int]], join_tol: float
+def chain(layer: str, items: list[tuple[DrawnPiece, int]], join_tol: float,
+          notes: list[str] | None = None
           ) -> tuple[list[RawLoop], list[Gap], int, Joined | None]:
     """Join open pieces end to end: the loops, the gaps, how many duplicate
-    pieces were dropped, and the gaps closed."""
+    pieces were dropped, and the gaps closed (``notes`` gets a warning where
+    crossing linework is read as one outline)."""
     if not items:
         return [], [], 0, None
     items, merged = merge_collinear(items, join_tol)
@@ -381,7 +384,7 @@ def chain(layer: str, items: list[tuple[DrawnPiece, int]], join_tol: float
                                oids[sel]))
         else:
             loops.extend(_polygonize(layer, [pieces[i] for i in sel], a[sel], b[sel],
-                                     node_xy, oids[sel], join_tol))
+                                     node_xy, oids[sel], join_tol, notes))
     return loops, gaps, dup, joined
 
 
@@ -483,13 +486,21 @@ def end_xy(p: DrawnPiece, end: bool) -> np.ndarray:
     return np.asarray(pts[-1] if end else pts[0], float)
 
 
-def _polygonize(layer, pieces, a, b, node_xy, oids, join_tol) -> list[RawLoop]:
+def _polygonize(layer, pieces, a, b, node_xy, oids, join_tol, notes=None) -> list[RawLoop]:
     """Branching linework: shapely finds the faces, rebuilt from the pieces
-    that lie on them. Where lines meet only at their ends, each face is an
-    outline of its own: a line that divides an outline is a cut, and two parts
-    cut with one common line (as nesting software draws them) are two parts,
-    not one of twice the area. Where lines cross, the union of the faces is
-    one outline."""
+    that lie on them. Where lines meet at their ends, or straight lines cross
+    (split there first), each face is an outline of its own: a line that
+    divides an outline is a cut, and parts cut with common lines (as nesting
+    software draws them, in a grid too) are parts of their own, not one of
+    the whole area. Where a curve crosses a line, the union of the faces is
+    one outline, with a warning naming the crossing."""
+    known = len(node_xy)
+    pieces, a, b, node_xy, oids = node_crossings(pieces, a, b, node_xy, oids, join_tol)
+    if len(node_xy) > known and notes is not None:
+        at, more = node_xy[known], len(node_xy) - known - 1
+        notes.append(f"layer {layer}: straight lines cross at ({at[0]:.1f}, {at[1]:.1f})"
+                     + (f" and {more} more places" if more else "")
+                     + ": read as common cuts, each area they enclose an outline of its own")
     lines = []
     tol = ring_tol_len(pieces)
     for p, x, y in zip(pieces, a, b, strict=True):
@@ -505,6 +516,8 @@ def _polygonize(layer, pieces, a, b, node_xy, oids, join_tol) -> list[RawLoop]:
     # an outline) are read as one outline: the boundary of the faces' union
     crossing = len(noded) > len(lines)
     merged = shapely.get_parts(shapely.union_all(faces)) if crossing else faces
+    if crossing and notes is not None:
+        notes.append(_crossing_note(layer, lines, len(faces), len(merged)))
     mids = shapely.points(np.array([p.evaluate(np.array([p.length / 2]))[0][0]
                                     for p in pieces]))
     out = []
@@ -522,6 +535,26 @@ def _polygonize(layer, pieces, a, b, node_xy, oids, join_tol) -> list[RawLoop]:
                 segs = tuple(Segment(c[i], c[(i + 1) % len(c)]) for i in range(len(c)))
                 out.append(RawLoop(layer, Loop(segs), c, frozenset(int(o) for o in oids)))
     return out
+
+
+def _crossing_note(layer: str, lines: list, faces: int, outlines: int) -> str:
+    """Where crossing linework (a curve across a line) was read as one outline."""
+    arr = np.array(lines, dtype=object)
+    u, v = shapely.STRtree(arr).query(arr, predicate="crosses")
+    at = ""
+    for i, j in zip(u.tolist(), v.tolist(), strict=True):
+        if i < j:
+            c = shapely.get_coordinates(shapely.intersection(arr[i], arr[j]))
+            if len(c):
+                at = f" at ({c[0][0]:.1f}, {c[0][1]:.1f})"
+                break
+    return (f"layer {layer}: lines cross{at}: the {faces} areas they enclose are read as "
+            f"{plural_outlines(outlines)} (the union); if they are parts cut with a "
+            "common line, draw the cut as lines that meet at their ends")
+
+
+def plural_outlines(n: int) -> str:
+    return f"{n} outline{'s' if n != 1 else ''}"
 
 
 def closed_loops(layer: str, items: list[tuple[Loop, int]]) -> list[RawLoop]:

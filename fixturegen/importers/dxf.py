@@ -42,6 +42,7 @@ from ._chain import (
     merge_marks,
     reading_order,
 )
+from ._cuts import cut_lines
 from ._entities import LayerTable, Origin, Reader, Roles
 from ._keepouts import attach, keepout_polygons
 from ._loops import Gap, RawLoop, chain, closed_loops, piece_ends
@@ -274,8 +275,10 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     pooled: list[RawLoop] = []
     find_borders = settings.borders == "auto"
     for layer in sorted(set(got.open_pieces) | set(got.closed)):
-        raws = closed_loops(layer, got.closed.get(layer, []))
-        found, layer_gaps, dup, joined = chain(layer, got.open_pieces.get(layer, []), join_tol)
+        opened, closed = got.open_pieces.get(layer, []), got.closed.get(layer, [])
+        opened, closed = cut_lines(layer, opened, closed, join_tol, joins)
+        raws = closed_loops(layer, closed)
+        found, layer_gaps, dup, joined = chain(layer, opened, join_tol, joins)
         dups += dup
         gaps.extend(layer_gaps)
         if joined is not None:
