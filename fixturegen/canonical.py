@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .mechanics import wrenches
-from .tolerances import CANONICAL_DIGITS as _DIGITS
-from .tolerances import CANONICAL_SIGN
+from .numerics import CANONICAL_DIGITS as _DIGITS
+from .numerics import CANONICAL_SIGN
 
 __all__ = ["CanonicalFrame"]
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .tolerances import (
+from .numerics import (
     DET_MIN,
     FC_EPS,
     GAIN_ABS,

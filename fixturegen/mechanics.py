@@ -14,7 +14,7 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError
 
-from .tolerances import CERT_TOL, FC_EPS, RANK_TOL
+from .numerics import CERT_TOL, FC_EPS, RANK_TOL
 
 __all__ = [
     "FC_EPS", "wrenches", "simplex_quality", "hull_quality",

@@ -46,8 +46,7 @@ from .candidates import CandidateFilter, Candidates
 from .kernels import pins_close
 from .mechanics import simplex_quality
 from .model import loop_normals
-from .search import SearchResult, best_improvement
-from .tolerances import (
+from .numerics import (
     BETTER_REL,
     FC_EPS,
     REFINE_FINISH_STALL_REL,
@@ -55,6 +54,7 @@ from .tolerances import (
     REFINE_RISE_MIN,
     REFINE_STALL_REL,
 )
+from .search import SearchResult, best_improvement
 
 if TYPE_CHECKING:
     from .problem import Problem

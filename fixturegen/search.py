@@ -39,7 +39,7 @@ from .kernels import (
     swap_scores,
 )
 from .mechanics import simplex_quality
-from .tolerances import FC_EPS, SPAN_MIN
+from .numerics import FC_EPS, SPAN_MIN
 
 __all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search",
            "best_improvement", "default_search", "Pool"]

@@ -19,13 +19,13 @@ from .hints import no_closure_hint
 from .kernels import pins_close
 from .mechanics import fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
+from .numerics import BETTER_REL, FC_EPS, QHULL_AGREE_REL
 from .options import PlateOptions, SolveOptions
 from .plate import with_plate
 from .problem import Problem, frame
 from .refine import refine
 from .result import Alternative, Locator, Result
 from .search import Pool, SearchResult, default_search, initial_grasp, paper_search
-from .tolerances import BETTER_REL, FC_EPS, QHULL_AGREE_REL
 
 __all__ = ["solve", "frame", "certify", "search", "assemble"]
 

@@ -19,11 +19,11 @@ from fixturegen.kernels import (
     swap_scores,
 )
 from fixturegen.mechanics import simplex_quality
+from fixturegen.numerics import FC_EPS
 from fixturegen.options import SolveOptions
 from fixturegen.problem import Problem
 from fixturegen.search import _ascent_step
 from fixturegen.testing import bar_chain, random_chain
-from fixturegen.tolerances import FC_EPS
 
 OPTS = SolveOptions(candidates=300, tolerances=False)
 

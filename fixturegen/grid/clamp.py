@@ -17,9 +17,9 @@ from shapely.geometry import Point, Polygon
 from ..candidates import Candidates, sample_candidates
 from ..clamps import set_force
 from ..mechanics import wrenches
+from ..numerics import FC_EPS
 from ..options import LoadSpec, PlateOptions
 from ..plate import preload
-from ..tolerances import FC_EPS
 from .pose import Chain
 from .search import posed_candidates
 

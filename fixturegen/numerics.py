@@ -1,4 +1,5 @@
-"""Numerical tolerances of the core, named in one place.
+"""Numerical thresholds of the core, named in one place (not to be confused
+with the locator tolerances of fixture/tolerance.py).
 
 Each one guards a decision taken on floating-point numbers; the comment says
 what it protects. Changing any of them changes results.
