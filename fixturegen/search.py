@@ -41,7 +41,7 @@ from .kernels import (
 from .mechanics import simplex_quality
 from .numerics import FC_EPS, SPAN_MIN
 
-__all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search",
+__all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search", "stream",
            "best_improvement", "default_search", "Pool"]
 
 _LONG = 13  # k above which the initial grasp starts from LP vertices (n > 10 links)
@@ -106,6 +106,22 @@ class SearchResult:
     init_iterations: int
     # distinct polished local optima, best first: (indices, Q1, history)
     optima: tuple[tuple[np.ndarray, float, tuple[float, ...]], ...] = ()
+
+
+def stream(seed: int, role: str, n: int = 0) -> np.random.Generator:
+    """The random stream of one use of ``seed``, the only place the rules live:
+    the initial grasp ("initial": [seed, 0], shared by both strategies so they
+    report the same initial Q1), random start r ("start": [seed, r], r >= 1, so
+    start r is the same whatever the number of starts) and the kicks ("kicks":
+    [seed, restarts, 1]). Changing a rule changes every result."""
+    if role == "initial":
+        return np.random.default_rng([seed, 0])
+    if role == "start":
+        assert n >= 1, "start 0 is the initial grasp"
+        return np.random.default_rng([seed, n])
+    if role == "kicks":
+        return np.random.default_rng([seed, n, 1])
+    raise ValueError(f"unknown random stream {role!r}")
 
 
 def _random_grasp(pool: Pool, k: int, rng: np.random.Generator,
@@ -503,12 +519,12 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     are random grasps that touch every link and climb through infeasibility
     on the signed quality.
     """
-    rng = np.random.default_rng([seed, 0])
+    rng = stream(seed, "initial")
     idx0, init_steps = initial_grasp(pool, k, rng)
     q_init = _quality_of(pool, idx0)
     starts = [idx0]
     for r in range(1, max(n_starts, restarts)):
-        g = _random_grasp(pool, k, np.random.default_rng([seed, r]), cover=True)
+        g = _random_grasp(pool, k, stream(seed, "start", r), cover=True)
         if g is not None:
             starts.append(g)
     # successive halving: every 3 steps the worse half stops, until `restarts`
@@ -520,7 +536,7 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     owner = np.column_stack([np.zeros(len(ends), int), np.arange(len(ends))])
     # batched iterated local search: kick one to three contacts of the elite
     # grasps to random candidates and climb all the children at once
-    rng = np.random.default_rng([seed, restarts, 1])
+    rng = stream(seed, "kicks", restarts)
     for rnd in range(rounds):
         if kicks <= 0:
             break

@@ -25,7 +25,7 @@ from .plate import with_plate
 from .problem import Problem, frame
 from .refine import refine
 from .result import Alternative, Locator, Result
-from .search import Pool, SearchResult, default_search, initial_grasp, paper_search
+from .search import Pool, SearchResult, default_search, initial_grasp, paper_search, stream
 
 __all__ = ["solve", "frame", "certify", "search", "assemble"]
 
@@ -200,7 +200,7 @@ def search(problem: Problem, pool: Pool, t0: float) -> tuple[Candidates, SearchR
     within ``budget_s``."""
     options, k = problem.options, problem.k
     if options.strategy == "paper":
-        idx0, init_steps = initial_grasp(pool, k, np.random.default_rng([options.seed, 0]))
+        idx0, init_steps = initial_grasp(pool, k, stream(options.seed, "initial"))
         found = replace(paper_search(pool, idx0, options.max_iterations),
                         init_iterations=init_steps)
         return problem.candidates.take(found.indices), found
