@@ -39,7 +39,7 @@ from fixturegen import SolveOptions  # noqa: E402
 from fixturegen.mechanics import simplex_quality  # noqa: E402
 from fixturegen.problem import Problem  # noqa: E402
 from fixturegen.refine import refine  # noqa: E402
-from fixturegen.search import default_search  # noqa: E402
+from fixturegen.search import Effort, default_search  # noqa: E402
 from fixturegen.solver import certify  # noqa: E402
 
 CACHE = Path(__file__).resolve().parent / "reference_q1.json"
@@ -55,8 +55,9 @@ def _heavy(part, opts: SolveOptions, rounds: int) -> tuple[float, list]:
     iterated local search and 12 optima refined (every one finished)."""
     problem = Problem.of(part, opts)
     pool = certify(problem)
-    found = default_search(pool, problem.k, opts.seed, opts.restarts, opts.max_iterations,
-                           opts.kicks, opts.starts, polish=12, rounds=rounds)
+    found = default_search(pool, problem.k, Effort(opts.seed, opts.restarts, opts.max_iterations,
+                                                   opts.kicks, opts.starts, polish=12,
+                                                   rounds=rounds))
     chosen, found = refine(problem, found, top=12, finish=12)
     q = simplex_quality(problem.wrench_of(chosen))
     return q, chosen.points.tolist()

@@ -41,7 +41,7 @@ from .kernels import (
 from .mechanics import simplex_quality
 from .numerics import FC_EPS, SPAN_MIN
 
-__all__ = ["SearchResult", "swap_qualities", "initial_grasp", "paper_search", "stream",
+__all__ = ["SearchResult", "Effort", "swap_qualities", "initial_grasp", "paper_search", "stream",
            "best_improvement", "default_search", "Pool"]
 
 _LONG = 13  # k above which the initial grasp starts from LP vertices (n > 10 links)
@@ -505,10 +505,30 @@ def _ascent_step(pool: Pool, idx: np.ndarray, width: int) -> tuple[np.ndarray, n
     return q, np.column_stack([cand, j, value]).astype(float)
 
 
-def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
-                   kicks: int = 0, n_starts: int = 0,
-                   width: int = 64, polish: int = 8, rounds: int = 2,
-                   wide: int = 256, wide_count: int = 48) -> SearchResult:
+@dataclass(frozen=True)
+class Effort:
+    """How hard :func:`default_search` works: one settings value instead of a
+    dozen arguments. ``seed``: of every random stream (:func:`stream`);
+    ``restarts``: grasps that climb to the end; ``max_iter``: improvement steps
+    per climb; ``kicks``: perturbed copies climbed per round, for ``rounds``
+    rounds; ``starts``: random starts (halved down to ``restarts``);
+    ``width``: candidates screened per step; ``wide``/``wide_count``: the
+    wider screen of the best distinct ends; ``polish``: optima polished
+    exactly."""
+
+    seed: int = 0
+    restarts: int = 32
+    max_iter: int = 500
+    kicks: int = 0
+    starts: int = 0
+    width: int = 64
+    polish: int = 8
+    rounds: int = 2
+    wide: int = 256
+    wide_count: int = 48
+
+
+def default_search(pool: Pool, k: int, effort: Effort) -> SearchResult:
     """Many starts climbed together, kicked copies of the best climbed again,
     the ``wide_count`` best distinct ends climbed on with a ``wide`` screen,
     and the best few polished exactly (the solver then refines them off the
@@ -519,6 +539,9 @@ def default_search(pool: Pool, k: int, seed: int, restarts: int, max_iter: int,
     are random grasps that touch every link and climb through infeasibility
     on the signed quality.
     """
+    seed, restarts, max_iter, kicks = effort.seed, effort.restarts, effort.max_iter, effort.kicks
+    n_starts, width, polish, rounds = effort.starts, effort.width, effort.polish, effort.rounds
+    wide, wide_count = effort.wide, effort.wide_count
     rng = stream(seed, "initial")
     idx0, init_steps = initial_grasp(pool, k, rng)
     q_init = _quality_of(pool, idx0)

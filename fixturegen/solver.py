@@ -25,7 +25,7 @@ from .plate import with_plate
 from .problem import Problem, frame
 from .refine import refine
 from .result import Alternative, Locator, Result
-from .search import Pool, SearchResult, default_search, initial_grasp, paper_search, stream
+from .search import Effort, Pool, SearchResult, default_search, initial_grasp, paper_search, stream
 
 __all__ = ["solve", "frame", "certify", "search", "assemble"]
 
@@ -215,8 +215,8 @@ def _default_round(problem: Problem, pool: Pool, seed: int) -> tuple[Candidates,
     options, k = problem.options, problem.k
     polish = 8 if k <= 13 else 2
     rounds, kicks = _ils(k, options.kicks)
-    found = default_search(pool, k, seed, options.restarts, options.max_iterations,
-                           kicks, options.starts, polish=polish, rounds=rounds)
+    found = default_search(pool, k, Effort(seed, options.restarts, options.max_iterations,
+                                           kicks, options.starts, polish=polish, rounds=rounds))
     if options.refine:
         return refine(problem, found, top=polish)
     return problem.candidates.take(found.indices), found

@@ -246,7 +246,7 @@ def test_the_wide_climb_only_raises_the_ends_and_logs_their_path(monkeypatch):
         return ends, qs
 
     monkeypatch.setattr(search_module, "_batched_ascent", spy)
-    found = search_module.default_search(pool, problem.k, 0, 32, 500, 32, 256)
+    found = search_module.default_search(pool, problem.k, search_module.Effort(0, 32, 500, 32, 256))
     assert len(calls) == 1
     before, after, log = calls[0]
     assert len(before) == 48 and np.all(after >= before - 1e-12) and np.any(after > before)

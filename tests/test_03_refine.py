@@ -12,7 +12,7 @@ from fixturegen import SolveOptions, solve
 from fixturegen.mechanics import simplex_quality
 from fixturegen.problem import Problem
 from fixturegen.refine import epigraph_refine, grid_refine
-from fixturegen.search import default_search, lp_grasp
+from fixturegen.search import Effort, default_search, lp_grasp
 from fixturegen.testing import bar_chain, random_chain
 
 FAST = SolveOptions(candidates=600, restarts=8, kicks=8, tolerances=False)
@@ -30,7 +30,7 @@ def test_epigraph_refinement_raises_q1_and_stays_feasible(part):
     problem, pool = _setup(part, FAST)
     filt, wrench_of, pin_dist = problem.filt, problem.wrench_of, problem.pin_dist
     k = part.dof + 1
-    found = default_search(pool, k, 0, 8, 200, 8, 64)
+    found = default_search(pool, k, Effort(0, 8, 200, 8, 64))
     raised = 0
     for idx, q, _ in found.optima[:3]:
         start = problem.candidates.take(idx)
@@ -121,8 +121,8 @@ def _touching_optimum():
     problem, pool = _setup(bar_chain(4), SolveOptions(tolerances=False))
     opts = problem.options
     for seed in range(4):
-        found = default_search(pool, problem.k, seed, opts.restarts, opts.max_iterations,
-                               opts.kicks, opts.starts)
+        found = default_search(pool, problem.k, Effort(seed, opts.restarts, opts.max_iterations,
+                                                       opts.kicks, opts.starts))
         for idx, q, _ in found.optima:
             start = grid_refine(problem, problem.candidates.take(idx), q, [])[0]
             c = start.pin_centers(opts.pin_diameter)

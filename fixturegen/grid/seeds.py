@@ -12,7 +12,7 @@ import numpy as np
 
 from ..errors import FixturegenError
 from ..problem import Problem
-from ..search import default_search
+from ..search import Effort, default_search
 
 __all__ = ["grasp_seeds"]
 
@@ -32,8 +32,8 @@ def grasp_seeds(result, pin_diameter: float) -> list[tuple[np.ndarray, np.ndarra
         if len(problem.candidates) < problem.k:
             return out
         pool = problem.pool(problem.candidates)
-        found = default_search(pool, problem.k, opts.seed, RESTARTS, opts.max_iterations,
-                               KICKS, STARTS, polish=OPTIMA)
+        found = default_search(pool, problem.k, Effort(opts.seed, RESTARTS, opts.max_iterations,
+                                                       KICKS, STARTS, polish=OPTIMA))
     except FixturegenError:
         return out
     for idx, q, _ in found.optima[:OPTIMA]:
