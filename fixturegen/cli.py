@@ -56,6 +56,8 @@ def _common() -> argparse.ArgumentParser:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from .batch.executors import KINDS
+
     common = _common()
     p = argparse.ArgumentParser(
         prog="fixturegen", parents=[common],
@@ -94,7 +96,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="skip parts whose drawing and settings match their existing result")
     r.add_argument("--workers", metavar="N", type=int, help="worker processes (default: "
                                                             "config, else CPU cores)")
-    r.add_argument("--executor", choices=("serial", "process", "dask"),
+    r.add_argument("--executor", choices=tuple(KINDS),
                    help="override the config's executor")
     r.add_argument("--strict", action="store_true",
                    help="exit 1 when any part has a warning or a plate that cannot be "

@@ -186,9 +186,20 @@ def test_strip_timing_removes_only_timing():
 # ---------------------------------------------------------------- the executor protocol
 
 def test_every_executor_kind_of_the_config_is_a_registered_executor(tmp_path):
-    from fixturegen.batch import EXECUTORS
+    """The kinds are written once (``KINDS``): the registry, the schema and the
+    CLI's ``--executor`` all take them from there."""
+    from typing import get_args
 
-    assert set(EXECUTORS) == {"serial", "process", "dask"}
+    from fixturegen.batch import EXECUTORS
+    from fixturegen.batch.executors import KINDS
+    from fixturegen.cli import _parser
+    from fixturegen.config.schema import Executor
+
+    assert tuple(EXECUTORS) == tuple(KINDS) == ("serial", "process", "dask")
+    assert all(EXECUTORS[kind].__name__ == f"run_{kind}" for kind in KINDS)
+    assert get_args(Executor.model_fields["kind"].annotation) == tuple(KINDS)
+    run = _parser()._subparsers._group_actions[0].choices["run"]
+    assert next(a for a in run._actions if a.dest == "executor").choices == tuple(KINDS)
     for kind in EXECUTORS:
         assert config(tmp_path, [SAMPLES / "laptop.dxf"], f"executor: {kind}\n"
                       ).executor.kind == kind

@@ -34,6 +34,7 @@ from pydantic import (
 )
 
 from .. import limits
+from ..batch.executors import KINDS
 from ..declare import SIMPLE_POLYGON, OptionSpec, hints_of, plain_polygon, spec_of
 from ..options import FIXTURES, GridOptions, ImportSettings, PlateOptions, SolveOptions
 from .settings import DEFAULT_FORMATS
@@ -182,12 +183,15 @@ class ReportSection(_Model):
     thumbnails: StrictBool = Field(True, description="part thumbnails in summary.pdf")
 
 
+_KIND_WORDS = [f"{kind} ({what})" for kind, what in KINDS.items()]
+_EXECUTOR_KINDS = ", ".join(_KIND_WORDS[:-1]) + " or " + _KIND_WORDS[-1]
+
+
 class Executor(_Model):
     """Where the parts are solved."""
 
-    kind: Literal["serial", "process", "dask"] = Field(
-        "process", description="serial (in this process), process (a pool of worker "
-                               "processes) or dask (a dask.distributed cluster)")
+    kind: Literal[tuple(KINDS)] = Field(  # type: ignore[valid-type]
+        "process", description=_EXECUTOR_KINDS)
     workers: Annotated[StrictInt, Field(ge=1)] | None = Field(
         None, description="worker processes (null: CPU cores); dask: LocalCluster workers")
     address: StrictStr | None = Field(None, description="dask scheduler address, e.g. "
@@ -223,7 +227,7 @@ class RunSchema(PartFields):  # type: ignore[misc,valid-type]
                                                     "{name}, {parent}")
     report: ReportSection = Field(ReportSection(), description="output files")
     executor: Executor = Field(
-        Executor(), description="serial | process | dask, or a mapping {kind, workers, address}")
+        Executor(), description=f"{' | '.join(KINDS)}, or a mapping {{kind, workers, address}}")
     timeout: StrictFloat | None = Field(300.0, gt=0, description="seconds per part before "
                                                                  "it is stopped and recorded "
                                                                  "as failed (null or .inf: "

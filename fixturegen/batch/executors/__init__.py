@@ -1,17 +1,31 @@
 """Where the parts run: one small protocol, one entry per executor kind.
 
 The driver hands every executor the same arguments and knows nothing of how it
-runs them; adding an executor is adding an entry to :data:`EXECUTORS`.
+runs them; adding an executor is adding its kind to :data:`KINDS` and its
+function to :data:`EXECUTORS` (``registry.py``). The config's ``executor.kind``
+and the CLI's ``--executor`` take their names from :data:`KINDS`, which costs
+no import: the executors themselves are imported on first use.
 """
 
 from __future__ import annotations
 
-from .base import Executor, Resources, cores, default_memory_mb
-from .dask_cluster import run_dask
-from .process import run_process
-from .serial import run_serial
+from typing import TYPE_CHECKING
 
-EXECUTORS: dict[str, Executor] = {"serial": run_serial, "process": run_process,
-                                  "dask": run_dask}
+from ..._lazy import lazy_names
 
-__all__ = ["EXECUTORS", "Executor", "Resources", "cores", "default_memory_mb"]
+if TYPE_CHECKING:
+    from .base import Executor, Resources, cores, default_memory_mb
+    from .registry import EXECUTORS
+
+#: Executor kind -> what it is, in the order the docs list them.
+KINDS: dict[str, str] = {"serial": "in this process",
+                         "process": "a pool of worker processes",
+                         "dask": "a dask.distributed cluster"}
+
+_PUBLIC = {"EXECUTORS": "registry", "Executor": "base", "Resources": "base",
+           "cores": "base", "default_memory_mb": "base"}
+
+__all__ = ["KINDS", "EXECUTORS", "Executor", "Resources", "cores", "default_memory_mb"]
+
+
+__getattr__ = lazy_names(__name__, _PUBLIC)
