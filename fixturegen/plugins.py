@@ -11,6 +11,7 @@ a plugin's module is imported only when that plugin is asked for, so writing
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cache
 from typing import TYPE_CHECKING, Any
 
@@ -22,10 +23,38 @@ from .errors import FixturegenError
 IMPORTERS = "fixturegen.importers"
 REPORTERS = "fixturegen.reporters"
 
-#: What the built-in reporters append to a part's stem (known without loading them).
-BUILTIN_SUFFIXES = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf",
-                    "plate": ".plate.dxf", "template": ".template.pdf",
-                    "holes": ".holes.csv", "preview": ".preview.svg", "grid": ".grid.dxf"}
+
+
+@dataclass(frozen=True)
+class Builtin:
+    """A built-in reporter, known without importing it: what a run plans, the help
+    lists and the default formats are read from here (a test holds pyproject's
+    entry points and each class's ``name`` and ``suffix`` to it)."""
+
+    name: str
+    suffix: str
+    entry_point: str  # module:class, as registered in pyproject.toml
+    default: bool = True  # in report.formats unless a config says otherwise
+
+
+#: The built-in reporters, in the order they are registered and written.
+BUILTIN_REPORTERS = (
+    Builtin("json", ".result.json", "fixturegen.reporters.json:JsonReporter"),
+    Builtin("dxf", ".fixture.dxf", "fixturegen.reporters.dxf:DxfReporter"),
+    Builtin("pdf", ".report.pdf", "fixturegen.reporters.pdf:PdfReporter"),
+    Builtin("plate", ".plate.dxf", "fixturegen.reporters.plate:PlateReporter"),
+    Builtin("template", ".template.pdf", "fixturegen.reporters.template:TemplateReporter"),
+    Builtin("holes", ".holes.csv", "fixturegen.reporters.holes:HolesReporter"),
+    Builtin("preview", ".preview.svg", "fixturegen.reporters.preview:PreviewReporter"),
+    # not a default: written for every part with fixture: grid (batch/worker.py)
+    Builtin("grid", ".grid.dxf", "fixturegen.reporters.grid:GridReporter", default=False),
+)
+
+#: What the built-in reporters append to a part's stem.
+BUILTIN_SUFFIXES = {r.name: r.suffix for r in BUILTIN_REPORTERS}
+
+#: The reporters a run writes when its config names none.
+DEFAULT_FORMATS = tuple(r.name for r in BUILTIN_REPORTERS if r.default)
 
 
 @cache

@@ -191,6 +191,26 @@ def test_help_cli_docs_and_default_formats_agree():
     assert f"[{', '.join(DEFAULT_FORMATS)}]" in plugins
 
 
+def test_the_builtin_reporter_table_is_what_is_registered():
+    """``BUILTIN_REPORTERS`` is the one list of built-in reporters: pyproject's entry
+    points (and so the installed ones), each class's name and suffix, and the
+    entry points docs/plugins.md shows are held to it."""
+    import tomllib
+
+    from fixturegen.plugins import BUILTIN_REPORTERS, REPORTERS, plugin_names, reporters
+
+    root = Path(__file__).resolve().parents[1]
+    project = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    table = {r.name: r.entry_point for r in BUILTIN_REPORTERS}
+    assert list(project["entry-points"][REPORTERS].items()) == list(table.items())
+    assert set(table) <= set(plugin_names(REPORTERS))  # installed (in its own order)
+    for row, rep in zip(BUILTIN_REPORTERS, reporters(list(table)), strict=True):
+        assert (rep.name, rep.suffix) == (row.name, row.suffix)
+    plugins = (root / "docs" / "plugins.md").read_text(encoding="utf-8")
+    for name, target in table.items():
+        assert f'{name} = "{target}"' in plugins, name
+
+
 def test_init_samples_copies_the_drawings_and_their_override(tmp_path):
     from fixturegen.config import load_config
 

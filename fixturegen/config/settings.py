@@ -14,10 +14,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..options import GridOptions, ImportSettings, PlateOptions, SolveOptions
+from ..plugins import DEFAULT_FORMATS
 
 __all__ = ["PartSettings", "DEFAULT_FORMATS", "default_part_settings", "settings_hash"]
-
-DEFAULT_FORMATS = ("json", "dxf", "pdf", "plate", "template", "holes", "preview")
 
 
 @dataclass(frozen=True)
