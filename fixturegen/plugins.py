@@ -35,6 +35,7 @@ class Builtin:
     suffix: str
     entry_point: str  # module:class, as registered in pyproject.toml
     default: bool = True  # in report.formats unless a config says otherwise
+    fixture: str | None = None  # written for every part with this fixture, asked for or not
 
 
 #: The built-in reporters, in the order they are registered and written.
@@ -46,8 +47,8 @@ BUILTIN_REPORTERS = (
     Builtin("template", ".template.pdf", "fixturegen.reporters.template:TemplateReporter"),
     Builtin("holes", ".holes.csv", "fixturegen.reporters.holes:HolesReporter"),
     Builtin("preview", ".preview.svg", "fixturegen.reporters.preview:PreviewReporter"),
-    # not a default: written for every part with fixture: grid (batch/worker.py)
-    Builtin("grid", ".grid.dxf", "fixturegen.reporters.grid:GridReporter", default=False),
+    Builtin("grid", ".grid.dxf", "fixturegen.reporters.grid:GridReporter", default=False,
+            fixture="grid"),
 )
 
 #: What the built-in reporters append to a part's stem.
@@ -105,6 +106,17 @@ def reporters(names=None) -> list[Any]:
         raise FixturegenError(f"unknown reporter(s): {', '.join(missing)} "
                               f"(known: {', '.join(sorted(known))})")
     return [_load(REPORTERS, n) for n in names]
+
+
+def part_formats(formats, fixture: str) -> list[str]:
+    """The reporters of one part: those asked for, then those its fixture brings."""
+    return [*formats, *(r.name for r in BUILTIN_REPORTERS
+                        if r.fixture == fixture and r.name not in formats)]
+
+
+def fixture_formats() -> list[str]:
+    """The reporters some fixture brings along (a run may write them unasked)."""
+    return [r.name for r in BUILTIN_REPORTERS if r.fixture is not None]
 
 
 def output_suffixes(formats) -> dict[str, str]:

@@ -197,7 +197,14 @@ def test_the_builtin_reporter_table_is_what_is_registered():
     entry points docs/plugins.md shows are held to it."""
     import tomllib
 
-    from fixturegen.plugins import BUILTIN_REPORTERS, REPORTERS, plugin_names, reporters
+    from fixturegen.plugins import (
+        BUILTIN_REPORTERS,
+        REPORTERS,
+        fixture_formats,
+        part_formats,
+        plugin_names,
+        reporters,
+    )
 
     root = Path(__file__).resolve().parents[1]
     project = tomllib.loads((root / "pyproject.toml").read_text(encoding="utf-8"))["project"]
@@ -206,6 +213,9 @@ def test_the_builtin_reporter_table_is_what_is_registered():
     assert set(table) <= set(plugin_names(REPORTERS))  # installed (in its own order)
     for row, rep in zip(BUILTIN_REPORTERS, reporters(list(table)), strict=True):
         assert (rep.name, rep.suffix) == (row.name, row.suffix)
+    assert part_formats(["json"], "grid") == ["json", "grid"] == part_formats(
+        ["json", "grid"], "plate")
+    assert part_formats(["json"], "plate") == ["json"] and fixture_formats() == ["grid"]
     plugins = (root / "docs" / "plugins.md").read_text(encoding="utf-8")
     for name, target in table.items():
         assert f'{name} = "{target}"' in plugins, name

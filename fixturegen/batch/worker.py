@@ -210,7 +210,7 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
                       ) -> Outcome:
     """Solve one imported part and render its reports; never raises."""
     try:
-        from ..plugins import reporters
+        from ..plugins import part_formats, reporters
         from ..reporters import ReportContext
         from ..solver import solve
 
@@ -227,10 +227,7 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         json_file: tuple[str, bytes] | None = None
         out_dir = scratch / "out"
         out_dir.mkdir(parents=True)
-        formats = list(job.formats)
-        if job.settings.fixture == "grid" and "grid" not in formats:
-            formats.append("grid")  # PART.grid.dxf goes with every grid fixture
-        for rep in reporters(formats):
+        for rep in reporters(part_formats(job.formats, st.fixture)):
             name = job.stem + rep.suffix
             rep.write(result, out_dir / name, ctx)
             content = (out_dir / name).read_bytes()

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from ..plugins import output_suffixes
+from ..plugins import fixture_formats, output_suffixes
 
 if TYPE_CHECKING:
     from .reading import Problems
@@ -108,7 +108,7 @@ def drop_own_outputs(found_by, out_dir: Path, formats: Sequence[str],
 
     try:
         # PART.grid.dxf goes with every fixture: grid part, listed in formats or not
-        own = tuple(s for s in output_suffixes([*formats, "grid"]).values() if s)
+        own = tuple(s for s in output_suffixes([*formats, *fixture_formats()]).values() if s)
     except Exception:  # noqa: BLE001 - an unknown reporter is reported on its own
         own = ()
 
