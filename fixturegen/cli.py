@@ -332,12 +332,7 @@ def _cmd_check(args, out) -> int:
 
     try:
         with _deadline(limit, str(part_path)):
-            if hasattr(imp, "load_parts_with_report"):
-                found = imp.load_parts_with_report(part_path, settings.import_settings)
-            elif hasattr(imp, "load_with_report"):
-                found = [imp.load_with_report(part_path, settings.import_settings)]
-            else:
-                found = [(imp.load(part_path, settings.import_settings), None)]
+            found = imp.load_parts_with_report(part_path, settings.import_settings)
     except ImportFailure as exc:
         # name the file as the user gave it, keeping the error's own class
         exc.source, exc.args = str(part_path), (f"{part_path}: {exc.detail}",)

@@ -18,6 +18,8 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from importlib.metadata import EntryPoint
 
+    from .importers import Importer
+
 from .errors import FixturegenError
 
 IMPORTERS = "fixturegen.importers"
@@ -85,12 +87,15 @@ def load_group(group: str) -> dict[str, Any]:
     return {name: _load(group, name) for name in plugin_names(group)}
 
 
-def importer_for(path) -> Any:
-    """The importer whose ``suffixes`` contain the file's suffix."""
+def importer_for(path) -> Importer:
+    """The importer whose ``suffixes`` contain the file's suffix, with every method
+    of the protocol (:func:`fixturegen.importers.complete`)."""
+    from .importers import complete
+
     suffix = str(path).lower().rsplit(".", 1)[-1] if "." in str(path) else ""
     for imp in load_group(IMPORTERS).values():
         if f".{suffix}" in getattr(imp, "suffixes", ()):
-            return imp
+            return complete(imp)
     known = sorted(s for imp in load_group(IMPORTERS).values() for s in imp.suffixes)
     raise FixturegenError(f"{path}: no importer for '.{suffix}' files (known: "
                           f"{', '.join(known)})")

@@ -31,3 +31,38 @@ def test_check_keeps_the_error_class_and_names_the_file(name, capsys):
     status = main(["check", str(path)])
     err = capsys.readouterr().err
     assert status == 1 and err.strip().splitlines() == [last]
+
+
+def test_an_importer_with_load_alone_gets_the_protocols_defaults(capsys, monkeypatch):
+    """An importer plugin need only ``suffixes`` and ``load``: the optional methods
+    of the protocol stand in for those it lacks, and one it has is its own."""
+    from fixturegen import importers, plugins
+
+    real = DxfImporter()
+
+    class LoadOnly:
+        suffixes = (".dxf",)
+
+        def load(self, path, settings):
+            return real.load(path, settings)
+
+    class WithReport(LoadOnly):
+        def load_with_report(self, path, settings):
+            return real.load_with_report(path, settings)
+
+    path = BAD.parent / "pliers.dxf"
+    assert importers.complete(real) is real
+    only = importers.complete(LoadOnly())
+    assert isinstance(only, importers.Importer)
+    (part, report), = only.load_parts_with_report(path, importers.ImportSettings())
+    assert report is None and [p.n for p in only.load_parts(path, importers.ImportSettings())
+                               ] == [part.n] == [2]
+    (_, report), = importers.complete(WithReport()).load_parts_with_report(
+        path, importers.ImportSettings())
+    assert report is not None and report.link_layers
+
+    for plugin, reported in ((LoadOnly(), False), (WithReport(), True)):
+        monkeypatch.setattr(plugins, "load_group", lambda group, p=plugin: {"dxf": p})
+        assert main(["check", str(path)]) == 0
+        out = capsys.readouterr().out
+        assert "2 links, 1 hinge" in out and ("\nlayers: " in out) == reported

@@ -31,7 +31,7 @@ from ..errors import (
     ZeroArea,
 )
 from ..model import Arc, Curve, Hinge, Link, Part, Segment, ring_signed_area
-from . import ImportSettings
+from . import Importer, ImportSettings
 from ._chain import (
     LinkInfo,
     chain_order,
@@ -559,7 +559,7 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
     return built, sheet
 
 
-class DxfImporter:
+class DxfImporter(Importer):
     """The ``dxf`` importer plugin (entry point ``fixturegen.importers``)."""
 
     suffixes = (".dxf",)
