@@ -282,7 +282,7 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out) -> int:
         label = f"{part} part {sub.part}" if sub.part is not None else part
         if sub.ok:
             try:
-                write_outputs(out_dir, sub.files)
+                write_outputs(out_dir, sub.outputs)
                 remove_unwritten(out_dir, job if sub.part is None else job.sheet_part(sub.part),
                                  output_suffixes(job.formats))
             except OutputWriteError as exc:
@@ -297,7 +297,7 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out) -> int:
                   file=sys.stderr)
             status = EXIT_FAILED
         elif not args.quiet:
-            files = ", ".join(printable(str(out_dir / n)) for n, _ in sub.files)
+            files = ", ".join(printable(str(out_dir / n)) for n, _ in sub.outputs)
             print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
                   f"{plural(sub.links or 0, 'link')}; wrote {files}", file=out)
         if sub.ok and sub.buildable is False:

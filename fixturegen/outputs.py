@@ -30,19 +30,20 @@ def write_outputs(result: Result, folder: str | os.PathLike, formats: Sequence[s
     drawing the part was read from (the annotated DXF copies it; default: the
     part's ``source`` when that file exists). A result without a plate gets
     one with the default plate options. Returns reporter name -> file written,
-    ``result.json`` last (as a run writes it: its presence means the others are done).
+    the record (``result.json``) last, as a run writes it: its presence means the
+    others are done.
     """
     from . import __version__
     from .config import DEFAULT_FORMATS
     from .options import PlateOptions
     from .plate import with_plate
-    from .plugins import reporters
+    from .plugins import RECORD, reporters
     from .reporters import ReportContext
 
     if getattr(result, "plate", None) is None:
         result = with_plate(result, PlateOptions())
     names = list(DEFAULT_FORMATS if formats is None else formats)
-    names.sort(key=lambda n: n == "json")
+    names.sort(key=lambda n: n == RECORD)
     chosen = reporters(names)
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)

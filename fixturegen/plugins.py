@@ -38,11 +38,12 @@ class Builtin:
     entry_point: str  # module:class, as registered in pyproject.toml
     default: bool = True  # in report.formats unless a config says otherwise
     fixture: str | None = None  # written for every part with this fixture, asked for or not
+    record: bool = False  # its file is the part's record (below)
 
 
 #: The built-in reporters, in the order they are registered and written.
 BUILTIN_REPORTERS = (
-    Builtin("json", ".result.json", "fixturegen.reporters.json:JsonReporter"),
+    Builtin("json", ".result.json", "fixturegen.reporters.json:JsonReporter", record=True),
     Builtin("dxf", ".fixture.dxf", "fixturegen.reporters.dxf:DxfReporter"),
     Builtin("pdf", ".report.pdf", "fixturegen.reporters.pdf:PdfReporter"),
     Builtin("plate", ".plate.dxf", "fixturegen.reporters.plate:PlateReporter"),
@@ -58,6 +59,11 @@ BUILTIN_SUFFIXES = {r.name: r.suffix for r in BUILTIN_REPORTERS}
 
 #: The reporters a run writes when its config names none.
 DEFAULT_FORMATS = tuple(r.name for r in BUILTIN_REPORTERS if r.default)
+
+#: The reporter whose file is a part's record: a run stamps the drawing's and
+#: settings' hashes into it, writes it after the part's other files (so its
+#: presence says they are all there) and removes it before them; resume reads it.
+RECORD = next(r.name for r in BUILTIN_REPORTERS if r.record)
 
 
 @cache

@@ -101,6 +101,25 @@ def test_summary_files(mixed_run):
     parse_output(out / "summary.pdf")
 
 
+def test_the_record_is_its_own_field_of_the_outcome(tmp_path):
+    """The record (the json report's file, with the resume keys) travels apart
+    from the other files and is written last; a run without it has none."""
+    from fixturegen.batch.jobs import plan, read_drawing
+    from fixturegen.plugins import BUILTIN_SUFFIXES, RECORD
+
+    job = plan(config(tmp_path, [SAMPLES / "laptop.dxf"], QUICK))[0]
+    out = run_part(dataclasses.replace(job, data=read_drawing(job.path)))
+    name, content = out.record
+    assert name == "laptop" + BUILTIN_SUFFIXES[RECORD] == "laptop.result.json"
+    assert json.loads(content)["config_hash"] == job.config_hash
+    assert name not in dict(out.files) and out.outputs == (*out.files, out.record)
+    job = plan(config(tmp_path, [SAMPLES / "laptop.dxf"], "report: {formats: [holes]}\n",
+                      name="holes.yaml"))[0]
+    out = run_part(dataclasses.replace(job, data=read_drawing(job.path)))
+    assert out.ok and out.record is None
+    assert [n for n, _ in out.outputs] == ["laptop.holes.csv"]
+
+
 # ---------------------------------------------------------------- isolation
 
 def crashing_or_hanging(job: Job) -> Outcome:

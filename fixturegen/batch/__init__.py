@@ -4,13 +4,14 @@ The pipeline of one part (import -> solve -> reporters) runs in a *worker*
 (this process, a worker process or a dask task) that never touches the output
 folder: it gets the drawing's bytes, writes the reports into a private scratch
 folder and sends their bytes back. Only the driver writes outputs, each one
-through :mod:`fixturegen.atomic`, the part's ``result.json`` last. So
+through :mod:`fixturegen.atomic`, the part's record (``Outcome.record``, the
+json report's ``result.json``) last. So
 
 - a crashed, hung or killed worker can never leave a half-written output;
 - an abandoned task (a dask part past its timeout) can never write late;
 - a dask cluster needs no filesystem shared with this machine.
 
-``result.json`` of a finished part carries ``input_sha256`` and ``config_hash``;
+The record of a finished part carries ``input_sha256`` and ``config_hash``;
 ``resume`` skips a part whose drawing and effective settings still match them.
 
 The modules: :mod:`.jobs` (what a run is made of), :mod:`.worker` (one part),

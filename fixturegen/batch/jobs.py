@@ -63,7 +63,9 @@ class Job:
 class Outcome:
     """What a worker sends back for one part.
 
-    ``files``: (file name, bytes) per reporter, ``result.json`` last.
+    ``files``: (file name, bytes) per reporter but the record's.
+    ``record``: the part's record (:data:`fixturegen.plugins.RECORD`'s file, with
+    the resume keys), written after ``files``; None when the run writes none.
     ``kind``: why a part failed (docs/result-json.md lists every ``error_kind``).
     """
 
@@ -73,6 +75,7 @@ class Outcome:
     error: str | None = None
     kind: str | None = None
     files: tuple[tuple[str, bytes], ...] = ()
+    record: tuple[str, bytes] | None = None
     links: int | None = None
     quality_initial: float | None = None
     quality: float | None = None
@@ -89,6 +92,11 @@ class Outcome:
     #: :class:`FailedPiece`), each then run as a job of its own
     #: (:func:`pieces_of`), so each has its own timeout, outputs and failure.
     pieces: tuple[tuple[int, Any], ...] = ()
+
+    @property
+    def outputs(self) -> tuple[tuple[str, bytes], ...]:
+        """Every file of the part in the order it is written: the record last."""
+        return self.files + (() if self.record is None else (self.record,))
 
     @property
     def is_split(self) -> bool:

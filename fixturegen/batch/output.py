@@ -14,6 +14,7 @@ import tempfile
 from pathlib import Path
 
 from ..errors import SetupError
+from ..plugins import RECORD
 from .jobs import Job
 
 
@@ -74,10 +75,10 @@ def check_output_folder(output: Path) -> None:
 
 
 def remove_stale(output: Path, job: Job, suffixes: dict[str, str]) -> None:
-    """A part that failed keeps no outputs of an earlier run: result.json first
+    """A part that failed keeps no outputs of an earlier run: its record first
     (so nothing looks finished), then the others. Other files are left alone."""
-    names = [job.stem + s for k, s in suffixes.items() if k == "json" and s]
-    names += [job.stem + s for k, s in suffixes.items() if k != "json" and s]
+    names = [job.stem + s for k, s in suffixes.items() if k == RECORD and s]
+    names += [job.stem + s for k, s in suffixes.items() if k != RECORD and s]
     for name in names:
         with contextlib.suppress(FileNotFoundError, IsADirectoryError):
             (output / name).unlink()
@@ -88,16 +89,16 @@ def remove_stale_sheet_parts(output: Path, job: Job, suffixes: dict[str, str],
     """A sheet (``parts: each``) keeps no outputs of an earlier run's parts past
     its ``count`` parts (all of them when it failed as a whole): a drawing that
     lost a part, or no longer reads, leaves no ``{stem}-{k}.*`` that looks
-    finished. Only parts whose ``result.json`` says it is part k of a sheet
-    are removed (the file names alone may be another run's)."""
-    json_suffix = suffixes.get("json")
-    if not json_suffix or not output.is_dir():
+    finished. Only parts whose record says it is part k of a sheet are
+    removed (the file names alone may be another run's)."""
+    record_suffix = suffixes.get(RECORD)
+    if not record_suffix or not output.is_dir():
         return
     head = job.stem + "-"
     for entry in output.iterdir():
         name = entry.name
-        k = name[len(head):-len(json_suffix)]
-        if not (name.startswith(head) and name.endswith(json_suffix) and k.isdigit()
+        k = name[len(head):-len(record_suffix)]
+        if not (name.startswith(head) and name.endswith(record_suffix) and k.isdigit()
                 and k.isascii() and int(k) > count):
             continue
         try:
@@ -121,7 +122,7 @@ class OutputWriteError(OSError):
 def write_outputs(folder: Path, files) -> None:
     """Write every ``(name, bytes)`` of one part, all or none: each into a
     temporary file beside its target first, then each renamed into place in
-    order (``result.json``, last, says the part is finished). When any write
+    order (the record, last, says the part is finished). When any write
     fails, the temporary files and the outputs already renamed are removed,
     and :class:`OutputWriteError` names the file."""
     from ..atomic import _new_temp
@@ -140,7 +141,7 @@ def write_outputs(folder: Path, files) -> None:
                 os.replace(tmp, target)
                 placed.append(target)
         except OSError:
-            for target in reversed(placed):  # result.json, if placed, goes first
+            for target in reversed(placed):  # the record, if placed, goes first
                 with contextlib.suppress(OSError):
                     target.unlink()
             raise

@@ -1,9 +1,10 @@
 """Resume: a part already done with the same drawing and settings is not redone.
 
-A finished part's ``result.json`` carries ``input_sha256`` and
-``config_hash``; the part is skipped when both still match and all its other
-outputs exist. Failed parts are always run again. Without the ``json``
-report there is nothing to compare, so resume is refused before any part runs.
+A finished part's record (:data:`fixturegen.plugins.RECORD`, the
+``result.json`` document) carries ``input_sha256`` and ``config_hash``; the
+part is skipped when both still match and all its other outputs exist. Failed
+parts are always run again. Without the record there is nothing to compare,
+so resume is refused before any part runs.
 """
 
 from __future__ import annotations
@@ -16,17 +17,18 @@ from typing import Any
 
 from ..config import RunConfig
 from ..errors import ConfigError
+from ..plugins import RECORD
 from .facts import facts_fields, part_facts
 from .jobs import Job, read_drawing, sha256
 from .summary import Row
 
 
 def check_resumable(config: RunConfig) -> None:
-    """Resume reads each part's ``result.json``: refuse it (exit 2) when the run
-    does not write one, rather than silently redoing every part."""
-    if "json" not in config.formats:
-        raise ConfigError(f"{config.path or 'config'}: resume needs the json report, and "
-                          f"report.formats is {list(config.formats)}: add json to it, or "
+    """Resume reads each part's record: refuse it (exit 2) when the run does not
+    write one, rather than silently redoing every part."""
+    if RECORD not in config.formats:
+        raise ConfigError(f"{config.path or 'config'}: resume needs the {RECORD} report, and "
+                          f"report.formats is {list(config.formats)}: add {RECORD} to it, or "
                           "run without --resume / resume: true")
 
 
@@ -35,8 +37,8 @@ def resumable(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, ..
     (one, or one per part of a sheet read with ``parts: each``), else None.
 
     A sheet resumes only when every one of its parts is done: each part's
-    ``result.json`` says how many the sheet has (``sheet_parts``)."""
-    if "json" not in suffixes:
+    record says how many the sheet has (``sheet_parts``)."""
+    if RECORD not in suffixes:
         return None
     if job.settings.import_settings.parts != "each":
         one = part_done(job, output, suffixes)
@@ -58,7 +60,7 @@ def part_done(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, in
     """The row of the outputs ``{job.stem}.*`` when they were made from the same
     drawing and settings, with the sheet's part count if they are a sheet
     part's; else None."""
-    result_name = job.stem + suffixes["json"]
+    result_name = job.stem + suffixes[RECORD]
     try:
         doc = json.loads((output / result_name).read_text(encoding="utf-8"))
         if not trusted(doc):

@@ -281,13 +281,13 @@ class _Book:
 
 
 def _write_part(output: Path, job: Job, sub: Outcome, by_name: dict[str, str]) -> Row:
-    """Write one part's files, all or none (``result.json`` last), and return
+    """Write one part's files, all or none (its record last), and return
     its row; a part that failed, or whose files cannot be written, keeps no
     stale outputs, and a finished one none in formats no longer written."""
     row = dataclasses.replace(row_of(job, sub, by_name), part=sub.part)
     if sub.ok:
         try:
-            write_outputs(output, sub.files)
+            write_outputs(output, sub.outputs)
             remove_unwritten(output, job, by_name)
         except OutputWriteError as exc:  # disk full, a name the file system refuses, ...
             sub = dataclasses.replace(

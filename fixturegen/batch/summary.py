@@ -16,6 +16,7 @@ from typing import Any
 
 from .. import __version__
 from ..config import RunConfig, printable
+from ..plugins import RECORD
 from .facts import facts_fields
 from .jobs import Job, Outcome
 
@@ -86,7 +87,7 @@ class Row:
 
 def row_of(job: Job, out: Outcome, suffixes: dict[str, str]) -> Row:
     names = tuple(printable(job.stem + s) for s in suffixes.values()) if out.ok else ()
-    result_name = (printable(job.stem + suffixes["json"]) if out.ok and "json" in suffixes
+    result_name = (printable(job.stem + suffixes[RECORD]) if out.ok and RECORD in suffixes
                    else None)
     return Row(source=job.source, status="ok" if out.ok else "failed", result=result_name,
                quality=None if out.quality is None else round(out.quality, 9),

@@ -181,26 +181,24 @@ def _check_links(job: Job, n_links: int) -> None:
 
 
 def _of_sheet(job: Job, sub: Outcome) -> Outcome:
-    """A sheet part's outcome, its ``result.json`` told how many parts the
-    sheet has (``sheet_parts``): resume needs to know that all are done.
-    Without the json report there is nothing to tell (another reporter's
-    ``.json`` file, last then, is not ours to rewrite)."""
-    if not sub.ok or "json" not in job.formats or not sub.files:
+    """A sheet part's outcome, its record told how many parts the sheet has
+    (``sheet_parts``): resume needs to know that all are done. Without a
+    record there is nothing to tell."""
+    if not sub.ok or sub.record is None:
         return sub
-    name, content = sub.files[-1]
+    name, content = sub.record
     return dataclasses.replace(
-        sub, files=sub.files[:-1] + ((name, _with_keys(content,
-                                                       sheet_parts=job.sheet_parts)),))
+        sub, record=(name, _with_keys(content, sheet_parts=job.sheet_parts)))
 
 
 def _stamp(doc_bytes: bytes, job: Job, sha: str, seconds: float) -> bytes:
-    """Add the resume keys to the JSON reporter's document."""
+    """Add the resume keys to the record's document."""
     return _with_keys(doc_bytes, input_sha256=sha, config_hash=job.config_hash,
                       part_seconds=round(seconds, 4))
 
 
 def _with_keys(doc_bytes: bytes, **keys) -> bytes:
-    """The JSON reporter's document with ``keys`` added, written as it writes it."""
+    """The record's JSON document with ``keys`` added, written as its reporter does."""
     doc = json.loads(doc_bytes)
     doc.update(keys)
     return (json.dumps(doc, indent=2) + "\n").encode("utf-8")
@@ -210,7 +208,7 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
                       ) -> Outcome:
     """Solve one imported part and render its reports; never raises."""
     try:
-        from ..plugins import part_formats, reporters
+        from ..plugins import RECORD, part_formats, reporters
         from ..reporters import ReportContext
         from ..solver import solve
 
@@ -224,27 +222,27 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
             result = with_grid(result, st.grid)
         ctx = ReportContext(source_path=src, config_hash=job.config_hash, version=__version__)
         files: list[tuple[str, bytes]] = []
-        json_file: tuple[str, bytes] | None = None
+        record: tuple[str, bytes] | None = None
         out_dir = scratch / "out"
         out_dir.mkdir(parents=True)
         for rep in reporters(part_formats(job.formats, st.fixture)):
             name = job.stem + rep.suffix
             rep.write(result, out_dir / name, ctx)
             content = (out_dir / name).read_bytes()
-            if rep.name == "json":
-                json_file = (name, content)
+            if rep.name == RECORD:
+                record = (name, content)
             else:
                 files.append((name, content))
         seconds = time.perf_counter() - t_part if job.piece is not None else \
             time.perf_counter() - t0
-        if json_file is not None:
-            files.append((json_file[0], _stamp(json_file[1], job, sha, seconds)))
+        if record is not None:
+            record = (record[0], _stamp(record[1], job, sha, seconds))
         clamp = result.plate.clamp if result.plate is not None else None
         from .facts import part_facts
 
-        facts = part_facts(json.loads(files[-1][1]) if json_file is not None
-                           else result.to_json())
+        facts = part_facts(json.loads(record[1]) if record is not None else result.to_json())
         return Outcome(index=job.index, ok=True, seconds=seconds, files=tuple(files),
+                       record=record,
                        links=part.n, quality_initial=float(result.quality_initial),
                        quality=float(result.quality_final), input_sha256=sha,
                        result=result if job.want_result else None,

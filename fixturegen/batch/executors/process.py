@@ -139,6 +139,13 @@ def _own_temp_dir() -> None:
                   exitpriority=-100)
 
 
+def _default_reporter_modules() -> list[str]:
+    """The modules of the reporters a run writes by default."""
+    from ...plugins import BUILTIN_REPORTERS
+
+    return [r.entry_point.split(":")[0] for r in BUILTIN_REPORTERS if r.default]
+
+
 def _mp_context():
     import multiprocessing as mp
 
@@ -149,11 +156,8 @@ def _mp_context():
         # Workers fork from a server that has the heavy modules imported already,
         # so starting (or replacing) one costs milliseconds, not a second.
         ctx.set_forkserver_preload(["fixturegen.batch.worker", "fixturegen.solver",
-                                    "fixturegen.importers.dxf", "fixturegen.reporters.json",
-                                    "fixturegen.reporters.dxf", "fixturegen.reporters.pdf",
-                                    "fixturegen.plate", "fixturegen.reporters.plate",
-                                    "fixturegen.reporters.template",
-                                    "fixturegen.reporters.preview", "fixturegen.batch.facts"])
+                                    "fixturegen.importers.dxf", "fixturegen.plate",
+                                    "fixturegen.batch.facts", *_default_reporter_modules()])
         return ctx
     return mp.get_context("spawn")
 
