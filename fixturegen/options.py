@@ -124,7 +124,7 @@ class SolveOptions(Options):
                                             "outline point from c)")
     max_iterations: int = option(500, ge=1, doc="cap on improvement steps per start")
     refine: bool = option(True, doc="continuous refinement of contacts")
-    pin_diameter: float = option(6.0, ge=0, le=1e6, doc="locator pin diameter, mm")
+    pin_diameter: float = option(6.0, gt=0, le=1e6, doc="locator pin diameter, mm")
     pin_clearance: float | None = option(
         None, ge=0, le=1e6,
         doc="gap a pin keeps from the other links beyond part.profile_tolerance, mm "

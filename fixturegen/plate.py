@@ -283,7 +283,7 @@ def _contact_frames(result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]
     T, ratio = [], []
     for lc in result.locators:
         loop = part.links[lc.link - 1].loops[lc.loop]
-        r = 0.5 * (lc.pin_diameter or result.options.pin_diameter)
+        r = 0.5 * result.pin_diameter(lc)
         pts, tan = loop.evaluate(lc.s + _H * np.array([-2.0, -1.0, 0.0, 1.0, 2.0]))
         nrm = np.column_stack([-tan[:, 1], tan[:, 0]])
         centres = pts - r * nrm
@@ -435,11 +435,12 @@ def _ends(lc) -> str:
 
 
 def pin_designation(plate: Plate) -> str:
-    """The dowel pins as ordered: ``plate.pin``, or ISO 8734 with the computed length."""
+    """The dowel pins as ordered: ``plate.pin``, or ISO 8734 with the computed length
+    and the locators' pin diameter (a plate has a hole for every locator but the
+    clamp's, so at least three)."""
     if plate.options.pin is not None:
         return plate.options.pin
-    d = plate.holes[0].diameter if plate.holes else 6.0
-    return f"ISO 8734 - {d:g} x {plate.pin_length} - A - St"
+    return f"ISO 8734 - {plate.holes[0].diameter:g} x {plate.pin_length} - A - St"
 
 
 @dataclass(frozen=True)
@@ -469,7 +470,7 @@ def _candidates(result: Result, opts: PlateOptions, load, entries, major) -> _Ca
     W = result.wrenches()
     obstacles = _obstacles(result)
     pins = [(lc.id, np.asarray(lc.pin_center if lc.pin_center is not None else lc.point, float),
-             0.5 * (lc.pin_diameter or result.options.pin_diameter)) for lc in locs]
+             0.5 * result.pin_diameter(lc)) for lc in locs]
     out = _Candidates([], {}, {}, {}, {}, {})
     for i, lc in enumerate(locs):
         sol = preload(W, i, load)
@@ -574,7 +575,7 @@ def compute_plate(result: Result, opts: PlateOptions | None = None,
     pts = [np.asarray(lk.outer.flatten(lk.flatten_tol)) for lk in result.part.links]
     discs = np.array([lc.pin_center if lc.pin_center is not None else lc.point for lc in locs],
                      float)
-    radii = np.array([0.5 * (lc.pin_diameter or result.options.pin_diameter) for lc in locs])
+    radii = np.array([0.5 * result.pin_diameter(lc) for lc in locs])
     if clamp is not None:
         pl = cands.placed[clamp]
         pts.append(pl.envelope)

@@ -135,6 +135,12 @@ class Result:
         return self.quality_final / self.quality_initial if self.quality_initial > 0 else float(
             "inf")
 
+    def pin_diameter(self, lc: Locator) -> float:
+        """The diameter of the pin at ``lc``: the locator's own (the solver sets it from
+        ``options.pin_diameter``, which refuses 0), the options' for a locator built
+        without one. Every drawing and the plate ask here."""
+        return self.options.pin_diameter if lc.pin_diameter is None else lc.pin_diameter
+
     def wrenches(self) -> np.ndarray:
         """``(k, m)`` generalized wrenches of the locators (docs/mechanics.md)."""
         from .mechanics import wrenches

@@ -10,7 +10,7 @@ from fixturegen.candidates import sample_candidates
 from fixturegen.model import Arc
 from fixturegen.testing import bar_chain, plate_with_hole
 
-NO_PINS = SolveOptions(pin_diameter=0.0)
+NO_PINS = SolveOptions(check_pins=False)
 
 
 def test_a_100_mm_part_gets_at_least_1000_candidates():

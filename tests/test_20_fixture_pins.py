@@ -93,7 +93,7 @@ def test_pin_rule_rejects_a_pocket_the_pin_cannot_reach():
         assert not walls.covers(Point(lc.point)), lc
     assert pin_problems(res) == []
     # the rule, not the search, keeps pins out: ideal points may sit in the slot
-    points, _ = sample_candidates(part, SEARCH.with_changes(pin_diameter=0.0))
+    points, _ = sample_candidates(part, SEARCH.with_changes(check_pins=False))
     pins, _ = sample_candidates(part, SEARCH)
     assert shapely.covers(walls, shapely.points(points.points)).sum() > 50
     assert not shapely.covers(walls, shapely.points(pins.points)).any()

@@ -27,6 +27,7 @@ GOOD = f'inputs: ["{SAMPLES.as_posix()}/pliers.dxf"]\n'
     ("pin_clearance", -1, "pin_clearance: must be >= 0.0 (got -1)"),
     ("allowed_links", (0,), "allowed_links: must be >= 1 (got 0)"),
     ("seed", -1, "seed: must be >= 0 (got -1)"),
+    ("pin_diameter", 0, "pin_diameter: must be > 0.0 (got 0)"),  # not a 6 mm pin
 ])
 def test_python_api_refuses_what_yaml_refuses(field, value, words):
     with pytest.raises(ConfigError) as err:
@@ -42,6 +43,7 @@ SAME_WORDS = [
     ("solver", SolveOptions, "kicks", "-5", -5),
     ("solver", SolveOptions, "restarts", "0", 0),
     ("solver", SolveOptions, "budget_s", "0", 0),
+    ("solver", SolveOptions, "pin_diameter", "0", 0),
     ("solver", SolveOptions, "seed", "lots", "lots"),
     ("solver", SolveOptions, "refine", "3", 3),
     ("solver", SolveOptions, "strategy", "fast", "fast"),

@@ -118,8 +118,7 @@ def scene(result: Result, chord: float = 2e-4) -> Scene:
     marks = []
     for lc in result.locators:
         p, n = np.asarray(lc.point, float), np.asarray(lc.normal, float)
-        r = 0.5 * (lc.pin_diameter if lc.pin_diameter is not None
-                   else result.options.pin_diameter)
+        r = 0.5 * result.pin_diameter(lc)
         centre = np.asarray(lc.pin_center, float) if lc.pin_center is not None else p - r * n
         tol = None
         if lc.tolerance_mm is not None:
