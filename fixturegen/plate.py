@@ -101,7 +101,7 @@ class Clamp:
     thread: str
     load: tuple[float, ...]
     worst_case: bool
-    entry: ClampEntry | None = None
+    entry: ClampEntry  # the catalogue clamp: its pad, thread and base
     preload_per_newton: float = 0.0
     set_force: float = 0.0
     pad_center: tuple[float, float] = (0.0, 0.0)

@@ -109,9 +109,7 @@ def bom_rows(plate: Plate) -> list[list[str]]:
     pos = 3
     cl = plate.clamp
     if cl is not None:
-        entry = cl.entry
-        what = f"{entry.id}: {o.clamp_designation or entry.designation}" if entry is not None \
-            else o.clamp_designation or "clamp"
+        what = f"{cl.entry.id}: {o.clamp_designation or cl.entry.designation}"
         rows.append([str(pos), "1", "clamp", f"{what}; at {cl.locator}, "
                                              f"{set_text(plate)}"])
         thread = parse_thread(cl.thread)

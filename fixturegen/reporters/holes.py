@@ -81,8 +81,7 @@ def drill_list(plate: Plate) -> list[DrillRow]:
     cl = plate.clamp
     if cl is not None:
         thread = parse_thread(cl.thread, "clamp mounting thread")
-        base = cl.entry.base_thickness if cl.entry is not None else 0.0
-        tap = tapped_hole(thread, cl.screw_length, base, plate.thickness)
+        tap = tapped_hole(thread, cl.screw_length, cl.entry.base_thickness, plate.thickness)
         for i, q in enumerate(cl.mounting_holes):
             rows.append(DrillRow(f"C{i + 1}", q[0], q[1], thread.diameter,
                                  f"{thread.size}-{thread.tolerance or '6H'}", "drill and tap",

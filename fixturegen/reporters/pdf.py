@@ -596,7 +596,7 @@ def plate_sheet(result: Result, width: float, height: float):
             x, y = pt(q)
             d.add(Circle(x, y, max(major / 2 * k, 1.0), strokeColor=blue, strokeWidth=0.5,
                          fillColor=None))
-        pad_r = (cl.entry.pad_diameter if cl.entry is not None else 6.0) / 2
+        pad_r = cl.entry.pad_diameter / 2
         x, y = pt(cl.pad_center)
         d.add(Circle(x, y, max(pad_r * k, 1.0), strokeColor=blue, strokeWidth=0.5,
                      strokeDashArray=[2, 1.5], fillColor=None))

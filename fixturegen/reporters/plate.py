@@ -161,7 +161,7 @@ def _clamp(msp, sheet: Sheet, plate: Plate) -> None:
     body = float(np.linalg.norm(np.subtract(cl.envelope[1], cl.envelope[0])))
     tail = pad - push * 0.6 * max(body, 1.0)
     msp.add_line(tuple(tail), tuple(pad), dxfattribs={"layer": "PLATE-CLAMP"})
-    r = (cl.entry.pad_diameter if cl.entry is not None else 6.0) / 2
+    r = cl.entry.pad_diameter / 2
     # two half circles as bulges: a closed polyline, so no CAM takes it for a hole
     msp.add_lwpolyline([(pad[0] - r, pad[1], 0, 0, 1.0), (pad[0] + r, pad[1], 0, 0, 1.0)],
                        format="xyseb", close=True, dxfattribs={"layer": "PLATE-PAD"})
@@ -173,7 +173,7 @@ def _labels(sheet: Sheet, plate: Plate, rows: list[DrillRow]) -> None:
     region = box(0.5, 0.5, plate.size[0] - 0.5, plate.size[1] - 0.5)
     cl = plate.clamp
     if cl is not None:
-        entry = cl.entry.id if cl.entry is not None else "clamp"
+        entry = cl.entry.id
         mid = np.mean(np.asarray(cl.envelope), axis=0)
         from ._plate_text import force_text
 

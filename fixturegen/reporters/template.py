@@ -179,13 +179,13 @@ def _page(c, result: Result, plate: Plate, rings: list[list[list[float]]], org, 
         major = parse_thread(cl.thread).diameter
         for q in cl.mounting_holes:
             c.circle(q[0], q[1], major / 2, stroke=1, fill=0)
-        pad_r = (cl.entry.pad_diameter if cl.entry is not None else 6.0) / 2
+        pad_r = cl.entry.pad_diameter / 2
         c.setDash(1.2, 0.8)
         c.circle(cl.pad_center[0], cl.pad_center[1], pad_r, stroke=1, fill=0)  # the pad
         c.setDash()
         mid = np.mean(np.asarray(cl.envelope), axis=0)
         c.setFillColorRGB(0.1, 0.3, 0.75)
-        entry = cl.entry.id if cl.entry is not None else "clamp"
+        entry = cl.entry.id
         _label(c, f"clamp {entry} at {cl.locator}", tuple(mid), 0.0, plate, win)
     _alignment_marks(c, org, ww, wh, total)
     c.restoreState()
