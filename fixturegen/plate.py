@@ -130,10 +130,10 @@ class Plate:
     @property
     def min_zone(self) -> float | None:
         """The smallest hole zone (diameter, mm); None without tolerances."""
-        zones = [h.position_zone for h in self.holes]
-        if not zones or any(z is None for z in zones):
+        zones = [h.position_zone for h in self.holes if h.position_zone is not None]
+        if not zones or len(zones) < len(self.holes):
             return None
-        return float(min(zones))  # type: ignore[type-var]
+        return float(min(zones))
 
     def to_plate(self, p) -> np.ndarray:
         """Drawing points ``(..., 2)`` in plate coordinates."""
