@@ -56,6 +56,8 @@ def _common() -> argparse.ArgumentParser:
 
 
 def _parser() -> argparse.ArgumentParser:
+    from .batch.executors import KINDS
+
     common = _common()
     p = argparse.ArgumentParser(
         prog="fixturegen", parents=[common],
@@ -97,7 +99,7 @@ def _parser() -> argparse.ArgumentParser:
                    help="skip parts whose drawing and settings match their existing result")
     r.add_argument("--workers", metavar="N", type=int, help="worker processes (default: "
                                                             "config, else CPU cores)")
-    r.add_argument("--executor", choices=("serial", "process", "dask"),
+    r.add_argument("--executor", choices=tuple(KINDS),
                    help="override the config's executor")
     r.add_argument("--strict", action="store_true",
                    help="exit 1 when any part has a warning or a plate that cannot be "
@@ -289,7 +291,7 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out, strict: boo
         label = f"{part} part {sub.part}" if sub.part is not None else part
         if sub.ok:
             try:
-                write_outputs(out_dir, sub.files)
+                write_outputs(out_dir, sub.outputs)
                 remove_unwritten(out_dir, job if sub.part is None else job.sheet_part(sub.part),
                                  output_suffixes(job.formats))
             except OutputWriteError as exc:
@@ -304,7 +306,7 @@ def _solve_parts(args, job, limit: float | None, out_dir: Path, out, strict: boo
                   file=sys.stderr)
             status = EXIT_FAILED
         elif not args.quiet:
-            files = ", ".join(printable(str(out_dir / n)) for n, _ in sub.files)
+            files = ", ".join(printable(str(out_dir / n)) for n, _ in sub.outputs)
             print(f"{label}: Q1 {sub.quality:.4g} (initial {sub.quality_initial:.4g}), "
                   f"{plural(sub.links or 0, 'link')}{_grid_words(sub.facts)}; wrote {files}",
                   file=out)
@@ -354,12 +356,7 @@ def _cmd_check(args, out) -> int:
 
     try:
         with _deadline(limit, str(part_path)):
-            if hasattr(imp, "load_parts_with_report"):
-                found = imp.load_parts_with_report(part_path, settings.import_settings)
-            elif hasattr(imp, "load_with_report"):
-                found = [imp.load_with_report(part_path, settings.import_settings)]
-            else:
-                found = [(imp.load(part_path, settings.import_settings), None)]
+            found = imp.load_parts_with_report(part_path, settings.import_settings)
     except ImportFailure as exc:
         # name the file as the user gave it, keeping the error's own class
         exc.source, exc.args = str(part_path), (f"{part_path}: {exc.detail}",)

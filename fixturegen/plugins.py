@@ -11,21 +11,59 @@ a plugin's module is imported only when that plugin is asked for, so writing
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cache
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from importlib.metadata import EntryPoint
 
+    from .importers import Importer
+
 from .errors import FixturegenError
 
 IMPORTERS = "fixturegen.importers"
 REPORTERS = "fixturegen.reporters"
 
-#: What the built-in reporters append to a part's stem (known without loading them).
-BUILTIN_SUFFIXES = {"json": ".result.json", "dxf": ".fixture.dxf", "pdf": ".report.pdf",
-                    "plate": ".plate.dxf", "template": ".template.pdf",
-                    "holes": ".holes.csv", "preview": ".preview.svg", "grid": ".grid.dxf"}
+
+
+@dataclass(frozen=True)
+class Builtin:
+    """A built-in reporter, known without importing it: what a run plans, the help
+    lists and the default formats are read from here (a test holds pyproject's
+    entry points and each class's ``name`` and ``suffix`` to it)."""
+
+    name: str
+    suffix: str
+    entry_point: str  # module:class, as registered in pyproject.toml
+    default: bool = True  # in report.formats unless a config says otherwise
+    fixture: str | None = None  # written for every part with this fixture, asked for or not
+    record: bool = False  # its file is the part's record (below)
+
+
+#: The built-in reporters, in the order they are registered and written.
+BUILTIN_REPORTERS = (
+    Builtin("json", ".result.json", "fixturegen.reporters.json:JsonReporter", record=True),
+    Builtin("dxf", ".fixture.dxf", "fixturegen.reporters.dxf:DxfReporter"),
+    Builtin("pdf", ".report.pdf", "fixturegen.reporters.pdf:PdfReporter"),
+    Builtin("plate", ".plate.dxf", "fixturegen.reporters.plate:PlateReporter"),
+    Builtin("template", ".template.pdf", "fixturegen.reporters.template:TemplateReporter"),
+    Builtin("holes", ".holes.csv", "fixturegen.reporters.holes:HolesReporter"),
+    Builtin("preview", ".preview.svg", "fixturegen.reporters.preview:PreviewReporter"),
+    Builtin("grid", ".grid.dxf", "fixturegen.reporters.grid:GridReporter", default=False,
+            fixture="grid"),
+)
+
+#: What the built-in reporters append to a part's stem.
+BUILTIN_SUFFIXES = {r.name: r.suffix for r in BUILTIN_REPORTERS}
+
+#: The reporters a run writes when its config names none.
+DEFAULT_FORMATS = tuple(r.name for r in BUILTIN_REPORTERS if r.default)
+
+#: The reporter whose file is a part's record: a run stamps the drawing's and
+#: settings' hashes into it, writes it after the part's other files (so its
+#: presence says they are all there) and removes it before them; resume reads it.
+RECORD = next(r.name for r in BUILTIN_REPORTERS if r.record)
 
 
 @cache
@@ -55,12 +93,15 @@ def load_group(group: str) -> dict[str, Any]:
     return {name: _load(group, name) for name in plugin_names(group)}
 
 
-def importer_for(path) -> Any:
-    """The importer whose ``suffixes`` contain the file's suffix."""
+def importer_for(path) -> Importer:
+    """The importer whose ``suffixes`` contain the file's suffix, with every method
+    of the protocol (:func:`fixturegen.importers.complete`)."""
+    from .importers import complete
+
     suffix = str(path).lower().rsplit(".", 1)[-1] if "." in str(path) else ""
     for imp in load_group(IMPORTERS).values():
         if f".{suffix}" in getattr(imp, "suffixes", ()):
-            return imp
+            return complete(imp)
     known = sorted(s for imp in load_group(IMPORTERS).values() for s in imp.suffixes)
     raise FixturegenError(f"{path}: no importer for '.{suffix}' files (known: "
                           f"{', '.join(known)})")
@@ -76,6 +117,17 @@ def reporters(names=None) -> list[Any]:
         raise FixturegenError(f"unknown reporter(s): {', '.join(missing)} "
                               f"(known: {', '.join(sorted(known))})")
     return [_load(REPORTERS, n) for n in names]
+
+
+def part_formats(formats, fixture: str) -> list[str]:
+    """The reporters of one part: those asked for, then those its fixture brings."""
+    return [*formats, *(r.name for r in BUILTIN_REPORTERS
+                        if r.fixture == fixture and r.name not in formats)]
+
+
+def fixture_formats() -> list[str]:
+    """The reporters some fixture brings along (a run may write them unasked)."""
+    return [r.name for r in BUILTIN_REPORTERS if r.fixture is not None]
 
 
 def output_suffixes(formats) -> dict[str, str]:

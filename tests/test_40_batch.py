@@ -101,6 +101,25 @@ def test_summary_files(mixed_run):
     parse_output(out / "summary.pdf")
 
 
+def test_the_record_is_its_own_field_of_the_outcome(tmp_path):
+    """The record (the json report's file, with the resume keys) travels apart
+    from the other files and is written last; a run without it has none."""
+    from fixturegen.batch.jobs import plan, read_drawing
+    from fixturegen.plugins import BUILTIN_SUFFIXES, RECORD
+
+    job = plan(config(tmp_path, [SAMPLES / "laptop.dxf"], QUICK))[0]
+    out = run_part(dataclasses.replace(job, data=read_drawing(job.path)))
+    name, content = out.record
+    assert name == "laptop" + BUILTIN_SUFFIXES[RECORD] == "laptop.result.json"
+    assert json.loads(content)["config_hash"] == job.config_hash
+    assert name not in dict(out.files) and out.outputs == (*out.files, out.record)
+    job = plan(config(tmp_path, [SAMPLES / "laptop.dxf"], "report: {formats: [holes]}\n",
+                      name="holes.yaml"))[0]
+    out = run_part(dataclasses.replace(job, data=read_drawing(job.path)))
+    assert out.ok and out.record is None
+    assert [n for n, _ in out.outputs] == ["laptop.holes.csv"]
+
+
 # ---------------------------------------------------------------- isolation
 
 def crashing_or_hanging(job: Job) -> Outcome:
@@ -186,9 +205,20 @@ def test_strip_timing_removes_only_timing():
 # ---------------------------------------------------------------- the executor protocol
 
 def test_every_executor_kind_of_the_config_is_a_registered_executor(tmp_path):
-    from fixturegen.batch import EXECUTORS
+    """The kinds are written once (``KINDS``): the registry, the schema and the
+    CLI's ``--executor`` all take them from there."""
+    from typing import get_args
 
-    assert set(EXECUTORS) == {"serial", "process", "dask"}
+    from fixturegen.batch import EXECUTORS
+    from fixturegen.batch.executors import KINDS
+    from fixturegen.cli import _parser
+    from fixturegen.config.schema import Executor
+
+    assert tuple(EXECUTORS) == tuple(KINDS) == ("serial", "process", "dask")
+    assert all(EXECUTORS[kind].__name__ == f"run_{kind}" for kind in KINDS)
+    assert get_args(Executor.model_fields["kind"].annotation) == tuple(KINDS)
+    run = _parser()._subparsers._group_actions[0].choices["run"]
+    assert next(a for a in run._actions if a.dest == "executor").choices == tuple(KINDS)
     for kind in EXECUTORS:
         assert config(tmp_path, [SAMPLES / "laptop.dxf"], f"executor: {kind}\n"
                       ).executor.kind == kind
