@@ -30,28 +30,22 @@ from ..errors import (
     SelfIntersection,
     ZeroArea,
 )
-from ..model import Arc, Curve, Hinge, Link, Part, Segment, ring_signed_area
+from ..model import Arc, Curve, Hinge, Part, Segment, ring_signed_area
 from . import Importer, ImportSettings
+from ._assemble import find_hinges, group_parts, link_outlines
 from ._chain import (
-    LinkInfo,
     chain_order,
-    groups_of,
     hinge_hint,
-    hinges_from_holes,
-    hinges_from_marks,
-    merge_marks,
-    reading_order,
 )
 from ._cuts import cut_lines
 from ._entities import LayerTable, Origin, Reader, Roles
-from ._keepouts import attach, keepout_polygons
+from ._keepouts import keepout_polygons
 from ._loops import Gap, RawLoop, chain, closed_loops, piece_ends
-from ._nest import Outline, circle_of, nest
+from ._nest import Outline, nest
 from ._notes import (
     _close_with,
     _drop_non_parts,
     _leftovers,
-    _logos,
     _no_links,
     _paper_space,
     _read_notes,
@@ -453,74 +447,12 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
             raise NoLinks(f"no part: every outline is smaller than min_part_area "
                           f"({settings.min_part_area:g} mm2) or text ({extra[-1]})",
                           source=name)
-    links, infos, kept, flat, discs = [], [], [], [], 0
-    for nm, o in zip(names, outs, strict=True):
-        loops = out.loops[o.layer]
-        if lenient and not o.holes and circle_of(loops[o.outer]) is not None:
-            discs += 1  # a bare circle on a sheet: a hole or a mark, never a part
-            continue
-        try:
-            link = Link(nm, loops[o.outer].loop, tuple(loops[h].loop for h in o.holes))
-            area, cen = link.area, link.centroid
-            why = None
-            if area <= 1e-12 * max(loops[o.outer].polygon.area, 1e-300) or not np.isfinite(
-                    area):
-                why = ZeroArea(f"link {nm} on layer {o.layer} has no material area",
-                               source=name)
-        except PartTimeout:
-            raise
-        except FixturegenError as exc:
-            why = ZeroArea(f"link {nm} on layer {o.layer}: {exc}", source=name)
-        if why is not None:
-            if not lenient:
-                raise why
-            flat.append(nm)
-            continue
-        links.append(link)
-        infos.append(LinkInfo(nm, loops[o.outer].polygon, area, cen))
-        kept.append(o)
-    if flat:
-        extra.append(f"{plural(len(flat), 'outline')} without material area ignored "
-                     f"({', '.join(flat[:3])}{' ...' if len(flat) > 3 else ''})")
-    if discs:
-        extra.append(f"{discs} plain round outline{'s' if discs > 1 else ''} (no holes) "
-                     "ignored: a disc turns freely, no locator can hold it")
-    if not links and discs:
-        raise NoLinks(f"no part: the only outlines are {discs} plain circles (holes "
-                      "or marks; a disc turns freely, no locator can hold it)", source=name)
-    if not links:
-        raise ZeroArea(f"no outline with material area (of {len(outs)})", source=name)
-    outs = kept
+    links, infos, outs = link_outlines(out.loops, names, outs, lenient, name, extra)
     problems: list[str] | None = [] if each else None
-    holes = []
-    for k, o in enumerate(outs):
-        for h in o.holes:
-            c = circle_of(out.loops[o.layer][h])
-            if c is not None:
-                holes.append((k, c[0], c[1]))  # link, centre, radius
-    if settings.hinge_source == "holes":
-        hinges = hinges_from_holes(holes, infos, settings.hole_tol, name, problems)
-    elif settings.hinge_source == "layer":
-        hinges = hinges_from_marks(merge_marks(out.marks, out.join_tol), infos, name,
-                                   problems)
-    else:
-        raise ImportFailure(f"unknown hinge_source {settings.hinge_source!r} "
-                            "(layer or holes)", source=name)
+    hinges, holes = find_hinges(out.loops, out.marks, out.join_tol, outs, infos, settings,
+                                name, problems)
     keep_polys = keepout_polygons(out)
-    if each:
-        groups = groups_of(len(infos), hinges)
-        boxes = []
-        for g in groups:
-            b = np.array([infos[i].shell.bounds for i in g])
-            boxes.append((b[:, 0].min(), b[:, 1].min(), b[:, 2].max(), b[:, 3].max()))
-        groups = [groups[i] for i in reading_order(boxes)]
-        extra.extend(_logos(groups, infos, outs))
-        group_kos, notes = attach(keep_polys, [shapely.union_all([infos[i].shell for i in g])
-                                               for g in groups])
-        extra.extend(notes)
-    else:
-        groups = [list(range(len(infos)))]
-        group_kos = [tuple(keep_polys)]
+    groups, group_kos = group_parts(each, infos, hinges, outs, keep_polys, extra)
     warnings = [*out.warnings, *extra]
     sheet: list[str] = list(problems or [])
     built: list[tuple[Part, ImportReport]] = []
