@@ -113,6 +113,54 @@ class Joined:
                 f"{fmt_mm(self.widest)} mm (widest at ({self.at[0]:.1f}, {self.at[1]:.1f}))")
 
 
+def _pair_closest(node_xy, dangling, grp, conflict, piece_of, end_of, lengths, linked,
+                  parent, closed, join_tol: float, eps: float) -> np.ndarray:
+    """Pair the dangling ends of the groups a whole-group merge would spoil (a
+    fine tessellation), closest pair first, never a short piece's own two ends
+    nor two nodes a piece already joins; fills ``parent`` and ``closed`` and
+    returns which nodes were used."""
+    used = np.zeros(len(parent), bool)
+    pairs = cKDTree(node_xy[dangling]).query_pairs(join_tol, output_type="ndarray")
+    if len(pairs):
+        pairs = pairs[conflict[grp[pairs[:, 0]]]]
+    if not len(pairs):
+        return used
+    u, v = dangling[pairs[:, 0]], dangling[pairs[:, 1]]
+    dist = np.hypot(*(node_xy[u] - node_xy[v]).T)
+    for i in np.argsort(dist, kind="stable"):
+        a, b = int(u[i]), int(v[i])
+        if used[a] or used[b]:
+            continue
+        own = piece_of[end_of[a]] == piece_of[end_of[b]]
+        if own and lengths[piece_of[end_of[a]]] <= 4 * join_tol:
+            continue
+        if not own and (min(a, b), max(a, b)) in linked:
+            continue
+        used[a] = used[b] = True
+        parent[b] = a
+        if dist[i] > eps:
+            closed.append((float(dist[i]), 0.5 * (node_xy[a] + node_xy[b])))
+    return used
+
+
+def _join_to_nodes(node_xy, left, others, linked, parent, closed, join_tol: float,
+                   eps: float) -> None:
+    """A dangling end still left within ``join_tol`` of a node of two or more
+    pieces joins it (a line drawn up to a corner)."""
+    if not len(others):
+        return
+    dist, near = cKDTree(node_xy[others]).query(node_xy[left], distance_upper_bound=join_tol)
+    for a, d, j in zip(left, dist, near, strict=True):
+        if not np.isfinite(d):
+            continue
+        b = int(others[j])
+        if (min(a, b), max(a, b)) in linked:
+            continue
+        parent[a] = b
+        if d > eps:
+            closed.append((float(d), 0.5 * (node_xy[a] + node_xy[b])))
+
+
 def _nodes(pts: np.ndarray, lengths: np.ndarray, join_tol: float
            ) -> tuple[int, np.ndarray, list[tuple[float, np.ndarray]]]:
     """Endpoints (2N, 2; ends 2i and 2i+1 belong to piece i) to graph nodes.
@@ -174,44 +222,12 @@ def _nodes(pts: np.ndarray, lengths: np.ndarray, join_tol: float
                 if d > eps:
                     closed.append((d, 0.5 * (node_xy[node] + node_xy[first[g]])))
             merged_any[node] = True
-    tree = cKDTree(node_xy[dangling])
-    pairs = tree.query_pairs(join_tol, output_type="ndarray")
-    if len(pairs):
-        pairs = pairs[conflict[grp[pairs[:, 0]]]]
-    if len(pairs):
-        u, v = dangling[pairs[:, 0]], dangling[pairs[:, 1]]
-        dist = np.hypot(*(node_xy[u] - node_xy[v]).T)
-        used = np.zeros(k, bool)
-        for i in np.argsort(dist, kind="stable"):
-            a, b = int(u[i]), int(v[i])
-            if used[a] or used[b]:
-                continue
-            own = piece_of[end_of[a]] == piece_of[end_of[b]]
-            if own and lengths[piece_of[end_of[a]]] <= 4 * join_tol:
-                continue
-            if not own and (min(a, b), max(a, b)) in linked:
-                continue
-            used[a] = used[b] = True
-            parent[b] = a
-            if dist[i] > eps:
-                closed.append((float(dist[i]), 0.5 * (node_xy[a] + node_xy[b])))
-        left = dangling[~used[dangling] & ~merged_any[dangling]]
-    else:
-        left = dangling[~merged_any[dangling]]
+    used = _pair_closest(node_xy, dangling, grp, conflict, piece_of, end_of, lengths, linked,
+                         parent, closed, join_tol, eps)
+    left = dangling[~used[dangling] & ~merged_any[dangling]]
     if len(left):
-        others = np.nonzero(deg >= 2)[0]
-        if len(others):
-            dist, near = cKDTree(node_xy[others]).query(node_xy[left],
-                                                       distance_upper_bound=join_tol)
-            for a, d, j in zip(left, dist, near, strict=True):
-                if not np.isfinite(d):
-                    continue
-                b = int(others[j])
-                if (min(a, b), max(a, b)) in linked:
-                    continue
-                parent[a] = b
-                if d > eps:
-                    closed.append((float(d), 0.5 * (node_xy[a] + node_xy[b])))
+        _join_to_nodes(node_xy, left, np.nonzero(deg >= 2)[0], linked, parent, closed,
+                       join_tol, eps)
     root = parent[label]
     _, label = np.unique(root, return_inverse=True)
     return int(label.max()) + 1, label, closed
