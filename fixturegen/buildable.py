@@ -116,7 +116,7 @@ def next_room(room: float, result: Result, process: Process) -> float:
 
 
 def _row_sums(result: Result) -> np.ndarray | None:
-    from .plate import _contact_frames, sensitivity  # noqa: PLC0415 - plate imports result
+    from .zones import _contact_frames, sensitivity  # noqa: PLC0415 - zones imports result
 
     plate = result.plate
     if plate is None or plate.clamp is None:

@@ -34,24 +34,21 @@ from typing import Any
 
 import numpy as np
 import shapely
-from scipy.optimize import linprog
 from shapely.geometry import Polygon
 from shapely.ops import unary_union
 
 from .clamps import ClampEntry, Placement, catalogue_for, choose_entry, place, set_force
 from .errors import ConfigError
 from .hardware import counterbore, pin_length, screw_length
-from .mechanics import wrenches
 from .options import PlateOptions
 from .result import Result
 from .threads import parse_thread
+from .zones import hole_zones, position_tolerances, sensitivity, zone_radii
 
 __all__ = ["PlateOptions", "Hole", "Clamp", "ClampCandidate", "Plate", "compute_plate",
            "with_plate", "preload", "rotation_matrix", "position_tolerances", "pin_designation",
            "hole_zones", "zone_radii", "sensitivity"]
 
-_SECOND_ORDER = 0.5  # share of each interval the first-order analysis may use
-_H = 1e-3            # mm: finite-difference step along the outline at a contact
 
 
 @dataclass(frozen=True)
@@ -269,122 +266,6 @@ def _union(polys):
             return unary_union([shapely.make_valid(p) for p in polys])
         except shapely.errors.GEOSException:
             return shapely.GeometryCollection(list(polys))
-
-
-def _contact_frames(result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per locator: unit tangent (direction of growing s), tangential wrench,
-    and the stretch factor ``1 + kappa r`` of the pin-centre path.
-
-    The stretch is measured on each side of the contact separately, a step
-    away from it, so a contact at a piece joint (a polyline vertex) never
-    differences across the joint's tangent jump; the smaller side is kept
-    (the contact moves fastest there).
-    """
-    part = result.part
-    T, ratio = [], []
-    for lc in result.locators:
-        loop = part.links[lc.link - 1].loops[lc.loop]
-        r = 0.5 * result.pin_diameter(lc)
-        pts, tan = loop.evaluate(lc.s + _H * np.array([-2.0, -1.0, 0.0, 1.0, 2.0]))
-        nrm = np.column_stack([-tan[:, 1], tan[:, 0]])
-        centres = pts - r * nrm
-        left = float((centres[1] - centres[0]) @ tan[1]) / _H
-        right = float((centres[4] - centres[3]) @ tan[3]) / _H
-        ratio.append(min(left, right))
-        T.append(tan[2])
-    Tm = np.array(T)
-    pts = np.array([lc.point for lc in result.locators])
-    link = np.array([lc.link - 1 for lc in result.locators])
-    Wt = wrenches(pts, Tm, link, part.hinge_points, np.array(result.reference_point),
-                  result.torque_scale)
-    return Tm, Wt, np.array(ratio)
-
-
-def position_tolerances(result: Result, clamp: int | None, fit_play: float = 0.0
-                        ) -> list[float] | None:
-    """Radius (mm) per fixed locator within which its hole centre may lie
-    (see :func:`hole_zones`); None without certified intervals."""
-    zones = hole_zones(result, clamp, fit_play)
-    return None if zones is None else zones[0]
-
-
-def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0
-               ) -> tuple[list[float], list[int]] | None:
-    """Per fixed locator: the radius (mm) within which its hole centre may lie,
-    and the locator (index) whose interval bounds it.
-
-    Moving fixed pin j by ``d_j`` moves the part (it stays on all fixed pins:
-    ``W_F dq = (n_j . d_j)``) and so slides every contact i along its outline
-    by ``ds_i = (t_i . d_i - wt_i . dq) / (1 + kappa_i r)`` (first order; wt
-    the tangential wrench, 1 + kappa r the stretch of the pin-centre path).
-    With |d_j| <= e_j this is at most ``sum_j A_ij e_j``; the e_j are the
-    largest (max-min, then max-sum, an LP) with that sum within half of
-    ``min(minus_i, plus_i)`` for every locator, the clamp's included. The
-    fit's play is then taken off. None without certified intervals.
-    """
-    if any(lc.tolerance_mm is None for lc in result.locators):
-        return None
-    W = result.wrenches()
-    N = np.array([lc.normal for lc in result.locators])
-    T, Wt, ratio = _contact_frames(result)
-    budget = _SECOND_ORDER * np.array([min(lc.tolerance_mm)  # type: ignore[arg-type]
-                                       for lc in result.locators])
-    return zone_radii(W, N, T, Wt, ratio, budget, clamp, fit_play)
-
-
-def sensitivity(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
-                ratio: np.ndarray, clamp: int) -> np.ndarray | None:
-    """``(k, m)``: how far (mm) contact i slides per mm that fixed pin j moves
-    (first order, worst direction; see :func:`hole_zones`), None when the
-    fixed wrenches are singular."""
-    k = len(W)
-    fixed = [i for i in range(k) if i != clamp]
-    try:
-        Winv = np.linalg.inv(W[fixed])  # dq = Winv @ (n_j . d_j)
-    except np.linalg.LinAlgError:
-        return None
-    # G[i, col] = -(wt_i . Winv[:, col]) n_j  (+ t_i when i is pin j)
-    coef = -(Wt @ Winv)  # (k, m)
-    G = coef[:, :, None] * N[fixed][None, :, :]
-    for col, j in enumerate(fixed):
-        G[j, col] += T[j]
-    return np.linalg.norm(G, axis=2) / np.maximum(ratio, 1e-9)[:, None]
-
-
-def zone_radii(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
-               ratio: np.ndarray, budget: np.ndarray, clamp: int | None, fit_play: float
-               ) -> tuple[list[float], list[int]]:
-    """The LP of :func:`hole_zones` on arrays: radii (rounded down to 0.001 mm,
-    the play taken off) and, per hole, the contact that bounds it."""
-    k = len(W)
-    if clamp is None:
-        # all pins fixed: the part is held by any m of them; the motion of the
-        # rigid fixture is not defined by a pin error, so each contact is bounded
-        # by its own pin alone (a pin moving tangentially slides its contact)
-        e = budget * np.maximum(ratio, 1e-9)
-        return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e], \
-            list(range(k))
-    fixed = [i for i in range(k) if i != clamp]
-    nf = len(fixed)
-    A = sensitivity(W, N, T, Wt, ratio, clamp)
-    if A is None:
-        return [0.0] * nf, list(fixed)
-    # variables e_1..e_nf, tau: maximise tau (+ a little of sum e) s.t. A e <= budget, e >= tau
-    cost = np.concatenate([-1e-3 * np.ones(nf), [-1.0]])
-    A_ub = np.vstack([np.hstack([A, np.zeros((k, 1))]),
-                      np.hstack([-np.eye(nf), np.ones((nf, 1))])])
-    b_ub = np.concatenate([budget, np.zeros(nf)])
-    res = linprog(cost, A_ub=A_ub, b_ub=b_ub, bounds=[(0, None)] * (nf + 1), method="highs")
-    e = res.x[:nf] if res.status == 0 else np.zeros(nf)
-    # the contact that bounds hole col: among the rows the LP fills, the one
-    # this hole's motion takes the largest share of
-    used = A * e[None, :]
-    tight = (used.sum(axis=1) >= budget - 1e-9 - 1e-6 * np.abs(budget)) | (budget <= 0)
-    share = np.where(tight[:, None], used / np.maximum(budget, 1e-12)[:, None], -1.0)
-    share = np.where(tight[:, None] & (budget[:, None] <= 0), A, share)
-    limits = [int(np.argmax(share[:, col])) if tight.any() else int(np.argmax(A[:, col]))
-              for col in range(nf)]
-    return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e], limits
 
 
 def _bounds(R: np.ndarray, pts: np.ndarray, discs: np.ndarray, radii: np.ndarray):

@@ -296,7 +296,7 @@ def test_preload_closed_form_on_random_grasps(solved):
 def test_contact_stretch_is_one_sided_at_a_polygon_vertex():
     """A contact on a vertex of a polygon (a flattened curve) must not difference
     across the tangent jump: both sides are straight, the stretch is 1."""
-    from fixturegen.plate import _contact_frames
+    from fixturegen.zones import _contact_frames
 
     result = solve(plate_with_hole(), FAST.with_changes(tolerances=False))
     loop = result.part.links[0].outer
