@@ -52,6 +52,9 @@ BUILTIN_REPORTERS = (
     Builtin("preview", ".preview.svg", "fixturegen.reporters.preview:PreviewReporter"),
     Builtin("grid", ".grid.dxf", "fixturegen.reporters.grid:GridReporter", default=False,
             fixture="grid"),
+    Builtin("grid_template", ".grid-template.pdf",
+            "fixturegen.reporters.grid_template:GridTemplateReporter", default=False,
+            fixture="grid"),
 )
 
 #: What the built-in reporters append to a part's stem.

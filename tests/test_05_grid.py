@@ -462,6 +462,24 @@ def test_a_grid_run_writes_the_grid_key_the_grid_dxf_and_the_setup_sheet(tmp_pat
     text = PdfReader(out / "laptop.report.pdf").pages[-1].extract_text()
     assert "Grid setup" in text and "J1" in text
     assert f"set the clamp to {force}" in " ".join(text.split())
+    # the 1:1 template of the posed part: every pin labelled with its hole, at
+    # full scale (two labels lie as far apart on paper as their holes on the grid)
+    from fixturegen.reporters.template import MM
+
+    pdf = PdfReader(out / "laptop.grid-template.pdf")
+    at: dict[str, tuple[float, float]] = {}
+
+    def seen(text, cm, tm, *_):
+        if text.strip():
+            at[text.strip()] = (tm[4] * cm[0] + cm[4], tm[5] * cm[3] + cm[5])
+
+    pdf.pages[0].extract_text(visitor_text=seen)
+    pins = {f"{lc['id']} ({lc['grid'][0]}, {lc['grid'][1]})": lc["center"]
+            for lc in g["locators"]}
+    assert set(pins) <= set(at), (set(pins), set(at))
+    (a, ca), (b, cb) = list(pins.items())[:2]
+    paper = math.dist(at[a], at[b]) / MM
+    assert paper == pytest.approx(math.dist(ca, cb), abs=0.05)
 
 
 def _strict_grid_run(tmp_path, grid: str):

@@ -241,9 +241,10 @@ def test_the_builtin_reporter_table_is_what_is_registered():
     assert set(table) <= set(plugin_names(REPORTERS))  # installed (in its own order)
     for row, rep in zip(BUILTIN_REPORTERS, reporters(list(table)), strict=True):
         assert (rep.name, rep.suffix) == (row.name, row.suffix)
-    assert part_formats(["json"], "grid") == ["json", "grid"] == part_formats(
-        ["json", "grid"], "plate")
-    assert part_formats(["json"], "plate") == ["json"] and fixture_formats() == ["grid"]
+    assert part_formats(["json"], "grid") == ["json", "grid", "grid_template"] == part_formats(
+        ["json", "grid", "grid_template"], "plate")
+    assert part_formats(["json"], "plate") == ["json"]
+    assert fixture_formats() == ["grid", "grid_template"]
     plugins = (root / "docs" / "plugins.md").read_text(encoding="utf-8")
     for name, target in table.items():
         assert f'{name} = "{target}"' in plugins, name

@@ -230,7 +230,7 @@ def _alignment_marks(c, org, ww: float, wh: float, total: int) -> None:
 
 
 def _strip(c, wx: float, number: int, total: int, name: str, plate: Plate,
-           context: ReportContext) -> None:
+           context: ReportContext, what: str = "plate template") -> None:
     """Foot of the page in page coordinates: check lines, scale bar, notes; the
     upright check line stands in the window's first 5 mm (the plate's border, or a
     tile overlap that the neighbouring sheet shows too)."""
@@ -263,7 +263,7 @@ def _strip(c, wx: float, number: int, total: int, name: str, plate: Plate,
     c.setFont(fonts()[0], 6.5)
     c.drawString(x0 + 52 * MM, yb + 0.3 * MM, "50 mm   scale 1:1, print at 100 % (no fit "
                                               "to page)")
-    c.drawString(x0, _MARGIN * MM + 1, f"plate template {name}  {plate.size[0]:g} x "
+    c.drawString(x0, _MARGIN * MM + 1, f"{what} {name}  {plate.size[0]:g} x "
                                        f"{plate.size[1]:g} mm   page {number} of {total}"
                                        + (f", tiles overlap {OVERLAP:g} mm: lay the A-crosses "
                                           "on each other" if total > 1 else "")
