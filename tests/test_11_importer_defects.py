@@ -328,6 +328,30 @@ def test_disc_without_force_closure_says_why(tmp_path, hole, word):
     assert "disc" in str(info.value) and word in str(info.value)
 
 
+def test_a_disc_holds_on_holes_only_where_a_pin_fits_them(tmp_path):
+    """use_holes helps a disc only when its off-centre holes are wider than the
+    pin (docs/mechanics.md, round parts): bolt holes narrower than the pin do not."""
+    from fixturegen.options import SolveOptions
+    from fixturegen.solver import solve
+
+    def disc(hole_d: float):
+        doc = _doc()
+        msp = doc.modelspace()
+        msp.add_circle((0, 0), 40, dxfattribs={"layer": "LINK"})
+        for a in (0.0, 2.1, 4.2):
+            msp.add_circle((20 * math.cos(a), 20 * math.sin(a)), hole_d / 2,
+                           dxfattribs={"layer": "LINK"})
+        doc.saveas(tmp_path / f"d{hole_d:g}.dxf")
+        return tmp_path / f"d{hole_d:g}.dxf"
+
+    opts = SolveOptions(candidates=400, use_holes=True, tolerances=False)
+    with pytest.raises(NoForceClosure, match="no wider than the pin"):
+        solve(load_part(disc(5.5)), opts)
+    assert solve(load_part(disc(8.0)), opts).force_closure
+    with pytest.raises(NoForceClosure, match="use_holes: true"):
+        solve(load_part(disc(8.0)), opts.with_changes(use_holes=False))
+
+
 # -- a sheet: one bad outline fails alone -------------------------------------
 def test_one_open_outline_fails_alone(tmp_path):
     doc = _doc()
