@@ -11,8 +11,8 @@ from .model import Part
 from .options import SolveOptions
 
 if TYPE_CHECKING:
-    from .grid import GridDesign
-    from .plate import Plate
+    from .grid.design import GridDesign
+    from .plate_model import Plate
 
 SCHEMA = "fixturegen.result/1"
 

@@ -12,7 +12,7 @@ import math
 import numpy as np
 from shapely.geometry import box
 
-from ..plate import Plate
+from ..plate_model import Plate
 from ..result import Result
 from . import ReportContext
 from ._labels import Space, text_box, text_width

@@ -8,7 +8,7 @@ from __future__ import annotations
 import math
 
 from ..hardware import counterbore
-from ..plate import Plate, pin_designation
+from ..plate_model import Plate, pin_designation
 from ..result import Result
 from ..threads import parse_thread
 from ._draw import report_date

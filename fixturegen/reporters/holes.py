@@ -17,7 +17,7 @@ from pathlib import Path
 
 from ..atomic import atomic_path
 from ..hardware import counterbore, tapped_hole
-from ..plate import Hole, Plate
+from ..plate_model import Hole, Plate
 from ..result import Result
 from ..threads import parse_thread
 from . import ReportContext

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from shapely.geometry import LinearRing, box
 
-from ..plate import Plate
+from ..plate_model import Plate
 from ..result import Result
 from . import ReportContext
 from ._dxfsave import new_drawing, save_deterministic

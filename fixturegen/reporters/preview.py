@@ -132,7 +132,7 @@ def _add_plate(pen: _Pen, result: Result) -> np.ndarray:
 def plate_to_part(plate, pts) -> np.ndarray:
     """Plate points ``(n, 2)`` back in the part's frame (the inverse of
     :meth:`fixturegen.plate.Plate.to_plate`: the rotation is orthogonal)."""
-    from ..plate import rotation_matrix
+    from ..plate_model import rotation_matrix
 
     return np.asarray(pts, float) @ rotation_matrix(plate.rotation_deg) + np.asarray(
         plate.origin, float)

@@ -21,7 +21,7 @@ import numpy as np
 
 from .. import limits
 from ..atomic import atomic_path
-from ..plate import Plate
+from ..plate_model import Plate
 from ..result import Result
 from ..threads import parse_thread
 from . import ReportContext
