@@ -36,10 +36,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from solver_parts import benchmark_parts  # noqa: E402
 
 from fixturegen import SolveOptions  # noqa: E402
+from fixturegen.climb import Effort, default_search  # noqa: E402
 from fixturegen.mechanics import simplex_quality  # noqa: E402
 from fixturegen.problem import Problem  # noqa: E402
 from fixturegen.refine import refine  # noqa: E402
-from fixturegen.search import Effort, default_search  # noqa: E402
 from fixturegen.solver import certify  # noqa: E402
 
 CACHE = Path(__file__).resolve().parent / "reference_q1.json"

@@ -56,7 +56,7 @@ def _common() -> argparse.ArgumentParser:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from .batch.executors import KINDS
+    from .options import EXECUTOR_KINDS as KINDS
 
     common = _common()
     p = argparse.ArgumentParser(

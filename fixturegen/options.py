@@ -23,6 +23,11 @@ __all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PartSpec
 STRATEGIES = ("default", "paper")
 UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um",
          "mil", "uin", "dm", "km", "nm", "yd", "mi", "us_ft", "us_in", "us_yd", "us_mi")
+#: Executor kind -> what it is, in the order the docs list them (the config's
+#: ``executor.kind``, the CLI's ``--executor`` and the executors' registry).
+EXECUTOR_KINDS: dict[str, str] = {"serial": "in this process",
+                                  "process": "a pool of worker processes",
+                                  "dask": "a dask.distributed cluster"}
 CLAMP_PATTERN = r"^(auto|none|L[1-9][0-9]*)$"
 #: auto, none, outer, or an fnmatch layer pattern (no blank or control characters
 #: at the ends, so a stray space does not quietly match nothing)

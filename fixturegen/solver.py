@@ -13,6 +13,7 @@ import numpy as np
 
 from .buildable import ROOM_TRIES, Process, check, first_room, meets, next_room, tradeoff_rows
 from .candidates import Candidates
+from .climb import Effort, default_search
 from .errors import NoForceClosure, SolverError
 from .fixture import finish
 from .hints import no_closure_hint
@@ -25,7 +26,7 @@ from .plate import with_plate
 from .problem import Problem, frame
 from .refine import refine
 from .result import Alternative, Locator, Result
-from .search import Effort, Pool, SearchResult, default_search, initial_grasp, paper_search, stream
+from .search import Pool, SearchResult, initial_grasp, paper_search, stream
 
 __all__ = ["solve", "frame", "certify", "search", "assemble"]
 

@@ -232,6 +232,7 @@ def test_random_starts_touch_every_link_and_keep_the_spacing():
 
 
 def test_the_wide_climb_only_raises_the_ends_and_logs_their_path(monkeypatch):
+    import fixturegen.climb as climb_module
     import fixturegen.search as search_module
 
     problem, pool = _pool_of(random_chain(6, np.random.default_rng(2)))
@@ -245,8 +246,8 @@ def test_the_wide_climb_only_raises_the_ends_and_logs_their_path(monkeypatch):
             calls.append((before, qs, kw.get("log")))
         return ends, qs
 
-    monkeypatch.setattr(search_module, "_batched_ascent", spy)
-    found = search_module.default_search(pool, problem.k, search_module.Effort(0, 32, 500, 32, 256))
+    monkeypatch.setattr(climb_module, "_batched_ascent", spy)
+    found = climb_module.default_search(pool, problem.k, climb_module.Effort(0, 32, 500, 32, 256))
     assert len(calls) == 1
     before, after, log = calls[0]
     assert len(before) == 48 and np.all(after >= before - 1e-12) and np.any(after > before)

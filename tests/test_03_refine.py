@@ -9,10 +9,11 @@ from common import shop
 from scipy.spatial import ConvexHull
 
 from fixturegen import SolveOptions, solve
+from fixturegen.climb import Effort, default_search
 from fixturegen.mechanics import simplex_quality
 from fixturegen.problem import Problem
 from fixturegen.refine import epigraph_refine, grid_refine
-from fixturegen.search import Effort, default_search, lp_grasp
+from fixturegen.search import lp_grasp
 from fixturegen.testing import bar_chain, random_chain
 
 FAST = SolveOptions(candidates=600, restarts=8, kicks=8, tolerances=False)

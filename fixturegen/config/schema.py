@@ -34,8 +34,8 @@ from pydantic import (
 )
 
 from .. import limits
-from ..batch.executors import KINDS
 from ..declare import SIMPLE_POLYGON, OptionSpec, hints_of, plain_polygon, spec_of
+from ..options import EXECUTOR_KINDS as KINDS
 from ..options import FIXTURES, GridOptions, ImportSettings, PlateOptions, SolveOptions
 from .settings import DEFAULT_FORMATS
 

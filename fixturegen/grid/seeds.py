@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..climb import Effort, default_search
 from ..errors import FixturegenError
 from ..problem import Problem
-from ..search import Effort, default_search
 
 __all__ = ["grasp_seeds"]
 

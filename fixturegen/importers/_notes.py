@@ -16,7 +16,7 @@ from ._nest import Outline, circle_of
 from ._text import left_out
 
 if TYPE_CHECKING:
-    from .dxf import Outlines
+    from ._outlines import Outlines
 
 
 def _paper_space(doc) -> tuple[int, list[str]]:

@@ -38,7 +38,7 @@ from ._chain import (
     hinge_hint,
 )
 from ._cuts import cut_lines
-from ._entities import LayerTable, Origin, Reader, Roles
+from ._entities import LayerTable, Reader, Roles
 from ._keepouts import keepout_polygons
 from ._loops import Gap, RawLoop, chain, closed_loops, piece_ends
 from ._nest import Outline, nest
@@ -52,58 +52,12 @@ from ._notes import (
     _skipped,
     source_version,
 )
+from ._outlines import Issue, Outlines
 from ._read import drawing_units, open_document, quiet_ezdxf
 
 __all__ = ["DxfImporter", "ImportReport", "Outlines", "SheetRead", "read_outlines"]
 
 _POINT = re.compile(r"\[\s*([-+0-9.eE]+)\s+([-+0-9.eE]+)")
-
-
-@dataclass(frozen=True)
-class Issue:
-    """A closed loop that cannot be a link outline."""
-
-    kind: type[ImportFailure]
-    message: str
-    layer: str
-
-
-@dataclass(frozen=True)
-class Outlines:
-    """Closed outlines of a drawing, before any chain validation (lengths in mm).
-
-    ``loops[layer]`` holds every valid closed loop of a link or keep-out layer
-    (duplicates dropped); ``outlines`` the outer loops with their holes;
-    ``gaps`` the dangling ends; ``issues`` the loops that are degenerate or
-    cross themselves.
-    """
-
-    source: str
-    dxf_version: str
-    units: str
-    unit_scale: float
-    layers: tuple[str, ...]
-    loops: dict[str, tuple[RawLoop, ...]]
-    outlines: tuple[Outline, ...]
-    gaps: tuple[Gap, ...]
-    issues: tuple[Issue, ...]
-    marks: np.ndarray  # (K, 2) hinge marks before merging
-    origins: tuple[Origin, ...]
-    roles: dict[str, str]
-    warnings: tuple[str, ...]
-    join_tol: float = 0.01  # the tolerance used (the default scales with the extent)
-    extent: float = 0.0  # diagonal of the drawing's geometry, mm
-    ignored: dict[str, int] = field(default_factory=dict)  # reason -> entities
-    ignored_items: dict[str, tuple[str, ...]] = field(default_factory=dict)
-    skipped: tuple[str, ...] = ()  # entities that could not be read, why
-
-    @property
-    def count(self) -> int:
-        """Closed loops on link layers."""
-        return sum(len(v) for k, v in self.loops.items() if self.roles.get(k) == "link")
-
-    def of_role(self, role: str) -> list[Outline]:
-        return [o for o in self.outlines if self.roles.get(o.layer) == role]
 
 
 @dataclass(frozen=True)

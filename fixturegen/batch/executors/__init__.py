@@ -12,15 +12,15 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from ..._lazy import lazy_names
+from ...options import EXECUTOR_KINDS
 
 if TYPE_CHECKING:
     from .base import Executor, Resources, cores, default_memory_mb
     from .registry import EXECUTORS
 
-#: Executor kind -> what it is, in the order the docs list them.
-KINDS: dict[str, str] = {"serial": "in this process",
-                         "process": "a pool of worker processes",
-                         "dask": "a dask.distributed cluster"}
+#: Executor kind -> what it is, in the order the docs list them (declared with
+#: the options, so the config schema needs nothing of batch/).
+KINDS: dict[str, str] = EXECUTOR_KINDS
 
 _PUBLIC = {"EXECUTORS": "registry", "Executor": "base", "Resources": "base",
            "cores": "base", "default_memory_mb": "base"}

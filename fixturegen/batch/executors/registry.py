@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from . import KINDS
+from ...options import EXECUTOR_KINDS as KINDS
 from .base import Executor
 from .dask_cluster import run_dask
 from .process import run_process
