@@ -23,6 +23,7 @@ from pydantic import (
     AfterValidator,
     AllowInfNan,
     BaseModel,
+    BeforeValidator,
     ConfigDict,
     Field,
     StrictBool,
@@ -34,7 +35,15 @@ from pydantic import (
 )
 
 from .. import limits
-from ..declare import SIMPLE_POLYGON, OptionSpec, hints_of, plain_polygon, spec_of
+from ..declare import (
+    SIMPLE_POLYGON,
+    OptionSpec,
+    _Bad,
+    _convert,
+    hints_of,
+    plain_polygon,
+    spec_of,
+)
 from ..options import EXECUTOR_KINDS as KINDS
 from ..options import FIXTURES, GridOptions, ImportSettings, PlateOptions, SolveOptions
 from .settings import DEFAULT_FORMATS
@@ -83,14 +92,28 @@ def _yaml_type(hint: Any, spec: OptionSpec) -> Any:
         spelled = {stored: key for key, stored in spec.spellings.items()}
         return Literal[tuple(spelled.get(c, c) for c in spec.choices)]  # type: ignore[misc]
     base = {bool: StrictBool, int: StrictInt, float: Num, str: StrictStr}[hint]
-    extra: dict[str, Any] = dict(spec.bounds()) if hint in (int, float) else {}
-    if spec.pattern is not None:
-        extra["pattern"] = spec.pattern
-    typ = Annotated[base, Field(**extra)] if extra else base
+    if hint in (int, float):  # the declaration checks the number, in its own words
+        return Annotated[base, BeforeValidator(_declared(hint, spec))]
+    typ = Annotated[base, Field(pattern=spec.pattern)] if spec.pattern is not None else base
     if spec.check is not None and hint is str:
         check = spec.check
         return Annotated[typ, AfterValidator(lambda v: (check(v), v)[1])]
     return typ
+
+
+def _declared(hint: type, spec: OptionSpec):
+    """A pydantic before-validator that runs the option's own check
+    (:func:`fixturegen.declare._convert`: type, finiteness, bounds), so YAML,
+    the CLI and the Python API refuse a value with the same words."""
+
+    def check(value: Any) -> Any:
+        try:
+            _convert(value, hint, spec)
+        except _Bad as exc:
+            raise ValueError(str(exc)) from None
+        return value
+
+    return check
 
 
 def _field(cls: type, f: dataclasses.Field) -> tuple[Any, Any]:
