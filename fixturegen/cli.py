@@ -243,7 +243,9 @@ def _cmd_solve(args, out) -> int:
 
     limit = _time_limit(args, cfg)
     budget = settings.solve_options.budget_s
-    if budget is not None and settings.solve_options.strategy == "paper":
+    from .options import Strategy
+
+    if budget is not None and settings.solve_options.strategy == Strategy.PAPER:
         raise _Usage(f"a search budget ({budget:g} s) does not apply to strategy: paper "
                      "(Algorithm 1, run once): remove it or use strategy: default")
     if not budget_fits(budget, limit):

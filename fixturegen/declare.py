@@ -11,6 +11,7 @@ Plain dataclasses only: the core reads no YAML and imports no pydantic.
 from __future__ import annotations
 
 import dataclasses
+import enum
 import json
 import math
 import numbers
@@ -188,6 +189,8 @@ def _convert(value: Any, hint: Any, spec: OptionSpec) -> Any:
         shown = tuple(next((k for k, s in spec.spellings.items() if s == c), c)
                       for c in spec.choices)
         raise _Bad(f"must be one of {one_of(shown)} (got {got(original)})")
+    if isinstance(hint, type) and issubclass(hint, enum.Enum):
+        return hint(value)  # a policy: checked here once, compared as a member after
     if hint is str:
         if not isinstance(value, str):
             raise _Bad(f"expected a string (got {got(value)})")

@@ -13,14 +13,45 @@ layer patterns in ``layers:``), :class:`SolveOptions` is ``solver:`` (its
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
 from .declare import Options, SimplePolygon, option
 from .threads import THREAD_PATTERN, THREAD_WORDS, check_thread
 
 __all__ = ["STRATEGIES", "ImportSettings", "LoadSpec", "SolveOptions", "PartSpec",
-           "PlateOptions", "GridOptions", "FIXTURES"]
+           "PlateOptions", "GridOptions", "FIXTURES", "Strategy", "Parts", "HingeSource",
+           "Fixture"]
 
-STRATEGIES = ("default", "paper")
+
+class Strategy(StrEnum):
+    """``solver.strategy``: the default search, or the paper's Algorithm 1."""
+
+    DEFAULT = "default"
+    PAPER = "paper"
+
+
+class Parts(StrEnum):
+    """``parts``: the drawing is one part, or each hinge-joined group is one."""
+
+    ONE = "one"
+    EACH = "each"
+
+
+class HingeSource(StrEnum):
+    """``hinge_source``: marks on the hinge layers, or coincident pin holes."""
+
+    LAYER = "layer"
+    HOLES = "holes"
+
+
+class Fixture(StrEnum):
+    """``fixture``: a drilled plate, or pins on a modular grid."""
+
+    PLATE = "plate"
+    GRID = "grid"
+
+
+STRATEGIES = tuple(s.value for s in Strategy)
 UNITS = ("mm", "cm", "m", "inch", "in", "ft", "um",
          "mil", "uin", "dm", "km", "nm", "yd", "mi", "us_ft", "us_in", "us_yd", "us_mi")
 #: Executor kind -> what it is, in the order the docs list them (the config's
@@ -33,7 +64,7 @@ CLAMP_PATTERN = r"^(auto|none|L[1-9][0-9]*)$"
 #: at the ends, so a stray space does not quietly match nothing)
 BORDERS_PATTERN = r"^[^\s\x00-\x1f](?:[^\x00-\x1f]*[^\s\x00-\x1f])?$"
 #: What a part's fixture is built as: a drilled plate or pins on a modular grid.
-FIXTURES = ("plate", "grid")
+FIXTURES = tuple(f.value for f in Fixture)
 
 
 @dataclass(frozen=True)
@@ -47,14 +78,15 @@ class ImportSettings(Options):
                           doc="layers whose outlines are keep-outs")
     include_hidden: bool = option(False, section="layers",
                                   doc="also read frozen and switched-off layers")
-    hinge_source: str = option("layer", choices=("layer", "holes"),
+    hinge_source: HingeSource = option(HingeSource.LAYER,
+                                       choices=tuple(h.value for h in HingeSource),
                                doc="layer (hinge marks) or holes (coincident pin holes)")
     units: str | None = option(None, choices=UNITS,
                                doc="override of the drawing's $INSUNITS (null: honour it)")
     join_tol: float | None = option(None, gt=0, le=1e6,
                                     doc="largest gap closed when chaining open pieces, mm "
                                         "(null: 1e-4 of the drawing's extent, at least 0.01)")
-    parts: str = option("one", choices=("one", "each"),
+    parts: Parts = option(Parts.ONE, choices=tuple(p.value for p in Parts),
                         doc="one (the drawing is one part) or each (every group of "
                             "hinge-joined links is a part of its own)")
     borders: str = option("auto", pattern=BORDERS_PATTERN,
@@ -110,7 +142,7 @@ class SolveOptions(Options):
     lower Q1, nor one below no budget.
     """
 
-    strategy: str = option("default", choices=STRATEGIES,
+    strategy: Strategy = option(Strategy.DEFAULT, choices=STRATEGIES,
                            doc="default (restarts + refinement) or paper (Algorithm 1)")
     seed: int = option(0, ge=0, doc="seed of every random choice")
     budget_s: float | None = option(None, gt=0,

@@ -21,7 +21,7 @@ from .kernels import pins_close
 from .mechanics import fc_certificate, hull_quality, qinf, simplex_quality
 from .model import Part
 from .numerics import BETTER_REL, FC_EPS, QHULL_AGREE_REL
-from .options import PlateOptions, SolveOptions
+from .options import PlateOptions, SolveOptions, Strategy
 from .plate import with_plate
 from .problem import Problem, frame
 from .refine import refine
@@ -55,7 +55,7 @@ def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions |
     pool = certify(problem)
     first = _design(problem, pool, t0, plate)
     designs = [first]
-    if options.strategy != "paper" and process.zone > 0 and first[0].plate is not None \
+    if options.strategy != Strategy.PAPER and process.zone > 0 and first[0].plate is not None \
             and not meets(first[0], process) and first[0].plate.min_zone is not None:
         room = first_room(first[0], process)
         for _ in range(ROOM_TRIES):
@@ -200,7 +200,7 @@ def search(problem: Problem, pool: Pool, t0: float) -> tuple[Candidates, SearchR
     the paper's Algorithm 1, the default search (refined), or rounds of it
     within ``budget_s``."""
     options, k = problem.options, problem.k
-    if options.strategy == "paper":
+    if options.strategy == Strategy.PAPER:
         idx0, init_steps = initial_grasp(pool, k, stream(options.seed, "initial"))
         found = replace(paper_search(pool, idx0, options.max_iterations),
                         init_iterations=init_steps)

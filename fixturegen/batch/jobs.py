@@ -18,6 +18,7 @@ from ..config.inputs import display_path, printable
 from ..config.settings import PartSettings, settings_hash
 from ..errors import ConfigError, LimitExceeded
 from ..limits import budget_fits, finish_room
+from ..options import Parts, Strategy
 
 if TYPE_CHECKING:
     from ..config import RunConfig
@@ -59,7 +60,7 @@ class Job:
     @property
     def is_sheet(self) -> bool:
         """A sheet to split into its parts (not yet one of its parts)."""
-        return self.settings.import_settings.parts == "each" and self.part is None
+        return self.settings.import_settings.parts == Parts.EACH and self.part is None
 
 
 @dataclass(frozen=True)
@@ -194,7 +195,7 @@ def plan(config: RunConfig) -> list[Job]:
         seen[stem.lower()] = source
         settings = config.settings_for(path)
         budget = settings.solve_options.budget_s
-        if budget is not None and settings.solve_options.strategy == "paper":
+        if budget is not None and settings.solve_options.strategy == Strategy.PAPER:
             raise ConfigError(f"{config.path or 'config'}: solver.budget_s is given for "
                               f"{source}, whose strategy is paper (Algorithm 1, run once): "
                               "the budget would be ignored; remove it or use strategy: default")
@@ -204,7 +205,7 @@ def plan(config: RunConfig) -> list[Job]:
                               f"{source} does not fit the timeout of {config.timeout:g} s: "
                               f"the finish and the reports need {finish_room(config.timeout):g} "
                               "s after the search (make budget_s smaller or timeout larger)")
-        if settings.import_settings.parts == "each":
+        if settings.import_settings.parts == Parts.EACH:
             sheets[stem.lower()] = source  # writes {stem}-1.*, {stem}-2.*, ...
         jobs.append(Job(index=i, source=source, path=str(path), stem=stem, settings=settings,
                         formats=config.formats,

@@ -17,6 +17,7 @@ from typing import Any
 
 from ..config import RunConfig
 from ..errors import ConfigError
+from ..options import Parts
 from ..plugins import RECORD
 from .facts import facts_fields, part_facts
 from .jobs import Job, read_drawing, sha256
@@ -40,7 +41,7 @@ def resumable(job: Job, output: Path, suffixes: dict[str, str]) -> tuple[Row, ..
     record says how many the sheet has (``sheet_parts``)."""
     if RECORD not in suffixes:
         return None
-    if job.settings.import_settings.parts != "each":
+    if job.settings.import_settings.parts != Parts.EACH:
         one = part_done(job, output, suffixes)
         return None if one is None else (one[0],)
     first = part_done(job.sheet_part(1), output, suffixes)

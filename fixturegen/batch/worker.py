@@ -27,6 +27,7 @@ from ..errors import (
     PartTimeout,
     SolverError,
 )
+from ..options import Fixture
 from .jobs import FailedPiece, Job, Outcome, failed, read_drawing, sha256, unreadable
 
 #: Memory limit of this worker process in MB (set by the parent's executor), for messages.
@@ -216,7 +217,7 @@ def _solve_and_report(job: Job, part, src: Path, scratch: Path, sha: str, t0: fl
         _check_links(job, part.n)
         st = job.settings
         result = solve(part, st.solve_options, st.plate)
-        if st.fixture == "grid":
+        if st.fixture == Fixture.GRID:
             from ..grid import with_grid
             from ..grid.budget import grid_deadline
 

@@ -21,7 +21,7 @@ from typing import Any
 from .. import limits
 from ..declare import hints_of, spec_of
 from ..errors import ConfigError
-from ..options import GridOptions, ImportSettings, PlateOptions, SolveOptions
+from ..options import Fixture, GridOptions, ImportSettings, PlateOptions, SolveOptions
 from .inputs import display_path, drop_own_outputs, find_inputs, matches
 from .reading import Problems, PydanticError, message, read_yaml
 from .schema import PART_KEYS, Executor, PartFields, RunSchema
@@ -99,7 +99,7 @@ def part_settings_from(fields: Any) -> PartSettings:
             plate[f.name] = raw[section]
     return PartSettings(_build(ImportSettings, flat), _build(SolveOptions, raw["solver"]),
                         _build(PlateOptions, plate), _build(GridOptions, raw["grid"]),
-                        raw["fixture"])
+                        Fixture(raw["fixture"]))
 
 
 def parse_config(text: str, *, name: str = "config.yaml", base_dir: Path | None = None,

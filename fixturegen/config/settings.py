@@ -13,7 +13,7 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from ..options import GridOptions, ImportSettings, PlateOptions, SolveOptions
+from ..options import Fixture, GridOptions, ImportSettings, PlateOptions, SolveOptions
 from ..plugins import DEFAULT_FORMATS
 
 __all__ = ["PartSettings", "DEFAULT_FORMATS", "default_part_settings", "settings_hash"]
@@ -27,7 +27,7 @@ class PartSettings:
     solve_options: SolveOptions
     plate: PlateOptions = PlateOptions()
     grid: GridOptions = GridOptions()
-    fixture: str = "plate"  # or "grid": pins on a modular grid (docs/grid.md)
+    fixture: Fixture = Fixture.PLATE  # or GRID: pins on a modular grid (docs/grid.md)
 
 
 def default_part_settings() -> PartSettings:
@@ -65,7 +65,7 @@ def settings_hash(settings: PartSettings, formats: Sequence[str], version: str) 
            "solve": dataclasses.asdict(settings.solve_options),
            "plate": dataclasses.asdict(settings.plate),
            "formats": list(formats), "version": version, "numerics": numerics_versions()}
-    if settings.fixture != "plate":  # a plate run's hash stays what it was before grids
+    if settings.fixture != Fixture.PLATE:  # a plate run's hash stays what it was before grids
         doc.update(grid=dataclasses.asdict(settings.grid), fixture=settings.fixture)
     text = json.dumps(doc, sort_keys=True, default=str, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()

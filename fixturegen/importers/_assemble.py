@@ -15,6 +15,7 @@ import shapely
 from .._text import plural
 from ..errors import FixturegenError, ImportFailure, NoLinks, PartTimeout, ZeroArea
 from ..model import Link
+from ..options import HingeSource
 from ._chain import (
     LinkInfo,
     groups_of,
@@ -87,9 +88,9 @@ def find_hinges(loops_of: dict, marks: Any, join_tol: float, outs: list[Outline]
             c = circle_of(loops_of[o.layer][h])
             if c is not None:
                 holes.append((k, c[0], c[1]))  # link, centre, radius
-    if settings.hinge_source == "holes":
+    if settings.hinge_source == HingeSource.HOLES:
         hinges = hinges_from_holes(holes, infos, settings.hole_tol, name, problems)
-    elif settings.hinge_source == "layer":
+    elif settings.hinge_source == HingeSource.LAYER:
         hinges = hinges_from_marks(merge_marks(marks, join_tol), infos, name,
                                    problems)
     else:

@@ -31,6 +31,7 @@ from ..errors import (
     ZeroArea,
 )
 from ..model import Arc, Curve, Hinge, Part, Segment, ring_signed_area
+from ..options import Parts
 from . import Importer, ImportSettings
 from ._assemble import find_hinges, group_parts, link_outlines
 from ._chain import (
@@ -230,7 +231,7 @@ def _read(path: Path, settings: ImportSettings) -> Outlines:
     pool = settings.links.strip() == "*"
     pooled: list[RawLoop] = []
     find_borders = settings.borders
-    sheet = pool or settings.parts == "each"
+    sheet = pool or settings.parts == Parts.EACH
     for layer in sorted(set(got.open_pieces) | set(got.closed)):
         opened, closed = got.open_pieces.get(layer, []), got.closed.get(layer, [])
         opened, closed = cut_lines(layer, opened, closed, join_tol, joins)
@@ -375,7 +376,7 @@ def _parts(out: Outlines, path: Path, settings: ImportSettings, t0: float
            ) -> tuple[list[tuple[Part, ImportReport]], list[str]]:
     """:func:`_build` after the drawing is read."""
     name = path.name
-    each = settings.parts == "each"
+    each = settings.parts == Parts.EACH
     lenient = settings.links.strip() == "*"
     link_layers = sorted(k for k, v in out.roles.items() if v == "link")
     extra: list[str] = []
