@@ -100,10 +100,11 @@ PARTS: dict[str, int | tuple[int, str]] = {
     "openfixture_rfid_fob.dxf": 1,
 }
 
+pytestmark = [pytest.mark.slow]  # an integration test: files of other CAD programs
 if not CORPUS.is_dir() and not IN_CI:
-    pytestmark = pytest.mark.skip(
+    pytestmark.append(pytest.mark.skip(
         reason=f"corpus tests skipped: no DXF corpus at {CORPUS} (in CI, CI=true, a "
-               "missing corpus fails them instead)")
+               "missing corpus fails them instead)"))
 
 
 @pytest.fixture(scope="module", autouse=True)

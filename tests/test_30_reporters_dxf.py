@@ -168,6 +168,7 @@ def _ink(img: np.ndarray, xy_mm, radius_px: int = 2) -> bool:
     return bool((win < 200).any())
 
 
+@pytest.mark.slow
 def test_librecad_renders_the_fixture_layers(librecad_renders):
     original, annotated, result = librecad_renders
     assert original.shape == annotated.shape

@@ -137,6 +137,7 @@ def test_plate_dxf_hole_table_and_title(plate_dxf, result):
     assert "DEPTH" in tap or "THRU" in tap
 
 
+@pytest.mark.slow
 def test_librecad_renders_the_plate(plate_dxf, tmp_path):
     if shutil.which("librecad") is None or shutil.which("pdftoppm") is None:
         pytest.skip("librecad (dxf2pdf) or pdftoppm not installed")

@@ -73,6 +73,7 @@ def test_summaries_have_warnings_and_the_last_line_counts_parts(run_dir):
     assert "summary.html" in last
 
 
+@pytest.mark.slow
 def test_summary_html_in_chromium(run_dir, tmp_path):
     """Render the page in a real browser: the rows are there, every preview
     image loaded, a failed part shows its reason, and a click on Q1 sorts."""
