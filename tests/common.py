@@ -54,11 +54,17 @@ def solver_yaml(options: SolveOptions) -> str:
 QUICK_YAML = solver_yaml(QUICK)
 
 
+#: The run tests exercise the batch, not the buildable search (tests/test_21_buildable.py
+#: does): no hole zone is required, so no part runs its room searches (2-3x the time).
+RUN_PLATE = "plate: {position_zone_required: 0}\n"
+
+
 def run_config_text(inputs, extra: str = "") -> str:
     """A production config over ``inputs`` (paths or globs) with the QUICK search,
-    outputs in ``out/`` and the samples' hinge override, plus ``extra`` lines."""
+    no zone requirement, outputs in ``out/`` and the samples' hinge override,
+    plus ``extra`` lines."""
     return (f"inputs: {json.dumps([str(i) for i in inputs])}\noutput: out\n" + QUICK_YAML
-            + HOLES_OVERRIDE + extra)
+            + RUN_PLATE + HOLES_OVERRIDE + extra)
 
 
 def load_sample(path: Path) -> Part:

@@ -139,13 +139,13 @@ def crashing_or_hanging(job: Job) -> Outcome:
 def test_crash_and_hang_are_isolated(tmp_path):
     names = ["laptop.dxf", "pliers.dxf", "scissors.dxf", "stapler.dxf", "truck.dxf"]
     cfg = config(tmp_path, [SAMPLES / n for n in names],
-                 QUICK + "executor: {kind: process, workers: 2}\ntimeout: 40\n")
-    report = run_batch(cfg, quiet=True, work=crashing_or_hanging)  # 40 s: 20x a real part
+                 QUICK + "executor: {kind: process, workers: 2}\ntimeout: 15\n")
+    report = run_batch(cfg, quiet=True, work=crashing_or_hanging)  # 15 s: 10x a real part
     by = {Path(r.source).name: r for r in report.rows}
     assert by["laptop.dxf"].status == by["stapler.dxf"].status == "ok"
     assert by["pliers.dxf"].error_kind == "crash" and "exit code 3" in by["pliers.dxf"].error
     assert by["scissors.dxf"].error_kind == "crash" and "SIGSEGV" in by["scissors.dxf"].error
-    assert by["truck.dxf"].error_kind == "timeout" and "timed out after 40 s" in \
+    assert by["truck.dxf"].error_kind == "timeout" and "timed out after 15 s" in \
         by["truck.dxf"].error
     assert report.exit_status == 1
     assert (cfg.output / "stapler.result.json").is_file()
@@ -153,7 +153,7 @@ def test_crash_and_hang_are_isolated(tmp_path):
 
 def test_serial_timeout(tmp_path):
     cfg = config(tmp_path, [SAMPLES / "truck.dxf", SAMPLES / "laptop.dxf"],
-                 QUICK + "executor: serial\ntimeout: 20\n")
+                 QUICK + "executor: serial\ntimeout: 12\n")
     report = run_batch(cfg, quiet=True, work=lambda job: crashing_or_hanging(job))
     assert [r.status for r in report.rows] == ["ok", "failed"]
     assert report.rows[1].error_kind == "timeout"
