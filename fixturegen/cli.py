@@ -23,18 +23,18 @@ from .errors import ConfigError, FixturegenError, ImportFailure
 from .limits import budget_fits, finish_room
 from .run_templates import DEFAULT as DEFAULT_TEMPLATE
 
+__all__ = ["main"]
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
 
 def _default_outputs() -> str:
-    """The default outputs in words, from the reporter registry (so help never drifts)."""
-    from .config.settings import DEFAULT_FORMATS
-    from .plugins import BUILTIN_SUFFIXES
+    """The default outputs in words, from the reporter table (so help never drifts)."""
+    from .plugins import BUILTIN_SUFFIXES, DEFAULT_FORMATS
 
     names = [f"PART{BUILTIN_SUFFIXES[f]}" for f in DEFAULT_FORMATS]
     return ", ".join(names[:-1]) + " and " + names[-1]
 
-__all__ = ["main"]
-
-EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 TEMPLATE = "production.yaml"
 
 

@@ -169,10 +169,10 @@ def remove_unwritten(output: Path, job: Job, written: dict[str, str]) -> None:
     ``{stem}{suffix}`` that are not among ``written`` are removed, when they
     carry fixturegen's mark (every built-in report names fixturegen): a
     user's file of the same name is left alone."""
-    from ..plugins import BUILTIN_REPORTERS, BUILTIN_SUFFIXES
+    from ..plugins import BUILTIN_SUFFIXES, part_formats
 
     kept = set(written.values())  # and what the part's fixture brings along (grid files)
-    kept |= {r.suffix for r in BUILTIN_REPORTERS if r.fixture == job.settings.fixture}
+    kept |= {BUILTIN_SUFFIXES[f] for f in part_formats((), job.settings.fixture)}
     for suffix in BUILTIN_SUFFIXES.values():
         path = output / (job.stem + suffix)
         if suffix in kept or not _ours(path):

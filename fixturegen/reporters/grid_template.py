@@ -21,7 +21,7 @@ from ..atomic import atomic_path
 from ..result import Result
 from . import ReportContext
 from ._fonts import fonts, fonts_for, pdf_text
-from .template import MM, _alignment_marks, _strip, _window, tiles
+from .template import MM, _alignment_marks, _strip, _window, note_page, tiles
 
 __all__ = ["GridTemplateReporter"]
 
@@ -56,12 +56,12 @@ class GridTemplateReporter:
         if g is None or fx is None:
             why = ("no grid design was asked for (fixture: grid)" if g is None
                    else f"no grid fixture: {g.reason}")
-            return _note(out_path, [f"No grid template for {name}: {why}."])
+            return note_page(out_path, [f"No grid template for {name}: {why}."])
         rings = [ring for _, ring in posed_rings(result.part, fx)]
         frame = _frame(rings, [lc.center for lc in fx.locators], g.pitch)
         is_land, origins, ww, wh = tiles(frame.size)
         if len(origins) > limits.MAX_TEMPLATE_PAGES:
-            return _note(out_path, [
+            return note_page(out_path, [
                 f"No 1:1 grid template: the setup of {name} spans {frame.size[0]:g} x "
                 f"{frame.size[1]:g} mm,", f"{len(origins)} A4 pages at full scale, more than "
                 f"{limits.MAX_TEMPLATE_PAGES} (limit MAX_TEMPLATE_PAGES). Use PART.grid.dxf."])
@@ -77,21 +77,6 @@ class GridTemplateReporter:
                        context, what="grid template (hole crosses on the grid's holes)")
                 c.showPage()
             c.save()
-
-
-def _note(out_path: Path, lines: list[str]) -> None:
-    """A one-page PDF that says why there is no template (the part's other
-    outputs are kept)."""
-    from reportlab.lib.pagesizes import A4
-    from reportlab.pdfgen.canvas import Canvas
-
-    with atomic_path(out_path) as tmp:
-        c = Canvas(str(tmp), pagesize=A4)
-        c.setFont(fonts()[0], 10)
-        for k, line in enumerate(lines):
-            c.drawString(20 * MM, (270 - 6 * k) * MM, line)
-        c.showPage()
-        c.save()
 
 
 def _frame(rings: list[np.ndarray], centres, pitch: float) -> _Frame:

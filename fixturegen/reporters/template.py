@@ -91,25 +91,14 @@ class TemplateReporter:
         plate = result.plate
         name = pdf_text(result.part.source or result.part.name)
         if plate is None:  # say why, keep the part's other outputs
-            with atomic_path(out_path) as tmp:
-                c = Canvas(str(tmp), pagesize=A4)
-                c.drawString(20 * MM, 270 * MM, f"No plate: the locators of {name} are not "
-                                                "in force closure.")
-                c.showPage()
-                c.save()
-            return
+            return note_page(out_path, [f"No plate: the locators of {name} are not in force "
+                                        "closure."])
         is_land, origins, ww, wh = tiles(plate.size)
         if len(origins) > limits.MAX_TEMPLATE_PAGES:  # read when used: callers may change it
-            with atomic_path(out_path) as tmp:
-                c = Canvas(str(tmp), pagesize=A4)
-                c.drawString(20 * MM, 270 * MM, f"No 1:1 template: the plate of {name} is "
-                                                f"{plate.size[0]:g} x {plate.size[1]:g} mm,")
-                c.drawString(20 * MM, 264 * MM, f"{len(origins)} A4 pages at full scale, more "
-                                                f"than {limits.MAX_TEMPLATE_PAGES} (limit "
-                                                "MAX_TEMPLATE_PAGES). Use PART.plate.dxf.")
-                c.showPage()
-                c.save()
-            return
+            return note_page(out_path, [
+                f"No 1:1 template: the plate of {name} is {plate.size[0]:g} x "
+                f"{plate.size[1]:g} mm,", f"{len(origins)} A4 pages at full scale, more than "
+                f"{limits.MAX_TEMPLATE_PAGES} (limit MAX_TEMPLATE_PAGES). Use PART.plate.dxf."])
         page = landscape(A4) if is_land else A4
         with atomic_path(out_path) as tmp:
             c = Canvas(str(tmp), pagesize=page, pageCompression=0)
@@ -122,6 +111,20 @@ class TemplateReporter:
                       name, context)
                 c.showPage()
             c.save()
+
+
+def note_page(out_path: Path, lines: list[str]) -> None:
+    """A one-page PDF that says why there is no template, a line every 6 mm
+    (the part's other outputs are kept)."""
+    from reportlab.lib.pagesizes import A4
+    from reportlab.pdfgen.canvas import Canvas
+
+    with atomic_path(out_path) as tmp:
+        c = Canvas(str(tmp), pagesize=A4)
+        for k, line in enumerate(lines):
+            c.drawString(20 * MM, (270 - 6 * k) * MM, line)
+        c.showPage()
+        c.save()
 
 
 def _rings(result: Result, plate: Plate) -> list[list[list[float]]]:
