@@ -36,10 +36,15 @@ import shapely
 from .options import PlateOptions, SolveOptions
 from .result import Buildable, Result
 
-__all__ = ["Process", "ROOM_TRIES", "check", "first_room", "meets", "next_room", "tradeoff_rows"]
+__all__ = ["Process", "REPAIR_TRIES", "ROOM_TRIES", "check", "first_room", "meets",
+           "next_room", "room_needed", "tradeoff_rows"]
 
 #: at most this many searches with room after the unconstrained one
 ROOM_TRIES = 3
+#: at most this many pushes of the unconstrained design to the room it needs
+REPAIR_TRIES = 3
+#: the room a push leaves over what the first-order zones need, growing per attempt
+_ROOM_MARGIN = (1.1, 1.35, 1.7)
 _CLEAR_EPS = 1e-6  # mm: measuring slack of the clearance check
 
 
@@ -104,6 +109,20 @@ def first_room(result: Result, process: Process) -> float:
     rows = _row_sums(result)
     s = float(np.median(rows)) if rows is not None and len(rows) else 4.0
     return max(2.0 * process.hole_error * max(s, 1.0), 2.0 * process.hole_error)
+
+
+def room_needed(result: Result, process: Process, attempt: int = 0) -> np.ndarray | None:
+    """Room (mm) per locator, in the result's order, that the required zone
+    needs: a zone of radius e on every hole keeps contact i inside its
+    interval when ``2 e sum_j A_ij`` fits on each side (half of each interval
+    is the LP's, :func:`~fixturegen.zones.hole_zones`), with a margin that
+    grows per ``attempt`` as the moved design's sensitivity differs. None
+    without a plate and clamp to measure it on."""
+    rows = _row_sums(result)
+    if rows is None:
+        return None
+    margin = _ROOM_MARGIN[min(attempt, len(_ROOM_MARGIN) - 1)]
+    return margin * 2.0 * process.hole_error * rows
 
 
 def next_room(room: float, result: Result, process: Process) -> float:

@@ -68,20 +68,37 @@ _SAMPLES = 161  # feasibility samples across that reach
 #: end of where its pin fits has a tolerance interval of zero on that side,
 #: and so a plate hole with no position tolerance at all.
 _EDGE = 1.0
+#: Spacings a contact with room keeps beyond it (and beyond a sample) from a
+#: rule's end
+_ROOM_EDGE = 0.05
 _SCREEN_ROUNDS = 1  # epigraph rounds for every optimum refined (2 measured no better, slower)
 _FINISH = 2  # the best few refined on ...
 _FINISH_ROUNDS = 16  # ... for at most this many more rounds
 _RELOCATE = 3  # at most this many rounds of swaps after the refinement
 
 
-def _feasible_intervals(filt: CandidateFilter, cur: Candidates) -> np.ndarray:
+def _feasible_intervals(filt: CandidateFilter, cur: Candidates, room=None,
+                        edge: float = _EDGE, clamp: bool = True) -> np.ndarray:
     """Offsets (in spacings) ``(k, 2)`` of the contiguous feasible stretch
-    around each contact, sampled for all contacts in one filter pass."""
-    u = np.linspace(-_REACH, _REACH, _SAMPLES)
+    around each contact, sampled for all contacts in one filter pass.
+
+    A stretch that ends at a rule (not at the reach) keeps ``edge`` plus the
+    room off that end: ``room`` in spacings, one for all contacts (the
+    filter's own by default) or one per contact, and then the stretch is
+    sampled out to the reach plus the largest room. With ``clamp`` the stretch
+    always holds the contact itself (offset 0); without it, a contact closer
+    to a rule's end than its room gets a stretch that lies beside it, or
+    none (low end above the high end)."""
     k = len(cur)
+    rooms = np.broadcast_to(np.asarray(filt.room / filt.spacing if room is None else room,
+                                       float), (k,))
+    reach = _REACH
+    if room is not None:  # look past the room, so a rule end beyond the reach is seen
+        reach += float(rooms.max(initial=0.0))
+        edge += 2.0 * reach / (_SAMPLES - 1)  # the true end lies within a sample
+    u = np.linspace(-reach, reach, _SAMPLES)
     rules = filt.without_room()  # the room is taken off the stretch below, in one pass
     ok = rules.mask(_contacts(filt, cur, np.repeat(u[:, None], k, axis=1))).reshape(_SAMPLES, k)
-    room = filt.room / filt.spacing
     mid = _SAMPLES // 2
     ok[mid] = True  # the contacts themselves were admitted by the same filter
     out = np.empty((k, 2))
@@ -91,9 +108,10 @@ def _feasible_intervals(filt: CandidateFilter, cur: Candidates) -> np.ndarray:
         lo = below[-1] + 1 if len(below) else 0
         hi = above[0] - 1 if len(above) else _SAMPLES - 1
         # a stretch that ends before the reach ends at a rule: keep off that end
-        a = float(u[lo]) + (_EDGE + room if lo > 0 else 0.0)
-        b = float(u[hi]) - (_EDGE + room if hi < _SAMPLES - 1 else 0.0)
-        out[i] = min(a, 0.0), max(b, 0.0)
+        keep = edge + float(rooms[i])
+        a = float(u[lo]) + (keep if lo > 0 else 0.0)
+        b = float(u[hi]) - (keep if hi < _SAMPLES - 1 else 0.0)
+        out[i] = (min(a, 0.0), max(b, 0.0)) if clamp else (a, b)
     return out
 
 
@@ -261,19 +279,22 @@ def _slp(evaluate, gradient, bounds: np.ndarray, maxiter: int) -> np.ndarray:
     return u
 
 
-def _spacing_rows(c: np.ndarray, c_moved: np.ndarray, h: float, pin_dist: float,
-                  spacing: float) -> tuple[np.ndarray, np.ndarray]:
+def _spacing_rows(c: np.ndarray, c_moved: np.ndarray, h: float, pin_dist,
+                  spacing: float, apart: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The pin spacing as LP rows ``A du <= b``: every pair of pins that a step
     could bring closer than ``pin_dist`` may not approach, to first order,
     beyond what it has to spare. Without them the LP's best step often pushes
     two touching pins into each other and the refinement stalls where it
     starts (measured: a 4-link chain held at 0.945 of the best known).
-    Rows are in spacings, so a scaled copy of the part gets the same LP."""
+    Rows are in spacings, so a scaled copy of the part gets the same LP.
+    ``pin_dist``: one distance, or a ``(k, k)`` table per pair; with
+    ``apart``, pins closer than it must move apart (rows with negative
+    right-hand sides), as a push to room does."""
     k = len(c)
     i, j = np.triu_indices(k, 1)
     diff = c[i] - c[j]
     dist = np.sqrt(np.einsum("pd,pd->p", diff, diff))
-    spare = dist - pin_dist
+    spare = dist - (pin_dist if np.ndim(pin_dist) == 0 else pin_dist[i, j])
     near = spare < 4.0 * _REACH * spacing  # two contacts each moving a whole reach
     i, j, diff, dist, spare = i[near], j[near], diff[near], dist[near], spare[near]
     A = np.zeros((len(i), k))
@@ -283,6 +304,8 @@ def _spacing_rows(c: np.ndarray, c_moved: np.ndarray, h: float, pin_dist: float,
         A[np.arange(len(i)), i] = -np.einsum("pd,pd->p", unit, dc[i])
         A[np.arange(len(i)), j] = np.einsum("pd,pd->p", unit, dc[j])
     keep = 0.5 * np.clip(spare, 0.0, 1e-3 * spacing)  # a margin against curvature
+    if apart:
+        return np.round(A / spacing, 8), np.round((spare - 1e-3 * spacing) / spacing, 8)
     return np.round(A / spacing, 8), np.round((np.maximum(spare, 0.0) - keep) / spacing, 8)
 
 
@@ -389,8 +412,8 @@ def grid_refine(problem: Problem, chosen: Candidates, q: float,
 
 
 def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
-                    maxiter: int = 30, stall: float = REFINE_STALL_REL) -> tuple[
-        Candidates, float, int]:
+                    maxiter: int = 30, stall: float = REFINE_STALL_REL,
+                    room: np.ndarray | None = None) -> tuple[Candidates, float, int]:
     """Move all contacts at once to raise Q1 (see the module docstring).
 
     Returns the refined contacts, their Q1 (closed form) and the number of
@@ -399,64 +422,32 @@ def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
     variable is oriented by the problem's ``sense`` (the sign of the
     canonical frame's determinant) so that a mirrored copy of the part, whose
     outlines run the other way, follows the same iterates.
-    """
-    filt, wrench_of, sense = problem.filt, problem.wrench_of, problem.sense
-    pin_dist, diameter = problem.pin_dist, problem.options.pin_diameter
 
-    k = len(chosen)
+    ``room`` (mm, one per contact) replaces the filter's one room: contact i
+    keeps ``room[i]`` from the rule ends of its stretch, and pins i and j
+    spare ``room[i] + room[j]`` beyond the pin spacing (see :mod:`fixturegen.room`).
+    """
+    filt, sense = problem.filt, problem.sense
+    pin_dist = problem.pin_dist if room is None else _pair_dist(problem, room)
+    rooms = None if room is None else np.asarray(room, float) / filt.spacing
+    edge = _EDGE if room is None else _ROOM_EDGE
     current = chosen
-    q = simplex_quality(wrench_of(current))
+    q = simplex_quality(problem.wrench_of(current))
     accepted = 0
     if q <= FC_EPS:
         return current, q, 0
-    h = 1e-2  # finite-difference step of the geometry, in spacings: coarse, so the
-    # derivative taken from rounded canonical wrenches is the same for a moved copy
     for _ in range(rounds):
         base = current
         q0 = float(f"{q:.10g}")  # a scale only; rounded against last-bit noise
-        bounds = np.sort(sense * _feasible_intervals(filt, base), axis=1)
-
-        def evaluate(u, base=base, q0=q0):
-            """Facet distances (over q0) at u, and what their gradient needs."""
-            here = _contacts(filt, base, sense * u)
-            W = wrench_of(here)
-            fb = _facets(W)
-            if fb is None:
-                return None
-            d, B = fb
-            # rounded, so that last-bit noise (BLAS threads, a moved copy) cannot
-            # steer the iterates elsewhere
-            return np.round(d / q0, 10), (u, here, W, B)
-
-        def gradient(state, base=base, q0=q0):
-            """Gradients in u of the facet distances (over q0), and the pin
-            spacing linearised there: only for a point the SLP moves to, a
-            rejected trial never needs them."""
-            u, here, W, B = state
-            moved = _contacts(filt, base, sense * (u + h))
-            dW = (wrench_of(moved) - W) / h
-            # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
-            Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
-            G = B[:, :-1]
-            gn = np.linalg.norm(G, axis=1)
-            dlam = -Y * B[None, :, -1]  # (j, i)
-            dg = -Y[:, :, None] * G[None, :, :]  # (j, i, m)
-            dd = dlam / gn[:, None] - (B[:, -1] / gn ** 3)[:, None] * np.einsum(
-                "jm,jim->ji", G, dg)
-            A, b = _spacing_rows(here.pin_centers(diameter), moved.pin_centers(diameter), h,
-                                 pin_dist, filt.spacing)
-            return np.round(dd / q0, 8), A, b
-
+        bounds = np.sort(sense * _feasible_intervals(filt, base, rooms, edge), axis=1)
+        evaluate, gradient = _linearised(problem, base, q0, pin_dist)
         target = _slp(evaluate, gradient, bounds, maxiter)
         improved = False
         for alpha in (1.0, 0.5, 0.25, 0.125):
             trial = _contacts(filt, base, sense * alpha * target)
-            if not filt.mask(trial).all():
+            if not _admitted(problem, trial, pin_dist):
                 continue
-            c = trial.pin_centers(diameter)
-            if np.any(pins_close(c, c, pin_dist)[np.triu_indices(k, 1)]):
-                continue
-            q_new = simplex_quality(wrench_of(trial))
+            q_new = simplex_quality(problem.wrench_of(trial))
             if q_new > q * (1.0 + BETTER_REL):
                 current, q, improved = trial, q_new, True
                 break
@@ -466,3 +457,65 @@ def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
         if q < q0 * (1.0 + stall):
             break
     return current, q, accepted
+
+
+def _admitted(problem: Problem, trial: Candidates, pin_dist) -> bool:
+    """Do the rules admit every contact, and are the pins ``pin_dist`` apart
+    (one distance, or a ``(k, k)`` table per pair)?"""
+    if not problem.filt.mask(trial).all():
+        return False
+    c = trial.pin_centers(problem.options.pin_diameter)
+    k = len(c)
+    if np.ndim(pin_dist) == 0:
+        return not np.any(pins_close(c, c, pin_dist)[np.triu_indices(k, 1)])
+    i, j = np.triu_indices(k, 1)
+    return bool(np.all(np.linalg.norm(c[i] - c[j], axis=1) >= pin_dist[i, j]))
+
+
+def _pair_dist(problem: Problem, room: np.ndarray) -> np.ndarray:
+    """``(k, k)``: the pin spacing plus the room of both pins, per pair."""
+    room = np.asarray(room, float)
+    return problem.rule_pin_dist + room[:, None] + room[None, :]
+
+
+def _linearised(problem: Problem, base: Candidates, q0: float, pin_dist, apart: bool = False):
+    """``evaluate(u)`` and ``gradient(state)`` of the SLP around ``base``:
+    facet distances over ``q0`` at offsets u (spacings, oriented by the
+    problem's sense) and their Jacobian with the linearised pin spacing."""
+    filt, wrench_of, sense = problem.filt, problem.wrench_of, problem.sense
+    diameter = problem.options.pin_diameter
+    h = 1e-2  # finite-difference step of the geometry, in spacings: coarse, so the
+    # derivative taken from rounded canonical wrenches is the same for a moved copy
+
+    def evaluate(u):
+        """Facet distances (over q0) at u, and what their gradient needs."""
+        here = _contacts(filt, base, sense * u)
+        W = wrench_of(here)
+        fb = _facets(W)
+        if fb is None:
+            return None
+        d, B = fb
+        # rounded, so that last-bit noise (BLAS threads, a moved copy) cannot
+        # steer the iterates elsewhere
+        return np.round(d / q0, 10), (u, here, W, B)
+
+    def gradient(state):
+        """Gradients in u of the facet distances (over q0), and the pin
+        spacing linearised there: only for a point the SLP moves to, a
+        rejected trial never needs them."""
+        u, here, W, B = state
+        moved = _contacts(filt, base, sense * (u + h))
+        dW = (wrench_of(moved) - W) / h
+        # column i of [W^T; 1] moves by [dw_i; 0]: dB = -B e_i-col B
+        Y = B[:, :-1] @ dW.T  # Y[j, i] = (B [dw_i; 0])_j
+        G = B[:, :-1]
+        gn = np.linalg.norm(G, axis=1)
+        dlam = -Y * B[None, :, -1]  # (j, i)
+        dg = -Y[:, :, None] * G[None, :, :]  # (j, i, m)
+        dd = dlam / gn[:, None] - (B[:, -1] / gn ** 3)[:, None] * np.einsum(
+            "jm,jim->ji", G, dg)
+        A, b = _spacing_rows(here.pin_centers(diameter), moved.pin_centers(diameter), h,
+                             pin_dist, filt.spacing, apart)
+        return np.round(dd / q0, 8), A, b
+
+    return evaluate, gradient

@@ -11,7 +11,17 @@ from dataclasses import replace
 
 import numpy as np
 
-from .buildable import ROOM_TRIES, Process, check, first_room, meets, next_room, tradeoff_rows
+from .buildable import (
+    REPAIR_TRIES,
+    ROOM_TRIES,
+    Process,
+    check,
+    first_room,
+    meets,
+    next_room,
+    room_needed,
+    tradeoff_rows,
+)
 from .candidates import Candidates
 from .climb import Effort, default_search
 from .errors import NoForceClosure, SolverError
@@ -26,6 +36,7 @@ from .plate import with_plate
 from .problem import Problem, frame
 from .refine import refine
 from .result import Alternative, Locator, Result
+from .room import make_room
 from .search import Pool, SearchResult, initial_grasp, paper_search, stream
 
 __all__ = ["solve", "frame", "certify", "search", "assemble"]
@@ -57,6 +68,9 @@ def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions |
     designs = [first]
     if options.strategy != Strategy.PAPER and process.zone > 0 and first[0].plate is not None \
             and not meets(first[0], process) and first[0].plate.min_zone is not None:
+        designs += _roomy(first, process, plate)
+        # and a search of its own with one room for all contacts: a second
+        # search, so a first one caught in a poorer basin is not the last word
         room = first_room(first[0], process)
         for _ in range(ROOM_TRIES):
             try:
@@ -65,6 +79,10 @@ def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions |
             except SolverError:
                 break  # the room leaves no force-closure grasp found: it only grows from here
             if meets(designs[-1][0], process):
+                break
+            pushed = _roomy(designs[-1], process, plate)
+            designs += pushed
+            if any(meets(d[0], process) for d in pushed):
                 break
             room = next_room(room, designs[-1][0], process)
     result, found, chosen_problem = _pick(designs, process)
@@ -96,6 +114,39 @@ def _design(problem: Problem, pool: Pool, t0: float, plate: PlateOptions
     return with_plate(result, plate), found, problem
 
 
+def _roomy(design: tuple[Result, SearchResult, Problem], process: Process,
+           plate: PlateOptions) -> list[tuple[Result, SearchResult, Problem]]:
+    """The design moved to leave each contact the room its hole zones need
+    (:func:`fixturegen.refine.make_room`), a few times as the sensitivity of
+    the moved design differs: it keeps the optimum's contacts and moves only
+    those too close to a rule's end, so it costs far less Q1 than one room
+    for every contact."""
+    out: list[tuple[Result, SearchResult, Problem]] = []
+    result, found, problem = design
+    for attempt in range(REPAIR_TRIES):
+        need = room_needed(result, process, attempt)
+        if need is None:
+            break
+        chosen = Candidates(np.array([lc.point for lc in result.locators]),
+                            np.array([lc.normal for lc in result.locators]),
+                            np.array([lc.link - 1 for lc in result.locators]),
+                            np.array([lc.loop for lc in result.locators]),
+                            np.array([lc.s for lc in result.locators]))
+        moved = make_room(problem, chosen, need)
+        if moved is None:
+            break
+        grasp, q = moved
+        sr = replace(found, quality=q, history=(q,), iterations=0)
+        pushed = _certified(problem, grasp, sr, plate)
+        if pushed is None:
+            break
+        result = pushed
+        out.append((result, sr, problem))
+        if meets(result, process):
+            break
+    return out
+
+
 def _pick(designs: list[tuple[Result, SearchResult, Problem]], process: Process
           ) -> tuple[Result, SearchResult, Problem]:
     """The best Q1 among the designs that meet the zone; when none does, the
@@ -113,31 +164,9 @@ def _pick(designs: list[tuple[Result, SearchResult, Problem]], process: Process
 
 def _alternatives(problem: Problem, found: SearchResult, result: Result, plate: PlateOptions,
                   count: int) -> tuple[Alternative, ...]:
-    """The next best distinct designs of the chosen search (each differs from
-    the chosen one and from each other in at least two contacts), certified
-    like the chosen one: tolerances, plate, zones."""
-    if count <= 0 or not result.force_closure:
-        return ()
-    cand = problem.candidates
-    near = _NEAR_SPACINGS * problem.filt.spacing
-    taken = [_contact_keys(result.locators)]
-    out: list[Alternative] = []
-    for idx, _q, hist in found.optima:
-        if len(out) >= count:
-            break
-        chosen = cand.take(np.asarray(idx))
-        keys = np.column_stack([chosen.link, chosen.loop, chosen.s])
-        if any(_shared(keys, t, near) > len(keys) - 2 for t in taken):
-            continue
-        sr = SearchResult(np.asarray(idx), found.quality_initial, float(_q), tuple(hist),
-                          len(hist) - 1, 0)
-        try:
-            alt = with_plate(finish(assemble(problem, chosen, sr, 0.0), problem), plate)
-        except (NoForceClosure, SolverError):
-            continue
-        if not alt.force_closure:
-            continue
-        taken.append(_contact_keys(alt.locators))
+    """The next best distinct designs of the chosen search, as records."""
+    out = []
+    for alt, _sr, _pb in _other_designs(problem, found, result, plate, count):
         p = alt.plate
         out.append(Alternative(
             locators=alt.locators, q1=alt.quality_final,
@@ -147,6 +176,45 @@ def _alternatives(problem: Problem, found: SearchResult, result: Result, plate: 
             buildable=p is not None and p.min_zone is not None
             and p.min_zone >= plate.position_zone_required - 1e-9))
     return tuple(out)
+
+
+def _other_designs(problem: Problem, found: SearchResult, result: Result, plate: PlateOptions,
+                   count: int) -> list[tuple[Result, SearchResult, Problem]]:
+    """The next best distinct designs of a search (each differs from
+    ``result`` and from each other in at least two contacts), certified
+    like it: tolerances, plate, zones."""
+    if count <= 0 or not result.force_closure:
+        return []
+    cand = problem.candidates
+    near = _NEAR_SPACINGS * problem.filt.spacing
+    taken = [_contact_keys(result.locators)]
+    out: list[tuple[Result, SearchResult, Problem]] = []
+    for idx, _q, hist in found.optima:
+        if len(out) >= count:
+            break
+        chosen = cand.take(np.asarray(idx))
+        keys = np.column_stack([chosen.link, chosen.loop, chosen.s])
+        if any(_shared(keys, t, near) > len(keys) - 2 for t in taken):
+            continue
+        sr = SearchResult(np.asarray(idx), found.quality_initial, float(_q), tuple(hist),
+                          len(hist) - 1, 0)
+        alt = _certified(problem, chosen, sr, plate)
+        if alt is None:
+            continue
+        taken.append(_contact_keys(alt.locators))
+        out.append((alt, sr, problem))
+    return out
+
+
+def _certified(problem: Problem, chosen: Candidates, sr: SearchResult, plate: PlateOptions
+               ) -> Result | None:
+    """A grasp of ``problem`` assembled, finished and plated like the chosen
+    design; None when it is not force closure after all."""
+    try:
+        out = with_plate(finish(assemble(problem, chosen, sr, 0.0), problem), plate)
+    except (NoForceClosure, SolverError):
+        return None
+    return out if out.force_closure else None
 
 
 _NEAR_SPACINGS = 8.0  # contacts this many candidate spacings apart count as the same

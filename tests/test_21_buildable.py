@@ -279,3 +279,56 @@ def test_the_room_filter_is_the_rules_eroded_along_the_outline():
     for off in np.linspace(-0.6, 0.6, 49):
         fails |= ~filt.base_mask(shifted(part, out, float(off)))
     assert fails.all()
+
+
+def _zero_room_grasp(part, options):
+    from fixturegen.buildable import Process
+    from fixturegen.problem import Problem
+    from fixturegen.solver import certify, search
+
+    problem = Problem.of(part, Process().rules(options))
+    chosen, found = search(problem, certify(problem), 0.0)
+    return problem, chosen, found
+
+
+def test_a_push_leaves_each_contact_its_own_room_and_the_pins_theirs():
+    from fixturegen.candidates import shifted
+    from fixturegen.mechanics import simplex_quality
+    from fixturegen.room import make_room
+    from fixturegen.testing import random_chain
+
+    part = random_chain(4, np.random.default_rng(7), scale=60.0)
+    problem, chosen, found = _zero_room_grasp(part, SEARCH)
+    need = np.linspace(0.15, 0.6, len(chosen))  # a room of its own for each contact
+    out = make_room(problem, chosen, need)
+    assert out is not None
+    moved, q = out
+    assert q == pytest.approx(simplex_quality(problem.wrench_of(moved)), rel=1e-12)
+    assert q > 0.8 * found.quality  # a fraction of a millimetre costs little Q1
+    # every contact slides its own room either way under every rule (a grid
+    # finer than the push's samples), one contact at a time
+    rules = problem.rules
+    for i in range(len(moved)):
+        one = moved.take(np.array([i]))
+        for off in np.linspace(-need[i], need[i], 41):
+            assert rules.base_mask(shifted(part, one, float(off))).all(), (i, off)
+    # and every two pins spare both rooms beyond the spacing
+    c = moved.pin_centers(problem.options.pin_diameter)
+    for a in range(len(c)):
+        for b in range(a + 1, len(c)):
+            assert np.linalg.norm(c[a] - c[b]) >= problem.rule_pin_dist + need[a] + need[b] - 1e-9
+    # the same contacts (none jumps to another stretch)
+    assert np.all(np.abs(moved.s - chosen.s) <= 4 * problem.filt.spacing + need.max() + 1e-9)
+
+
+def test_the_zero_room_optimum_is_pushed_to_a_buildable_plate_at_little_cost():
+    from fixturegen.options import SolveOptions
+    from fixturegen.testing import random_chain
+
+    part = random_chain(5, np.random.default_rng(12), scale=160.0)
+    result = solve(part, SolveOptions())
+    rows = dict(result.tradeoff)
+    assert result.buildable.ok and result.plate.min_zone >= 0.05
+    assert result.quality_final >= 0.95 * rows[0.0]
+    # the design without room left a hole short: the zone-0 row is its own, above
+    assert rows[0.0] > result.quality_final
