@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import math
 import signal
 import sys
 import threading
@@ -168,6 +167,17 @@ def _flag(options, flag: str, key: str, value):
         raise _Usage(f"--{flag}: {detail}") from None
 
 
+def _run_flag(key: str, value):
+    """A run key from ``--key``, checked by the run schema as in a config
+    (``--timeout: must be > 0 (got -1)``, as ``timeout: must be > 0 (got -1)``)."""
+    from .config.reading import run_value
+
+    try:
+        return run_value(key, value)
+    except ConfigError as exc:
+        raise _Usage(f"--{key}: {exc}") from None
+
+
 def _time_limit(args, cfg) -> float | None:
     """Seconds ``solve``/``check`` may spend: --timeout, else the config's
     (``cfg``, the loaded config or None), else
@@ -178,14 +188,7 @@ def _time_limit(args, cfg) -> float | None:
     from . import limits
 
     if args.timeout is not None:
-        if not (args.timeout > 0) or math.isnan(args.timeout):
-            raise _Usage(f"--timeout must be > 0 seconds (got {args.timeout:g})")
-        if math.isinf(args.timeout):
-            return None
-        if args.timeout > limits.MAX_TIMEOUT:
-            raise _Usage(f"--timeout must be at most {limits.MAX_TIMEOUT:g} s, or inf for "
-                         f"no limit (got {args.timeout:g})")
-        return args.timeout
+        return _run_flag("timeout", args.timeout)
     if cfg is not None:
         return cfg.timeout
     return limits.PART_SECONDS
@@ -375,8 +378,8 @@ def _cmd_run(args, out) -> int:
     from .batch import run_batch
     from .config import load_config
 
-    if args.workers is not None and args.workers < 1:
-        raise _Usage(f"--workers must be >= 1 (got {args.workers})")
+    if args.workers is not None:
+        _run_flag("workers", args.workers)
     config = load_config(args.config)
     if args.strict:
         import dataclasses

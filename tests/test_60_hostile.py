@@ -840,8 +840,28 @@ def test_a_timeout_inside_the_importer_is_not_taken_for_a_bad_drawing(monkeypatc
 def test_a_timeout_past_the_clock_is_bad_usage(tmp_path, capsys, cmd):
     """--timeout 1e300 was 'internal error: OverflowError' (setitimer)."""
     status, _, err = cli(capsys, cmd, SAMPLES / "pliers.dxf", "--timeout", "1e300")
-    assert status == 2 and err.strip() == (f"--timeout must be at most {limits.MAX_TIMEOUT:g} s,"
-                                           " or inf for no limit (got 1e+300)")
+    assert status == 2 and err.strip() == (f"--timeout: must be at most {limits.MAX_TIMEOUT:g} s,"
+                                           " or .inf or null for no limit (got 1e+300)")
+
+
+@pytest.mark.parametrize("cmd,flag,value,key", [
+    ("solve", "--timeout", "-1.5", "timeout"), ("check", "--timeout", "nan", "timeout"),
+    ("run", "--workers", "0", "workers")])
+def test_run_flags_are_refused_in_the_words_of_the_config(tmp_path, capsys, cmd, flag, value,
+                                                          key):
+    """One check for --timeout / --workers and the run keys of a config."""
+    from fixturegen.config import parse_config
+    from fixturegen.errors import ConfigError
+
+    where = SAMPLES / ("production.yaml" if cmd == "run" else "pliers.dxf")
+    status, _, err = cli(capsys, cmd, where, flag, value, "--out", tmp_path) if cmd == "solve" \
+        else cli(capsys, cmd, where, flag, value)
+    body = f"{key}: {value}" if key == "timeout" else f"executor:\n  workers: {value}"
+    text = f"inputs: ['*.dxf']\n{body}\n".replace("nan", ".nan")
+    with pytest.raises(ConfigError) as exc:
+        parse_config(text, name="c.yaml", require_inputs=False)
+    words = str(exc.value).split(f"{key}: ", 1)[1]
+    assert status == 2 and err.strip() == f"{flag}: {words}"
 
 
 def test_a_timeout_that_rings_at_once_still_names_the_drawing(tmp_path, capsys):

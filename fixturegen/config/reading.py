@@ -26,7 +26,7 @@ from ..declare import pattern_message
 from ..errors import ConfigError
 from .schema import RunSchema
 
-__all__ = ["Problems", "read_yaml", "message", "PydanticError"]
+__all__ = ["Problems", "read_yaml", "message", "PydanticError", "run_value"]
 
 
 # ---------------------------------------------------------------- line numbers
@@ -140,6 +140,23 @@ def message(err: ErrorDetails, model: type[BaseModel]) -> tuple[tuple, str]:
         what = "item" if n == 1 else "items"
         return loc, f"needs at least {n} {what} (got {ctx.get('actual_length')})"
     return loc, f"{err['msg'][0].lower()}{err['msg'][1:]} (got {_got(value)})"
+
+
+def run_value(key: str, value: Any) -> Any:
+    """A run key given outside a config (``--timeout``, ``--workers``),
+    checked by the run schema's own field and refused in its words
+    (:class:`ConfigError` with the message a config gets, without the key):
+    one check for the YAML and the command line. ``workers`` is the
+    executor's; ``timeout`` comes back None for no limit (inf)."""
+    from .schema import Executor
+
+    try:
+        if key == "workers":
+            return Executor.model_validate({"workers": value}).workers
+        return getattr(RunSchema.model_validate({"inputs": ["-"], key: value}), key)
+    except PydanticError as exc:
+        err = exc.errors()[0]
+        raise ConfigError(message(err, RunSchema)[1]) from None
 
 
 class Problems:
