@@ -10,7 +10,11 @@ defaults: profile tolerance 0.1 mm, zone 0.05 mm, web 2 mm) and a table of
 - the smallest certified hole zone, whether the part is buildable, how many
   searches it took and the whole solve's seconds.
 
-    python benchmarks/bench_buildable.py [--seed N]
+    python benchmarks/bench_buildable.py [--seed N] [--unseen]
+
+``--unseen``: instead, random chains the solver was never tuned on (n = 1..8,
+drawn 30 to 200 mm across, arc edges), against their own zone-0 row (no best
+known Q1 is kept for them).
 """
 
 from __future__ import annotations
@@ -31,7 +35,11 @@ HERE = Path(__file__).resolve().parent
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--unseen", action="store_true", help="random chains never tuned on")
     args = ap.parse_args()
+    if args.unseen:
+        unseen(args.seed)
+        return
     ref = json.loads((HERE / "reference_q1.json").read_text())
     print(f"{'part':14s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
           f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s}")
@@ -59,6 +67,37 @@ def main() -> None:
           f"{statistics.median(ratios):.3f}, worst {min(ratios):.3f}; / best known without "
           f"rules: median {statistics.median(best_ratios):.3f}, worst {min(best_ratios):.3f}; "
           f"solve seconds: median {statistics.median(secs):.2f}, slowest {max(secs):.2f}")
+
+
+#: (links, random_chain seed, size in mm) of the parts never tuned on
+UNSEEN = [(1, 3, 80.0), (2, 13, 30.0), (3, 21, 120.0), (4, 7, 60.0), (5, 12, 160.0),
+          (6, 5, 160.0), (7, 9, 200.0), (8, 11, 200.0)]
+
+
+def unseen(seed: int) -> None:
+    import numpy as np
+
+    from fixturegen.testing import random_chain
+
+    print(f"{'part':28s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
+          f"{'min zone':>8s} {'ok':>3s} {'s':>6s}")
+    ratios, secs = [], []
+    for n, rng, size in UNSEEN:
+        part = random_chain(n, np.random.default_rng(rng), scale=size)
+        t = time.perf_counter()
+        r = solve(part, SolveOptions(seed=seed))
+        dt = time.perf_counter() - t
+        z0 = dict(r.tradeoff).get(0.0, float("nan"))
+        zone = r.plate.min_zone if r.plate is not None else None
+        ok = bool(r.buildable and r.buildable.ok)
+        ratios.append(r.quality_final / z0)
+        secs.append(dt)
+        print(f"{f'random_chain({n}, {rng}, {size:g} mm)':28s} {n:2d} {z0:10.5f} "
+              f"{r.quality_final:10.5f} {r.quality_final / z0:7.3f} "
+              f"{zone if zone is not None else float('nan'):8.3f} {'yes' if ok else 'no':>3s} "
+              f"{dt:6.2f}")
+    print(f"\nQ1 at the requirement / zone-0 row: median {statistics.median(ratios):.3f}, "
+          f"worst {min(ratios):.3f}; solve seconds: median {statistics.median(secs):.2f}")
 
 
 if __name__ == "__main__":

@@ -72,7 +72,8 @@ def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions |
         # and a search of its own with one room for all contacts: a second
         # search, so a first one caught in a poorer basin is not the last word
         room = first_room(first[0], process)
-        for _ in range(ROOM_TRIES):
+        met = any(meets(d[0], process) for d in designs)
+        for _ in range(1 if met else ROOM_TRIES):  # once met, one search to compare
             try:
                 roomy = Problem.of(part, rules, room)
                 designs.append(_design(roomy, certify(roomy), t0, plate))
