@@ -69,23 +69,7 @@ def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions |
     if options.strategy != Strategy.PAPER and process.zone > 0 and first[0].plate is not None \
             and not meets(first[0], process) and first[0].plate.min_zone is not None:
         designs += _roomy(first, process, plate)
-        # and a search of its own with one room for all contacts: a second
-        # search, so a first one caught in a poorer basin is not the last word
-        room = first_room(first[0], process)
-        met = any(meets(d[0], process) for d in designs)
-        for _ in range(1 if met else ROOM_TRIES):  # once met, one search to compare
-            try:
-                roomy = Problem.of(part, rules, room)
-                designs.append(_design(roomy, certify(roomy), t0, plate))
-            except SolverError:
-                break  # the room leaves no force-closure grasp found: it only grows from here
-            if meets(designs[-1][0], process):
-                break
-            pushed = _roomy(designs[-1], process, plate)
-            designs += pushed
-            if any(meets(d[0], process) for d in pushed):
-                break
-            room = next_room(room, designs[-1][0], process)
+        designs += _room_searches(part, rules, designs, process, plate, t0)
     result, found, chosen_problem = _pick(designs, process)
     alts = _alternatives(chosen_problem, found, result, plate, options.alternatives)
     certified = [(d[0].plate.min_zone if d[0].plate else None, d[0].quality_final)
@@ -113,6 +97,44 @@ def _design(problem: Problem, pool: Pool, t0: float, plate: PlateOptions
     chosen, found = search(problem, pool, t0)  # refinement included
     result = finish(assemble(problem, chosen, found, time.perf_counter() - t0), problem)
     return with_plate(result, plate), found, problem
+
+
+def _room_searches(part: Part, rules: SolveOptions,
+                   designs: list[tuple[Result, SearchResult, Problem]], process: Process,
+                   plate: PlateOptions, t0: float) -> list[tuple[Result, SearchResult, Problem]]:
+    """Searches of their own with one slide room for all contacts, their
+    designs pushed like the first: a second search, so a first one caught in
+    a poorer basin is not the last word (once a design meets the zone, one
+    search to compare). The room grows (at most ``ROOM_TRIES`` searches)
+    until a design meets the zone. (A further search with less room when the
+    design that meets leaves much more than the zone was tried: 1 % more Q1
+    on one part of eight, 1 to 2 s more on most.)"""
+    out: list[tuple[Result, SearchResult, Problem]] = []
+    room = first_room(designs[0][0], process)
+    met = any(meets(d[0], process) for d in designs)
+
+    def one(room: float) -> bool | None:
+        """One search with ``room`` and its pushes: does a design meet the
+        zone? None when the room leaves no force-closure grasp found."""
+        try:
+            roomy = Problem.of(part, rules, room)
+            out.append(_design(roomy, certify(roomy), t0, plate))
+        except SolverError:
+            return None
+        if meets(out[-1][0], process):
+            return True
+        pushed = _roomy(out[-1], process, plate)
+        out.extend(pushed)
+        return any(meets(d[0], process) for d in pushed)
+
+    for _ in range(1 if met else ROOM_TRIES):
+        ok = one(room)
+        if ok is None:
+            break  # it only grows from here
+        if ok:
+            break
+        room = next_room(room, out[-1][0], process)
+    return out
 
 
 def _roomy(design: tuple[Result, SearchResult, Problem], process: Process,
