@@ -101,7 +101,8 @@ def test_kill_then_resume_equals_uninterrupted(tmp_path):
     deadline = time.monotonic() + 600
     while not list(out.glob("*.result.json")):
         check_complete(out)
-        assert proc.poll() is None, "the run ended before it could be killed"
+        assert proc.poll() is None, ("the run ended before it could be killed: "
+                                     + proc.stderr.read().decode())
         assert time.monotonic() < deadline
         time.sleep(0.005)
     os.kill(proc.pid, signal.SIGKILL)

@@ -365,3 +365,25 @@ def test_a_run_killed_with_minus_9_leaves_no_pymp_folder(tmp_path):
                    stderr=subprocess.DEVNULL)
     assert not list(tmp.iterdir()), sorted(p.name for p in tmp.iterdir())
     tmp.rmdir()
+
+
+def test_a_run_under_a_long_tmpdir_starts_its_workers(tmp_path):
+    """A $TMPDIR too long for a socket path (AF_UNIX: 108 bytes) was 'internal
+    error: OSError: AF_UNIX path too long': the forkserver's socket now goes
+    to a short temporary folder, and nothing of it is left behind."""
+    import subprocess
+    import sys
+
+    long_tmp = tmp_path / ("t" * 60) / ("m" * 60)
+    long_tmp.mkdir(parents=True)
+    (tmp_path / "a.dxf").write_bytes((SAMPLES / "laptop.dxf").read_bytes())
+    cfg = tmp_path / "production.yaml"
+    cfg.write_text("inputs: [a.dxf]\noutput: out\nexecutor: {kind: process, workers: 1}\n"
+                   + FAST + QUICK + "plate: {position_zone_required: 0}\n")
+    env = {**os.environ, "TMPDIR": str(long_tmp)}
+    done = subprocess.run([sys.executable, "-m", "fixturegen", "run", str(cfg), "-q"], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode in (0, 1), done.stderr
+    assert "internal error" not in done.stderr
+    assert (tmp_path / "out" / "a.result.json").is_file()
+    assert not list(long_tmp.glob("pymp-*")) and not list(long_tmp.glob("fixturegen-mp-*"))

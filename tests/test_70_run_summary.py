@@ -133,8 +133,10 @@ def test_strict_fails_a_run_whose_part_needs_attention_and_quiet_names_failures(
     # solve: the same part is written, and fails only with --strict (or strict: in --config)
     one = ("solve", str(tmp_path / "chain3.dxf"), "--out", str(tmp_path / "one"))
     assert _fixturegen(*one, "--config", str(tmp_path / "run.yaml")).returncode == 1
-    assert _fixturegen(*one).returncode == 0
-    assert _fixturegen(*one, "--strict").returncode == 1
+    lax = tmp_path / "lax.yaml"  # the quick search of the run, without strict
+    lax.write_text(run_config_text(["chain3.dxf"], SERIAL))
+    assert _fixturegen(*one, "--config", str(lax)).returncode == 0
+    assert _fixturegen(*one, "--config", str(lax), "--strict").returncode == 1
     assert (tmp_path / "one" / "chain3.result.json").is_file()
     shutil.copy(SAMPLES / "bad" / "open_outline.dxf", tmp_path / "open.dxf")
     cfg.write_text(run_config_text(["*.dxf"], SERIAL + "report: {summary_pdf: false}\n"))

@@ -116,27 +116,41 @@ def sweep_dead_temp_dirs(prefix: str, root: str | None = None) -> None:
             continue
 
 
-def _own_temp_dir() -> None:
+def _own_temp_dir() -> bool:
     """Give multiprocessing a temporary folder named for this process before it
     makes its own ``$TMPDIR/pymp-*`` (the forkserver's socket lives there): a
     run killed with -9 leaves a folder the next run recognises as dead and
     removes. multiprocessing keeps the choice in the process's config, where
-    ``util.get_temp_dir`` looks first."""
+    ``util.get_temp_dir`` looks first.
+
+    A socket path may have at most 108 bytes (AF_UNIX), so under a long
+    ``$TMPDIR`` the folder goes to /tmp or /var/tmp instead. True when the
+    folder is short enough for the forkserver's socket; False when no such
+    folder could be made (the workers are then spawned, which needs none)."""
     import shutil
     import tempfile
     from multiprocessing import process, util
 
     config = process.current_process()._config  # type: ignore[attr-defined]
     if config.get("tempdir"):
-        return
-    sweep_dead_temp_dirs(TEMP_PREFIX)
-    path = tempfile.mkdtemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-")
-    if len(path) > 80:  # a socket path in it would pass the 108 bytes AF_UNIX allows
-        os.rmdir(path)
-        return
-    config["tempdir"] = path
-    util.Finalize(None, shutil.rmtree, args=(path,), kwargs={"ignore_errors": True},
-                  exitpriority=-100)
+        return len(str(config["tempdir"])) <= _SOCKET_DIR_MAX
+    for base in (tempfile.gettempdir(), "/tmp", "/var/tmp"):
+        sweep_dead_temp_dirs(TEMP_PREFIX, base)
+        try:
+            path = tempfile.mkdtemp(prefix=f"{TEMP_PREFIX}{os.getpid()}-", dir=base)
+        except OSError:
+            continue
+        if len(path) > _SOCKET_DIR_MAX:  # a socket in it would pass the 108 bytes
+            os.rmdir(path)
+            continue
+        config["tempdir"] = path
+        util.Finalize(None, shutil.rmtree, args=(path,), kwargs={"ignore_errors": True},
+                      exitpriority=-100)
+        return True
+    return False
+
+
+_SOCKET_DIR_MAX = 80  # bytes of a folder that leaves room for a socket's name in it
 
 
 def _default_reporter_modules() -> list[str]:
@@ -150,8 +164,7 @@ def _mp_context():
     import multiprocessing as mp
 
     methods = mp.get_all_start_methods()
-    _own_temp_dir()
-    if "forkserver" in methods:
+    if _own_temp_dir() and "forkserver" in methods:
         ctx = mp.get_context("forkserver")
         # Workers fork from a server that has the heavy modules imported already,
         # so starting (or replacing) one costs milliseconds, not a second.
