@@ -42,9 +42,9 @@ __all__ = ["Process", "REPAIR_TRIES", "ROOM_TRIES", "check", "first_room", "meet
 #: at most this many searches with room after the unconstrained one
 ROOM_TRIES = 3
 #: at most this many pushes of the unconstrained design to the room it needs
-REPAIR_TRIES = 3
+REPAIR_TRIES = 5
 #: the room a push leaves over what the first-order zones need, growing per attempt
-_ROOM_MARGIN = (1.1, 1.35, 1.7)
+_ROOM_MARGIN = (1.1, 1.35, 1.7, 2.0, 2.4)
 _CLEAR_EPS = 1e-6  # mm: measuring slack of the clearance check
 
 
@@ -149,12 +149,31 @@ def _row_sums(result: Result) -> np.ndarray | None:
 
 
 def meets(result: Result, process: Process) -> bool:
-    """Do the certified hole zones of the design's plate meet the requirement?"""
+    """Do the certified hole zones of the design's plate meet the requirement?
+
+    With no zone required the holes must still take the fit's play: a zone is
+    reported as 0 both when a hole may sit exactly where drawn and when the
+    play alone already moves a contact out of its interval."""
     plate = result.plate
     if plate is None:
         return False
     z = plate.min_zone
-    return z is not None and z >= process.zone - 1e-9
+    if z is None or z < process.zone - 1e-9:
+        return False
+    return process.zone > 0 or not _short_of_play(result, process)
+
+
+def _short_of_play(result: Result, process: Process) -> list[str]:
+    """The locators whose certified interval cannot take the slide that the
+    fit's play of every hole gives them (first order, as the zones)."""
+    if process.fit_play <= 0 or any(lc.tolerance_mm is None for lc in result.locators):
+        return []
+    rows = _row_sums(result)
+    if rows is None:
+        return []
+    need = 2.0 * process.fit_play * rows
+    return [lc.id for lc, n in zip(result.locators, need, strict=True)
+            if min(lc.tolerance_mm) < n - 1e-9]  # type: ignore[arg-type]
 
 
 def check(result: Result, process: Process, rules: SolveOptions) -> Buildable:
@@ -178,6 +197,12 @@ def check(result: Result, process: Process, rules: SolveOptions) -> Buildable:
             reasons.append(f"{h.id} ({h.locator}): position zone {h.position_zone:.3f} mm < "
                            f"required {process.zone:g} mm, limited by {lim.id} "
                            f"(certified interval -{minus:.3f}/+{plus:.3f} mm{_ends(lim)})")
+    if process.zone <= 0:
+        short = _short_of_play(result, process)
+        if short:
+            reasons.append(f"{', '.join(short)}: the certified interval cannot take the fit's "
+                           f"play (plate.fit_play {process.fit_play:g} mm per hole), although "
+                           "no position zone is required")
     if plate.clamp is None:
         reasons.append("no locator has room for the clamp: every locator is a fixed pin")
     reasons += _clearances(result, process, rules)

@@ -66,8 +66,8 @@ def solve(part: Part, options: SolveOptions | None = None, plate: PlateOptions |
     pool = certify(problem)
     first = _design(problem, pool, t0, plate)
     designs = [first]
-    if options.strategy != Strategy.PAPER and process.zone > 0 and first[0].plate is not None \
-            and not meets(first[0], process) and first[0].plate.min_zone is not None:
+    if options.strategy != Strategy.PAPER and first[0].plate is not None \
+            and first[0].plate.min_zone is not None and not meets(first[0], process):
         designs += _roomy(first, process, plate)
         designs += _room_searches(part, rules, designs, process, plate, t0)
     result, found, chosen_problem = _pick(designs, process)

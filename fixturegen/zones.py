@@ -29,7 +29,8 @@ _H = 1e-3            # mm: finite-difference step along the outline at a contact
 
 
 def _contact_frames(result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Per locator: unit tangent (direction of growing s), tangential wrench,
+    """Per locator: unit tangent (direction of growing s), tangential wrench
+    at the pin centre,
     and the stretch factor ``1 + kappa r`` of the pin-centre path.
 
     The stretch is measured on each side of the contact separately, a step
@@ -50,9 +51,14 @@ def _contact_frames(result: Result) -> tuple[np.ndarray, np.ndarray, np.ndarray]
         ratio.append(min(left, right))
         T.append(tan[2])
     Tm = np.array(T)
-    pts = np.array([lc.point for lc in result.locators])
+    # the contact slides with the link's point at the pin centre, not at the
+    # contact: a turn of the link by w moves the contact by r w along it
+    # (measured on the rounded ends of a bar chain: the contact point alone
+    # gave 1 / (1 + r / R) of the slide)
+    centres = np.array([np.asarray(lc.point) - 0.5 * result.pin_diameter(lc)
+                        * np.asarray(lc.normal) for lc in result.locators])
     link = np.array([lc.link - 1 for lc in result.locators])
-    Wt = wrenches(pts, Tm, link, part.hinge_points, np.array(result.reference_point),
+    Wt = wrenches(centres, Tm, link, part.hinge_points, np.array(result.reference_point),
                   result.torque_scale)
     return Tm, Wt, np.array(ratio)
 
@@ -73,7 +79,8 @@ def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0
     Moving fixed pin j by ``d_j`` moves the part (it stays on all fixed pins:
     ``W_F dq = (n_j . d_j)``) and so slides every contact i along its outline
     by ``ds_i = (t_i . d_i - wt_i . dq) / (1 + kappa_i r)`` (first order; wt
-    the tangential wrench, 1 + kappa r the stretch of the pin-centre path).
+    the tangential wrench at the pin centre, 1 + kappa r the stretch of the
+    pin-centre path).
     With |d_j| <= e_j this is at most ``sum_j A_ij e_j``; the e_j are the
     largest (max-min, then max-sum, an LP) with that sum within half of
     ``min(minus_i, plus_i)`` for every locator, the clamp's included. The

@@ -108,7 +108,7 @@ plate:
   fit: H7                # ISO fit of the pin holes
   fit_play: 0.01         # pin displacement in its hole besides position error, mm
   min_tolerance: 0.01    # warn when a hole position zone radius is below this, mm
-  position_zone_required: 0.05  # ISO 1101 position zone (diameter, mm) the shop holds on a pin hole; 0: none
+  position_zone_required: 0.05  # ISO 1101 position zone (diameter, mm) the shop holds on a pin hole; 0: none (the fit's play still counts)
   pad_room: 1.0          # least gap between the clamp's pad and any pin, mm
   tradeoff_zones: [0.0, 0.02, 0.05, 0.1, 0.2]  # zone diameters (mm) of the Q1 price table
   pin: null              # null: ISO 8734 - d x L - A - St, L from the plate and the part

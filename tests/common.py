@@ -56,7 +56,7 @@ QUICK_YAML = solver_yaml(QUICK)
 
 #: The run tests exercise the batch, not the buildable search (tests/test_21_buildable.py
 #: does): no hole zone is required, so no part runs its room searches (2-3x the time).
-RUN_PLATE = "plate: {position_zone_required: 0}\n"
+RUN_PLATE = "plate: {position_zone_required: 0, fit_play: 0}\n"
 
 
 def run_config_text(inputs, extra: str = "") -> str:

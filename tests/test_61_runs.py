@@ -379,7 +379,7 @@ def test_a_run_under_a_long_tmpdir_starts_its_workers(tmp_path):
     (tmp_path / "a.dxf").write_bytes((SAMPLES / "laptop.dxf").read_bytes())
     cfg = tmp_path / "production.yaml"
     cfg.write_text("inputs: [a.dxf]\noutput: out\nexecutor: {kind: process, workers: 1}\n"
-                   + FAST + QUICK + "plate: {position_zone_required: 0}\n")
+                   + FAST + QUICK + "plate: {position_zone_required: 0, fit_play: 0}\n")
     env = {**os.environ, "TMPDIR": str(long_tmp)}
     done = subprocess.run([sys.executable, "-m", "fixturegen", "run", str(cfg), "-q"], env=env,
                           capture_output=True, text=True, timeout=600)

@@ -1,0 +1,96 @@
+"""Hostile tests of the buildable claims, from a pass that set out to break
+them: each states a claim and measures it on the geometry, with the settling
+helpers of test_21 (each failed before its fix)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from test_21_buildable import _Outline, _settle
+
+from fixturegen import solve
+from fixturegen.options import PlateOptions, SolveOptions
+from fixturegen.testing import bar_chain, random_chain
+from fixturegen.zones import _contact_frames, sensitivity
+
+_FAST = SolveOptions(candidates=800, restarts=4, kicks=4)
+
+
+def _slides(result, moved):
+    """Contact slides (mm along the outline) with the fixed pins at ``moved``."""
+    locs = result.locators
+    outlines0 = [_Outline(result.part.links[lc.link - 1].loops[lc.loop]) for lc in locs]
+    s0 = [o.s(lc.point) for o, lc in zip(outlines0, locs, strict=True)]
+    centres, outlines = _settle(result, moved)
+    out = []
+    for i, o in enumerate(outlines):
+        s = o.s(centres[i])
+        out.append((s - s0[i] + 0.5 * o.length) % o.length - 0.5 * o.length)
+    return np.array(out)
+
+
+def test_no_zone_requirement_still_keeps_the_contacts_inside_their_intervals_under_the_fit_play():
+    """position_zone_required=0 ("no requirement") gave buildable.ok with every
+    hole zone 0.000 and intervals with a 0 side; the fit play (0.01 mm) alone,
+    which every pin has, then slid contacts out of their certified intervals.
+    The design must take the play (pushed like any other), or say it cannot."""
+    plate = PlateOptions(position_zone_required=0.0)
+    # a part whose intervals cannot take the play at all says so ...
+    stuck = solve(bar_chain(3), SolveOptions(), plate)
+    assert not stuck.buildable.ok
+    assert any("fit's play" in r for r in stuck.buildable.reasons), stuck.buildable.reasons
+    # ... and one that can is moved until it does, and then does
+    result = solve(random_chain(4, np.random.default_rng(3), scale=120.0), SolveOptions(), plate)
+    assert result.buildable.ok, result.buildable.reasons
+    locs = result.locators
+    clamp = [lc.id for lc in locs].index(result.plate.clamp.locator)
+    play = plate.fit_play
+    rng = np.random.default_rng(7)
+    worst = 0.0
+    for _ in range(8):
+        moved = {}
+        for i, lc in enumerate(locs):
+            if i != clamp:
+                a = rng.uniform(0, 2 * math.pi)
+                moved[i] = np.asarray(lc.pin_center) + play * np.array([math.cos(a), math.sin(a)])
+        ds = _slides(result, moved)
+        for d, lc in zip(ds, locs, strict=True):
+            minus, plus = lc.tolerance_mm
+            worst = max(worst, d - plus, -minus - d)
+    assert worst <= 1e-3, f"a contact left its certified interval by {worst:.4f} mm " \
+                          f"with the holes drilled exactly (fit play only)"
+
+
+def test_the_sensitivity_of_a_contact_is_what_the_part_does():
+    """zones.sensitivity (the first-order slide per mm of pin motion, which sizes
+    every hole zone and every push's room) took the link's motion at the
+    contact, not at the pin centre, and so left out the turn of the link
+    (r * omega): measured slides were up to 1.4 times the model's on straight
+    edges (and 40 times on a small entry). Measured here on the contacts on
+    straight pieces: on an arc the flattened outline the settling projects
+    onto is a polyline, whose straight pieces slide (1 + r/R) times faster
+    than the arc itself, so there the measurement and not the model is off."""
+    result = solve(bar_chain(3), _FAST)
+    locs = result.locators
+    clamp = [lc.id for lc in locs].index(result.plate.clamp.locator)
+    fixed = [i for i in range(len(locs)) if i != clamp]
+    N = np.array([lc.normal for lc in locs])
+    T, Wt, ratio = _contact_frames(result)
+    A = sensitivity(result.wrenches(), N, T, Wt, ratio, clamp)
+    base = {i: np.asarray(locs[i].pin_center, float) for i in fixed}
+    h = 1e-3
+    G = np.zeros((len(locs), len(fixed), 2))
+    for col, j in enumerate(fixed):
+        for ax in range(2):
+            step = np.zeros(2)
+            step[ax] = h
+            plus, minus = dict(base), dict(base)
+            plus[j], minus[j] = base[j] + step, base[j] - step
+            G[:, col, ax] = (_slides(result, plus) - _slides(result, minus)) / (2 * h)
+    measured = np.linalg.norm(G, axis=2)
+    straight = np.abs(ratio - 1.0) < 1e-6
+    assert straight.sum() >= 3
+    big = (measured > 0.1) & straight[:, None]
+    rel = measured[big] / A[big]
+    assert 0.95 <= rel.min() and rel.max() <= 1.05, rel
