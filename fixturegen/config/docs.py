@@ -7,9 +7,11 @@ print(schema_table())'`` when an option changes.
 from __future__ import annotations
 
 import json
+import typing
 from typing import Any
 
 from pydantic import BaseModel
+from pydantic.fields import FieldInfo
 
 from .schema import Override, RunSchema
 
@@ -26,6 +28,11 @@ def _fmt_default(value: Any) -> str:
 
 def schema_rows(model: type[BaseModel] = RunSchema, prefix: str = "") -> list[tuple[str, str, str]]:
     """(key, default, description) for every option, sections flattened."""
+    return [row[:3] for row in _rows(model, prefix)]
+
+
+def _rows(model: type[BaseModel], prefix: str) -> list[tuple[str, str, str, str]]:
+    """(key, default, description, allowed numbers) for every option."""
     rows = []
     for name, field in model.model_fields.items():
         key = f"{prefix}{name}"
@@ -35,17 +42,48 @@ def schema_rows(model: type[BaseModel] = RunSchema, prefix: str = "") -> list[tu
         default = "(required)" if field.is_required() else _fmt_default(field.default)
         if sub and sub[0] is not Override:
             rows.append((key, "" if isinstance(field.default, BaseModel) else default,
-                         field.description or ""))
-            rows.extend(schema_rows(sub[0], key + "."))
+                         field.description or "", ""))
+            rows.extend(_rows(sub[0], key + "."))
         else:
-            rows.append((key, default, field.description or ""))
+            rows.append((key, default, field.description or "", _allowed(field)))
     return rows
+
+
+def _allowed(field: FieldInfo) -> str:
+    """The range a number must lie in, from the option's declaration or the
+    schema's own bounds (``>= 1``, ``> 0, <= 1e+06``); "" when unbounded."""
+    extra = field.json_schema_extra
+    bounds = dict(extra.get("bounds") or {}) if isinstance(extra, dict) else {}  # type: ignore[arg-type]
+    for meta in _metadata(field):
+        for key in ("ge", "gt", "le", "lt"):
+            value = getattr(meta, key, None)
+            if value is not None:
+                bounds.setdefault(key, value)
+    lo = f">= {bounds['ge']:g}" if "ge" in bounds else f"> {bounds['gt']:g}" \
+        if "gt" in bounds else ""
+    hi = f"<= {bounds['le']:g}" if "le" in bounds else f"< {bounds['lt']:g}" \
+        if "lt" in bounds else ""
+    return ", ".join(x for x in (lo, hi) if x)
+
+
+def _metadata(field: FieldInfo) -> list[Any]:
+    """The constraint objects of a field, those inside ``Annotated[...] | None`` too."""
+    out = list(field.metadata)
+    stack = list(typing.get_args(field.annotation))
+    while stack:
+        arg = stack.pop()
+        for meta in getattr(arg, "__metadata__", ()):
+            out.extend(getattr(meta, "metadata", [meta]))
+        stack.extend(typing.get_args(arg) if typing.get_origin(arg) is not None
+                     and not hasattr(arg, "__metadata__") else ())
+    return out
 
 
 def schema_table() -> str:
     """The markdown option table of docs/config.md (a test keeps the docs equal to it)."""
-    out = ["| key | default | meaning |", "|---|---|---|"]
-    for key, default, desc in schema_rows():
+    out = ["| key | default | allowed | meaning |", "|---|---|---|---|"]
+    for key, default, desc, allowed in _rows(RunSchema, ""):
         d = f"`{default}`" if default and default != "(required)" else default
-        out.append(f"| `{key}` | {d} | {desc.replace('|', '/')} |")
+        a = f"{allowed}" if allowed else ""
+        out.append(f"| `{key}` | {d} | {a} | {desc.replace('|', '/')} |")
     return "\n".join(out) + "\n"

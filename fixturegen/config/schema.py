@@ -128,7 +128,9 @@ def _field(cls: type, f: dataclasses.Field) -> tuple[Any, Any]:
                                                             if typing.get_args(typ) else
                                                             None) is list:
         default = _lists(default)  # a YAML list (a fixed tuple stays a tuple)
-    return typ, Field(default, description=spec.doc)
+    extra: dict[str, Any] | None = {"bounds": spec.bounds()} if spec.bounds() else None
+    return typ, Field(default, description=spec.doc,  # type: ignore[arg-type]
+                      json_schema_extra=extra)
 
 
 def _lists(value: Any) -> Any:
