@@ -90,15 +90,12 @@ def _yaml_type(hint: Any, spec: OptionSpec) -> Any:
         return tuple.__class_getitem__(tuple(_yaml_type(a, spec) for a in args))
     if spec.choices is not None:
         spelled = {stored: key for key, stored in spec.spellings.items()}
-        return Literal[tuple(spelled.get(c, c) for c in spec.choices)]  # type: ignore[misc]
+        choice = Literal[tuple(spelled.get(c, c) for c in spec.choices)]  # type: ignore[misc,valid-type]
+        return Annotated[choice, BeforeValidator(_declared(hint, spec))]
     base = {bool: StrictBool, int: StrictInt, float: Num, str: StrictStr}[hint]
-    if hint in (int, float):  # the declaration checks the number, in its own words
-        return Annotated[base, BeforeValidator(_declared(hint, spec))]
-    typ = Annotated[base, Field(pattern=spec.pattern)] if spec.pattern is not None else base
-    if spec.check is not None and hint is str:
-        check = spec.check
-        return Annotated[typ, AfterValidator(lambda v: (check(v), v)[1])]
-    return typ
+    # the declaration checks the value (type, bounds, pattern, its own check)
+    # in its own words, so YAML, the CLI and the API refuse it alike
+    return Annotated[base, BeforeValidator(_declared(hint, spec))]
 
 
 def _declared(hint: type, spec: OptionSpec):
