@@ -58,6 +58,17 @@ class Candidates:
                           self.loop[idx], self.s[idx])
 
     @staticmethod
+    def of_locators(locators) -> Candidates:
+        """The contacts of placed locators (anything with point, normal, a
+        1-based link, loop and s, as :class:`~fixturegen.result.Locator`)."""
+        locs = list(locators)
+        return Candidates(np.array([lc.point for lc in locs], float).reshape(-1, 2),
+                          np.array([lc.normal for lc in locs], float).reshape(-1, 2),
+                          np.array([lc.link - 1 for lc in locs]),
+                          np.array([lc.loop for lc in locs]),
+                          np.array([lc.s for lc in locs], float))
+
+    @staticmethod
     def concat(parts: list[Candidates]) -> Candidates:
         return Candidates(*(np.concatenate([getattr(p, f) for p in parts])
                             for f in ("points", "normals", "link", "loop", "s")))

@@ -64,9 +64,11 @@ def make_room(problem: Problem, chosen: Candidates, need: np.ndarray,
     pin_dist = _pair_dist(problem, need)
     current = chosen
     for _ in range(_PUSHES):
-        if _admitted(problem, current, pin_dist - 1e-9) and _has_room(filt, current, need):
-            break
-        pushed = _push(problem, current, need, pin_dist)
+        room = _room_bounds(filt, current, need)
+        if _admitted(problem, current, pin_dist - 1e-9) and np.all(
+                (room[:, 0] <= 1e-9) & (room[:, 1] >= -1e-9)):
+            break  # every contact has its room where it is
+        pushed = _push(problem, current, room, pin_dist)
         if pushed is None:
             return None
         current = pushed
@@ -92,17 +94,12 @@ def _room_bounds(filt: CandidateFilter, current: Candidates, need: np.ndarray) -
     return bounds
 
 
-def _has_room(filt: CandidateFilter, current: Candidates, need: np.ndarray) -> bool:
-    b = _room_bounds(filt, current, need)
-    return bool(np.all((b[:, 0] <= 1e-9) & (b[:, 1] >= -1e-9)))
-
-
-def _push(problem: Problem, current: Candidates, need: np.ndarray, pin_dist: np.ndarray
+def _push(problem: Problem, current: Candidates, room: np.ndarray, pin_dist: np.ndarray
           ) -> Candidates | None:
-    """One LP step of :func:`make_room`."""
+    """One LP step of :func:`make_room`; ``room`` the contacts' stretches with
+    room (:func:`_room_bounds`)."""
     filt, sense = problem.filt, problem.sense
     k = len(current)
-    room = _room_bounds(filt, current, need)
     near = np.clip(0.0, room[:, 0], room[:, 1])  # the nearest offset with room
     c = current.pin_centers(problem.options.pin_diameter)
     i, j = np.triu_indices(k, 1)

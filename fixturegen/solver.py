@@ -113,25 +113,15 @@ def _room_searches(part: Part, rules: SolveOptions,
     room = first_room(designs[0][0], process)
     met = any(meets(d[0], process) for d in designs)
 
-    def one(room: float) -> bool | None:
-        """One search with ``room`` and its pushes: does a design meet the
-        zone? None when the room leaves no force-closure grasp found."""
+    for _ in range(1 if met else ROOM_TRIES):
         try:
             roomy = Problem.of(part, rules, room)
             out.append(_design(roomy, certify(roomy), t0, plate))
         except SolverError:
-            return None
-        if meets(out[-1][0], process):
-            return True
-        pushed = _roomy(out[-1], process, plate)
-        out.extend(pushed)
-        return any(meets(d[0], process) for d in pushed)
-
-    for _ in range(1 if met else ROOM_TRIES):
-        ok = one(room)
-        if ok is None:
-            break  # it only grows from here
-        if ok:
+            break  # the room leaves no force-closure grasp found: it only grows from here
+        if not meets(out[-1][0], process):
+            out.extend(_roomy(out[-1], process, plate))
+        if any(meets(d[0], process) for d in out):
             break
         room = next_room(room, out[-1][0], process)
     return out
@@ -140,7 +130,7 @@ def _room_searches(part: Part, rules: SolveOptions,
 def _roomy(design: tuple[Result, SearchResult, Problem], process: Process,
            plate: PlateOptions) -> list[tuple[Result, SearchResult, Problem]]:
     """The design moved to leave each contact the room its hole zones need
-    (:func:`fixturegen.refine.make_room`), a few times as the sensitivity of
+    (:func:`fixturegen.room.make_room`), a few times as the sensitivity of
     the moved design differs: it keeps the optimum's contacts and moves only
     those too close to a rule's end, so it costs far less Q1 than one room
     for every contact."""
@@ -150,12 +140,7 @@ def _roomy(design: tuple[Result, SearchResult, Problem], process: Process,
         need = room_needed(result, process, attempt)
         if need is None:
             break
-        chosen = Candidates(np.array([lc.point for lc in result.locators]),
-                            np.array([lc.normal for lc in result.locators]),
-                            np.array([lc.link - 1 for lc in result.locators]),
-                            np.array([lc.loop for lc in result.locators]),
-                            np.array([lc.s for lc in result.locators]))
-        moved = make_room(problem, chosen, need)
+        moved = make_room(problem, Candidates.of_locators(result.locators), need)
         if moved is None:
             break
         grasp, q = moved
@@ -187,31 +172,15 @@ def _pick(designs: list[tuple[Result, SearchResult, Problem]], process: Process
 
 def _alternatives(problem: Problem, found: SearchResult, result: Result, plate: PlateOptions,
                   count: int) -> tuple[Alternative, ...]:
-    """The next best distinct designs of the chosen search, as records."""
-    out = []
-    for alt, _sr, _pb in _other_designs(problem, found, result, plate, count):
-        p = alt.plate
-        out.append(Alternative(
-            locators=alt.locators, q1=alt.quality_final,
-            min_zone=None if p is None else p.min_zone,
-            clamp=None if p is None or p.clamp is None else p.clamp.locator,
-            preload=None if p is None or p.clamp is None else p.clamp.preload,
-            buildable=p is not None and p.min_zone is not None
-            and p.min_zone >= plate.position_zone_required - 1e-9))
-    return tuple(out)
-
-
-def _other_designs(problem: Problem, found: SearchResult, result: Result, plate: PlateOptions,
-                   count: int) -> list[tuple[Result, SearchResult, Problem]]:
-    """The next best distinct designs of a search (each differs from
-    ``result`` and from each other in at least two contacts), certified
-    like it: tolerances, plate, zones."""
+    """The next best distinct designs of the chosen search (each differs from
+    the chosen one and from each other in at least two contacts), certified
+    like the chosen one: tolerances, plate, zones."""
     if count <= 0 or not result.force_closure:
-        return []
+        return ()
     cand = problem.candidates
     near = _NEAR_SPACINGS * problem.filt.spacing
     taken = [_contact_keys(result.locators)]
-    out: list[tuple[Result, SearchResult, Problem]] = []
+    out: list[Alternative] = []
     for idx, _q, hist in found.optima:
         if len(out) >= count:
             break
@@ -225,8 +194,15 @@ def _other_designs(problem: Problem, found: SearchResult, result: Result, plate:
         if alt is None:
             continue
         taken.append(_contact_keys(alt.locators))
-        out.append((alt, sr, problem))
-    return out
+        p = alt.plate
+        out.append(Alternative(
+            locators=alt.locators, q1=alt.quality_final,
+            min_zone=None if p is None else p.min_zone,
+            clamp=None if p is None or p.clamp is None else p.clamp.locator,
+            preload=None if p is None or p.clamp is None else p.clamp.preload,
+            buildable=p is not None and p.min_zone is not None
+            and p.min_zone >= plate.position_zone_required - 1e-9))
+    return tuple(out)
 
 
 def _certified(problem: Problem, chosen: Candidates, sr: SearchResult, plate: PlateOptions

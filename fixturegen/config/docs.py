@@ -67,15 +67,17 @@ def _allowed(field: FieldInfo) -> str:
 
 
 def _metadata(field: FieldInfo) -> list[Any]:
-    """The constraint objects of a field, those inside ``Annotated[...] | None`` too."""
+    """The constraint objects of a field, those inside ``Annotated[...] | None`` too
+    (every argument of its type, nested; a FieldInfo gives its own metadata)."""
     out = list(field.metadata)
-    stack = list(typing.get_args(field.annotation))
+    stack = [field.annotation]
     while stack:
-        arg = stack.pop()
-        for meta in getattr(arg, "__metadata__", ()):
-            out.extend(getattr(meta, "metadata", [meta]))
-        stack.extend(typing.get_args(arg) if typing.get_origin(arg) is not None
-                     and not hasattr(arg, "__metadata__") else ())
+        for arg in typing.get_args(stack.pop()):
+            if isinstance(arg, FieldInfo):
+                out.extend(arg.metadata)
+            else:
+                out.append(arg)
+                stack.append(arg)
     return out
 
 
@@ -84,6 +86,5 @@ def schema_table() -> str:
     out = ["| key | default | allowed | meaning |", "|---|---|---|---|"]
     for key, default, desc, allowed in _rows(RunSchema, ""):
         d = f"`{default}`" if default and default != "(required)" else default
-        a = f"{allowed}" if allowed else ""
-        out.append(f"| `{key}` | {d} | {a} | {desc.replace('|', '/')} |")
+        out.append(f"| `{key}` | {d} | {allowed} | {desc.replace('|', '/')} |")
     return "\n".join(out) + "\n"
