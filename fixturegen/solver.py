@@ -178,6 +178,7 @@ def _alternatives(problem: Problem, found: SearchResult, result: Result, plate: 
     if count <= 0 or not result.force_closure:
         return ()
     cand = problem.candidates
+    process = Process.of(plate)  # an alternative is buildable as the chosen one is: meets()
     near = _NEAR_SPACINGS * problem.filt.spacing
     taken = [_contact_keys(result.locators)]
     out: list[Alternative] = []
@@ -200,8 +201,7 @@ def _alternatives(problem: Problem, found: SearchResult, result: Result, plate: 
             min_zone=None if p is None else p.min_zone,
             clamp=None if p is None or p.clamp is None else p.clamp.locator,
             preload=None if p is None or p.clamp is None else p.clamp.preload,
-            buildable=p is not None and p.min_zone is not None
-            and p.min_zone >= plate.position_zone_required - 1e-9))
+            buildable=meets(alt, process)))
     return tuple(out)
 
 

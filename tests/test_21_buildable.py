@@ -250,6 +250,17 @@ def test_a_requirement_no_design_meets_still_gives_the_best_grasp_and_says_why()
     assert rows[5.0] is None and rows[0.0] is not None
 
 
+def test_no_zone_required_still_needs_the_play_for_the_alternatives_too():
+    # with no zone required the holes must still take the fit's play: a play
+    # no interval can take leaves neither the design nor any alternative buildable
+    part = load_part(SAMPLES / "pliers.dxf")
+    result = solve(part, SEARCH, PlateOptions(position_zone_required=0.0, fit_play=3.0))
+    assert result.force_closure and not result.buildable.ok
+    assert any("fit's play" in r for r in result.buildable.reasons)
+    alts = result.to_json()["alternatives"]
+    assert alts and not any(a["buildable"] for a in alts)
+
+
 def test_solve_refuses_options_of_the_wrong_kind():
     with pytest.raises(TypeError, match="SolveOptions"):
         solve(bar_chain(1), {"seed": 1})  # type: ignore[arg-type]
