@@ -13,8 +13,8 @@ defaults: profile tolerance 0.1 mm, zone 0.05 mm, web 2 mm) and a table of
     python benchmarks/bench_buildable.py [--seed N] [--unseen]
 
 ``--unseen``: instead, random chains the solver was never tuned on (n = 1..8,
-drawn 30 to 200 mm across, arc edges), against their own zone-0 row (no best
-known Q1 is kept for them).
+drawn 30 to 200 mm across, arc edges); their best known Q1 without rules
+comes from ``reference.py --unseen``.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ import statistics
 import time
 from pathlib import Path
 
-from solver_parts import benchmark_parts
+from solver_parts import benchmark_parts, unseen_parts
 
 from fixturegen import SolveOptions, solve
 
@@ -69,35 +69,32 @@ def main() -> None:
           f"solve seconds: median {statistics.median(secs):.2f}, slowest {max(secs):.2f}")
 
 
-#: (links, random_chain seed, size in mm) of the parts never tuned on
-UNSEEN = [(1, 3, 80.0), (2, 13, 30.0), (3, 21, 120.0), (4, 7, 60.0), (5, 12, 160.0),
-          (6, 5, 160.0), (7, 9, 200.0), (8, 11, 200.0)]
-
-
 def unseen(seed: int) -> None:
-    import numpy as np
-
-    from fixturegen.testing import random_chain
-
+    ref = json.loads((HERE / "reference_q1.json").read_text())
     print(f"{'part':28s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
-          f"{'min zone':>8s} {'ok':>3s} {'s':>6s}")
-    ratios, secs = [], []
-    for n, rng, size in UNSEEN:
-        part = random_chain(n, np.random.default_rng(rng), scale=size)
+          f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s}")
+    ratios, best_ratios, z0_ratios, secs = [], [], [], []
+    for part in unseen_parts():
         t = time.perf_counter()
         r = solve(part, SolveOptions(seed=seed))
         dt = time.perf_counter() - t
         z0 = dict(r.tradeoff).get(0.0, float("nan"))
+        best = ref.get(part.name, {}).get("q1", float("nan"))
         zone = r.plate.min_zone if r.plate is not None else None
         ok = bool(r.buildable and r.buildable.ok)
         ratios.append(r.quality_final / z0)
+        best_ratios.append(r.quality_final / best)
+        z0_ratios.append(z0 / best)
         secs.append(dt)
-        print(f"{f'random_chain({n}, {rng}, {size:g} mm)':28s} {n:2d} {z0:10.5f} "
-              f"{r.quality_final:10.5f} {r.quality_final / z0:7.3f} "
+        print(f"{part.name:28s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
+              f"{r.quality_final / z0:7.3f} {z0 / best:8.3f} {r.quality_final / best:8.3f} "
               f"{zone if zone is not None else float('nan'):8.3f} {'yes' if ok else 'no':>3s} "
               f"{dt:6.2f}")
     print(f"\nQ1 at the requirement / zone-0 row: median {statistics.median(ratios):.3f}, "
-          f"worst {min(ratios):.3f}; solve seconds: median {statistics.median(secs):.2f}")
+          f"worst {min(ratios):.3f}; / best known without rules: median "
+          f"{statistics.median(best_ratios):.3f}, worst {min(best_ratios):.3f}; zone-0 row / "
+          f"best known: median {statistics.median(z0_ratios):.3f}; solve seconds: median "
+          f"{statistics.median(secs):.2f}")
 
 
 if __name__ == "__main__":

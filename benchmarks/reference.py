@@ -20,7 +20,9 @@ Results are cached in ``benchmarks/reference_q1.json`` (part name -> Q1,
 locator points, the Q1 of every run, seconds, method); ``--force`` starts
 from nothing.
 
-Run: ``nice python benchmarks/reference.py [--seeds 3] [--force]``.
+Run: ``nice python benchmarks/reference.py [--seeds 3] [--force] [--unseen]``
+(``--unseen``: the random chains of ``solver_parts.unseen_parts`` instead, never
+tuned on, for ``bench_buildable.py --unseen``).
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from solver_parts import benchmark_parts  # noqa: E402
+from solver_parts import benchmark_parts, unseen_parts  # noqa: E402
 
 from fixturegen import SolveOptions  # noqa: E402
 from fixturegen.climb import Effort, default_search  # noqa: E402
@@ -99,9 +101,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--force", action="store_true")
+    ap.add_argument("--unseen", action="store_true", help="the random chains never tuned on")
     args = ap.parse_args()
     cache = {} if args.force else load()
-    for part in benchmark_parts():
+    for part in unseen_parts() if args.unseen else benchmark_parts():
         old = cache.get(part.name)
         if old is not None and old.get("shape") != shape_of(part):
             old = None  # the part itself changed: its old best says nothing of it

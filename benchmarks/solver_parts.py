@@ -9,6 +9,7 @@ bar chain scaled to inches and back (the same part in other units). All with
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -36,3 +37,17 @@ def benchmark_parts() -> list[Part]:
     out.append(bar_chain(4))
     out.append(bar_chain(8, length=45.0, width=14.0))
     return out
+
+
+#: (links, random_chain seed, size in mm) of the parts the solver was never tuned on
+UNSEEN = [(1, 3, 80.0), (2, 13, 30.0), (3, 21, 120.0), (4, 7, 60.0), (5, 12, 160.0),
+          (6, 5, 160.0), (7, 9, 200.0), (8, 11, 200.0)]
+
+
+def unseen_parts() -> list[Part]:
+    """Random chains never tuned on (n = 1..8, 30 to 200 mm across, arc edges),
+    each named by how it is made."""
+    return [dataclasses.replace(random_chain(n, np.random.default_rng(seed), scale=size),
+                                name=f"random_chain({n}, {seed}, {size:g} mm)")
+            for n, seed, size in UNSEEN]
+

@@ -35,12 +35,13 @@ import shapely
 
 from .options import PlateOptions, SolveOptions
 from .result import Buildable, Result
+from .zones import FIRST_ORDER, _contact_frames, sensitivity
 
 __all__ = ["Process", "REPAIR_TRIES", "ROOM_TRIES", "check", "first_room", "meets",
            "next_room", "room_needed", "tradeoff_rows"]
 
 #: at most this many searches with room after the unconstrained one
-ROOM_TRIES = 3
+ROOM_TRIES = 4
 #: at most this many pushes of the unconstrained design to the room it needs
 REPAIR_TRIES = 5
 #: the room a push leaves over what the first-order zones need, growing per attempt
@@ -101,28 +102,28 @@ def first_room(result: Result, process: Process) -> float:
     """Slide room (mm) a search should keep so that the zones may meet the
     requirement, from the design found without room.
 
-    A hole zone of radius e needs every contact i to have ``2 e sum_j A_ij``
-    of interval on each side (the LP of :func:`~fixturegen.plate.hole_zones`
-    uses half of each interval). The sensitivity A of the design at hand is
-    the guess: its median row, as the rows of the next design differ.
+    A hole zone of radius e needs every contact i to have ``e sum_j A_ij``
+    of interval on each side, within the first order's share of it
+    (:func:`_need`). The sensitivity A of the design at hand is the guess:
+    its median row, as the rows of the next design differ.
     """
     rows = _row_sums(result)
     s = float(np.median(rows)) if rows is not None and len(rows) else 4.0
-    return max(2.0 * process.hole_error * max(s, 1.0), 2.0 * process.hole_error)
+    return _need(process.hole_error, max(s, 1.0))
 
 
 def room_needed(result: Result, process: Process, attempt: int = 0) -> np.ndarray | None:
     """Room (mm) per locator, in the result's order, that the required zone
     needs: a zone of radius e on every hole keeps contact i inside its
-    interval when ``2 e sum_j A_ij`` fits on each side (half of each interval
-    is the LP's, :func:`~fixturegen.zones.hole_zones`), with a margin that
+    interval when ``e sum_j A_ij`` fits on each side within the first
+    order's share (:func:`_need`, :func:`~fixturegen.zones.hole_zones`), with a margin that
     grows per ``attempt`` as the moved design's sensitivity differs. None
     without a plate and clamp to measure it on."""
     rows = _row_sums(result)
     if rows is None:
         return None
     margin = _ROOM_MARGIN[min(attempt, len(_ROOM_MARGIN) - 1)]
-    return margin * 2.0 * process.hole_error * rows
+    return margin * _need(process.hole_error, rows)
 
 
 def next_room(room: float, result: Result, process: Process) -> float:
@@ -134,9 +135,15 @@ def next_room(room: float, result: Result, process: Process) -> float:
     return room * min(3.0, max(1.5, 1.15 * process.zone / got))
 
 
-def _row_sums(result: Result) -> np.ndarray | None:
-    from .zones import _contact_frames, sensitivity  # noqa: PLC0415 - zones imports result
+def _need(e: float, rows):
+    """The interval (mm, each side) a contact needs when every hole may be
+    ``e`` off: its first-order slide ``e sum_j A_ij`` (``rows``) within the
+    share of the interval the zones give the first order
+    (:data:`~fixturegen.zones.FIRST_ORDER`)."""
+    return e * rows / FIRST_ORDER
 
+
+def _row_sums(result: Result) -> np.ndarray | None:
     plate = result.plate
     if plate is None or plate.clamp is None:
         return None
@@ -171,7 +178,7 @@ def _short_of_play(result: Result, process: Process) -> list[str]:
     rows = _row_sums(result)
     if rows is None:
         return []
-    need = 2.0 * process.fit_play * rows
+    need = _need(process.fit_play, rows)
     return [lc.id for lc, n in zip(result.locators, need, strict=True)
             if min(lc.tolerance_mm) < n - 1e-9]  # type: ignore[arg-type]
 

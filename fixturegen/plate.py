@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -179,6 +179,8 @@ class _Candidates:
     force: dict[int, float]
     placed: dict[int, Placement]
     fallback: dict[int, Placement]  # the smallest entry for the force, fitting or not
+    #: the measured hole zones per clamp tried (:func:`hole_zones`), kept for the plate
+    zones: dict[int, tuple[list[float], list[int]] | None] = field(default_factory=dict)
 
 
 def _catalogue(opts: PlateOptions, catalog) -> tuple[tuple[ClampEntry, ...], dict[str, float]]:
@@ -225,19 +227,31 @@ def _candidates(result: Result, opts: PlateOptions, load, entries, major) -> _Ca
     return out
 
 
-def _by_zone(result: Result, ok: list[int], solved: dict, opts: PlateOptions) -> int:
+def _by_zone(result: Result, ok: list[int], c: _Candidates, opts: PlateOptions) -> int:
     """The clamp among the locators with room for it: of those whose holes all
     keep the required zone, the one with the smallest preload; when none
     does, the one that leaves the largest smallest zone."""
-    def zone(i: int) -> float:
-        z = hole_zones(result, i, opts.fit_play)
+    solved = c.solved
+
+    def zone(i: int, measure: bool) -> float:
+        z = hole_zones(result, i, opts.fit_play, measure=measure)
+        if measure:
+            c.zones[i] = z
         return math.inf if z is None else 2.0 * min(z[0], default=math.inf)
 
-    zones = {i: zone(i) for i in ok}
-    meets = [i for i in ok if zones[i] >= opts.position_zone_required - 1e-9]
-    if meets:
-        return min(meets, key=lambda i: (solved[i][0], i))
-    return min(ok, key=lambda i: (-zones[i], solved[i][0], i))
+    need = opts.position_zone_required - 1e-9
+    # first order first (cheap), then the higher-order slides measured, in the
+    # order of preference, only as far as needed
+    rough = {i: zone(i, False) for i in ok}
+    measured = {}
+    for i in sorted((i for i in ok if rough[i] >= need), key=lambda i: (solved[i][0], i)):
+        measured[i] = zone(i, True)
+        if measured[i] >= need:
+            return i
+    for i in ok:
+        if i not in measured:
+            measured[i] = zone(i, True)
+    return min(ok, key=lambda i: (-measured[i], solved[i][0], i))
 
 
 def _choose_clamp(result: Result, opts: PlateOptions, c: _Candidates
@@ -249,7 +263,7 @@ def _choose_clamp(result: Result, opts: PlateOptions, c: _Candidates
     if opts.clamp == "auto":
         ok = [i for i in c.placed if i in c.solved]
         if ok:
-            return _by_zone(result, ok, c.solved, opts), []
+            return _by_zone(result, ok, c, opts), []
         why = "; ".join(f"{k.locator}: {k.blocked_by}" for k in c.cands)
         return None, [f"no catalogue clamp fits at any locator ({why}): every locator is a "
                       "fixed pin; set plate.clamp, plate.clamp_catalog or plate.disturbance"]
@@ -319,7 +333,8 @@ def compute_plate(result: Result, opts: PlateOptions | None = None,
     def to_plate(p) -> np.ndarray:
         return (np.asarray(p, float) - origin) @ R.T
 
-    zones = hole_zones(result, clamp, opts.fit_play)
+    zones = cands.zones[clamp] if clamp in cands.zones else \
+        hole_zones(result, clamp, opts.fit_play)
     tols, limits = (None, None) if zones is None else zones
     fixed = [i for i in range(k) if i != clamp]
     holes = []

@@ -6,6 +6,7 @@ assemble, finish: each a function of one :class:`Problem`.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import replace
 
@@ -106,25 +107,44 @@ def _room_searches(part: Part, rules: SolveOptions,
     designs pushed like the first: a second search, so a first one caught in
     a poorer basin is not the last word (once a design meets the zone, one
     search to compare). The room grows (at most ``ROOM_TRIES`` searches)
-    until a design meets the zone. (A further search with less room when the
-    design that meets leaves much more than the zone was tried: 1 % more Q1
-    on one part of eight, 1 to 2 s more on most.)"""
+    until a design meets the zone at no more than a small price in Q1
+    (``_GOOD_ENOUGH``); once one room meets the zone and a smaller one did
+    not, the next room lies between them (a room that meets at a high price
+    mostly leaves far more than the zone)."""
     out: list[tuple[Result, SearchResult, Problem]] = []
     room = first_room(designs[0][0], process)
-    met = any(meets(d[0], process) for d in designs)
+    bar = _GOOD_ENOUGH * designs[0][0].quality_final
+    short, enough = 0.0, math.inf  # the largest room that missed the zone, the smallest that met
 
-    for _ in range(1 if met else ROOM_TRIES):
+    def met(found: list[tuple[Result, SearchResult, Problem]]) -> bool:
+        return any(meets(d[0], process) and d[0].quality_final >= bar for d in found)
+
+    for _ in range(1 if met(designs) else ROOM_TRIES):
         try:
             roomy = Problem.of(part, rules, room)
             out.append(_design(roomy, certify(roomy), t0, plate))
         except SolverError:
             break  # the room leaves no force-closure grasp found: it only grows from here
+        these = [out[-1]]
         if not meets(out[-1][0], process):
-            out.extend(_roomy(out[-1], process, plate))
-        if any(meets(d[0], process) for d in out):
+            these += _roomy(out[-1], process, plate)
+            out.extend(these[1:])
+        if met(out):
             break
-        room = next_room(room, out[-1][0], process)
+        if any(meets(d[0], process) for d in these):
+            enough = min(enough, room)
+        else:
+            short = max(short, room)
+        room = math.sqrt(short * enough) if short > 0 and enough < math.inf else \
+            0.5 * enough if enough < math.inf else next_room(room, out[-1][0], process)
     return out
+
+
+#: a design that meets the zone with at least this share of the first
+#: design's Q1 ends the room searches; below it they go on growing the room
+#: (a push that meets the zone can cost a quarter of Q1 where a search with
+#: room finds a basin that costs a tenth)
+_GOOD_ENOUGH = 0.95
 
 
 def _roomy(design: tuple[Result, SearchResult, Problem], process: Process,

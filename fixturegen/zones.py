@@ -5,9 +5,16 @@ A pin displaced by d moves its contact along the outline, and through the
 clamp, which pushes the part onto the others, every other contact too: to
 first order the contacts' slides are A |d| (``sensitivity``), so a zone of
 radius e_j per hole keeps contact i inside when ``sum_j A_ij e_j`` stays
-within its interval. Half of each interval is kept for the higher-order
-terms (docs/plate.md gives the argument); the zones are the largest even
-radii that fit (an LP, ``zone_radii``), and the limiting locator is named.
+within its interval. The zones are the largest even radii that fit (an LP,
+``zone_radii``), and the limiting locator is named.
+
+The first-order slides may use at most 90 % of each interval; what the
+linear model leaves out is measured, not assumed: the part is settled
+exactly (:func:`fixturegen.settle.settle`) on pins moved the worst way for
+each contact, and twice the largest difference from the linear slides must
+fit in the rest of the interval, or the budget shrinks until it does. Where
+the part cannot be settled (or the fixture is rigid) half of each interval
+is kept for the higher-order terms, as docs/plate.md argues.
 
 Core module: geometry and linear algebra only.
 """
@@ -21,10 +28,16 @@ from scipy.optimize import linprog
 
 from .mechanics import wrenches
 from .result import Result
+from .settle import settle
 
 __all__ = ["position_tolerances", "hole_zones", "zone_radii", "sensitivity"]
 
-_SECOND_ORDER = 0.5  # share of each interval the first-order analysis may use
+#: share of each interval the first-order slides may use at most; the rest
+#: takes twice the measured higher-order slides
+FIRST_ORDER = 0.9
+_UNMEASURED = 0.5    # the share where the higher-order slides are not measured
+_SAFETY = 2.0        # the measured higher-order slide counts this many times
+_ROUNDS = 3          # budgets shrunk at most this often to fit the measured slides
 _H = 1e-3            # mm: finite-difference step along the outline at a contact
 
 
@@ -71,7 +84,7 @@ def position_tolerances(result: Result, clamp: int | None, fit_play: float = 0.0
     return None if zones is None else zones[0]
 
 
-def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0
+def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0, measure: bool = True
                ) -> tuple[list[float], list[int]] | None:
     """Per fixed locator: the radius (mm) within which its hole centre may lie,
     and the locator (index) whose interval bounds it.
@@ -82,25 +95,64 @@ def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0
     the tangential wrench at the pin centre, 1 + kappa r the stretch of the
     pin-centre path).
     With |d_j| <= e_j this is at most ``sum_j A_ij e_j``; the e_j are the
-    largest (max-min, then max-sum, an LP) with that sum within half of
-    ``min(minus_i, plus_i)`` for every locator, the clamp's included. The
-    fit's play is then taken off. None without certified intervals.
+    largest (max-min, then max-sum, an LP) with that sum within
+    ``FIRST_ORDER`` of ``min(minus_i, plus_i)`` for every locator, the
+    clamp's included, less twice the higher-order slide the exact settling
+    measures (``measure``; without it, a ranking of clamps, the first-order
+    share alone). The fit's play is then taken off. None without certified
+    intervals.
     """
     if any(lc.tolerance_mm is None for lc in result.locators):
         return None
     W = result.wrenches()
     N = np.array([lc.normal for lc in result.locators])
     T, Wt, ratio = _contact_frames(result)
-    budget = _SECOND_ORDER * np.array([min(lc.tolerance_mm)  # type: ignore[arg-type]
-                                       for lc in result.locators])
-    return zone_radii(W, N, T, Wt, ratio, budget, clamp, fit_play)
+    room = np.array([min(lc.tolerance_mm) for lc in result.locators])  # type: ignore[arg-type]
+    if clamp is None:
+        return zone_radii(W, N, T, Wt, ratio, _UNMEASURED * room, clamp, fit_play)
+    G = slide_map(W, N, T, Wt, ratio, clamp)
+    if G is None or not measure:
+        return zone_radii(W, N, T, Wt, ratio, FIRST_ORDER * room, clamp, fit_play)
+    A = np.linalg.norm(G, axis=2)
+    budget = FIRST_ORDER * room
+    for _ in range(_ROUNDS):
+        radii, limits, e = _radii(A, budget, clamp, fit_play)
+        extra = _higher_order(result, clamp, G, e)
+        if extra is None:  # the part does not settle: the argued share
+            return zone_radii(W, N, T, Wt, ratio, _UNMEASURED * room, clamp, fit_play)
+        if np.all(A @ e + _SAFETY * extra <= room + 1e-12):
+            return radii, limits
+        budget = np.minimum(budget, np.maximum(room - _SAFETY * extra, 0.0))
+    # the higher-order slides do not fall as fast as the radii (a contact at
+    # a slight concave kink jumps across it): the last budget, at most the
+    # argued share
+    radii, limits, _e = _radii(A, np.minimum(budget, _UNMEASURED * room), clamp, fit_play)
+    return radii, limits
 
 
-def sensitivity(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
-                ratio: np.ndarray, clamp: int) -> np.ndarray | None:
-    """``(k, m)``: how far (mm) contact i slides per mm that fixed pin j moves
-    (first order, worst direction; see :func:`hole_zones`), None when the
-    fixed wrenches are singular."""
+def _higher_order(result: Result, clamp: int, G: np.ndarray, e: np.ndarray) -> np.ndarray | None:
+    """Per contact, the largest difference (mm) between its exact slide and
+    the first-order one, over the pin moves that slide each contact the
+    farthest either way to first order (every hole by its radius e, in the
+    direction of its slide coefficient); None when the part does not settle."""
+    k = len(G)
+    fixed = [i for i in range(k) if i != clamp]
+    unit = G / np.maximum(np.linalg.norm(G, axis=2, keepdims=True), 1e-300)  # (k, nf, 2)
+    moves = np.zeros((2 * k, k, 2))
+    moves[:k, fixed] = unit * e[None, :, None]
+    moves[k:] = -moves[:k]
+    exact = settle(result, clamp, moves)
+    if exact is None:
+        return None
+    linear = np.einsum("ijd,cjd->ci", G, moves[:, fixed])
+    return np.abs(exact - linear).max(axis=0)
+
+
+def slide_map(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
+              ratio: np.ndarray, clamp: int) -> np.ndarray | None:
+    """``(k, m, 2)``: the slide (mm along the outline) of contact i per mm that
+    fixed pin j moves, as a 2-vector (first order; see :func:`hole_zones`),
+    None when the fixed wrenches are singular."""
     k = len(W)
     fixed = [i for i in range(k) if i != clamp]
     try:
@@ -112,7 +164,16 @@ def sensitivity(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
     G = coef[:, :, None] * N[fixed][None, :, :]
     for col, j in enumerate(fixed):
         G[j, col] += T[j]
-    return np.linalg.norm(G, axis=2) / np.maximum(ratio, 1e-9)[:, None]
+    return G / np.maximum(ratio, 1e-9)[:, None, None]
+
+
+def sensitivity(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
+                ratio: np.ndarray, clamp: int) -> np.ndarray | None:
+    """``(k, m)``: how far (mm) contact i slides per mm that fixed pin j moves
+    (first order, worst direction; see :func:`hole_zones`), None when the
+    fixed wrenches are singular."""
+    G = slide_map(W, N, T, Wt, ratio, clamp)
+    return None if G is None else np.linalg.norm(G, axis=2)
 
 
 def zone_radii(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
@@ -128,11 +189,19 @@ def zone_radii(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
         e = budget * np.maximum(ratio, 1e-9)
         return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e], \
             list(range(k))
-    fixed = [i for i in range(k) if i != clamp]
-    nf = len(fixed)
     A = sensitivity(W, N, T, Wt, ratio, clamp)
     if A is None:
-        return [0.0] * nf, list(fixed)
+        return [0.0] * (k - 1), [i for i in range(k) if i != clamp]
+    radii, limits, _e = _radii(A, budget, clamp, fit_play)
+    return radii, limits
+
+
+def _radii(A: np.ndarray, budget: np.ndarray, clamp: int, fit_play: float
+           ) -> tuple[list[float], list[int], np.ndarray]:
+    """The LP of :func:`zone_radii` for slides ``A (k, m)``: radii (rounded
+    down to 0.001 mm, the play taken off), the contact that bounds each hole,
+    and the radii e themselves (the play included, not rounded)."""
+    k, nf = A.shape
     # variables e_1..e_nf, tau: maximise tau (+ a little of sum e) s.t. A e <= budget, e >= tau
     cost = np.concatenate([-1e-3 * np.ones(nf), [-1.0]])
     A_ub = np.vstack([np.hstack([A, np.zeros((k, 1))]),
@@ -148,4 +217,5 @@ def zone_radii(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
     share = np.where(tight[:, None] & (budget[:, None] <= 0), A, share)
     limits = [int(np.argmax(share[:, col])) if tight.any() else int(np.argmax(A[:, col]))
               for col in range(nf)]
-    return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e], limits
+    return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e], \
+        limits, e

@@ -17,6 +17,7 @@ from fixturegen.errors import ConfigError
 from fixturegen.options import LoadSpec
 from fixturegen.plate import PlateOptions, compute_plate, preload, with_plate
 from fixturegen.testing import bar_chain, plate_with_hole, random_chain
+from fixturegen.zones import FIRST_ORDER
 
 FAST = SolveOptions(candidates=500, restarts=4, kicks=4)
 PARTS = {
@@ -201,8 +202,17 @@ def test_auto_picks_the_fitting_clamp_with_the_least_preload(plated):
             assert cand["preload"] == pytest.approx(
                 lp_preload(W, i, np.array(result.load_check.load))[0], rel=1e-6, abs=1e-6)
     assert fitting
-    assert p["clamp"]["locator"] == min((p["clamp_candidates"][i]["preload"], ids[i])
-                                        for i in fitting)[1]
+    # of the fitting clamps whose hole zones meet the requirement, the least
+    # preload; when none meets, the one that leaves the largest zone
+    req = PlateOptions().position_zone_required
+    zone = {i: compute_plate(result, PlateOptions(clamp=ids[i], rotation="0")).min_zone
+            for i in fitting}
+    meeting = [i for i in fitting if zone[i] >= req - 1e-9]
+    if meeting:
+        assert p["clamp"]["locator"] == min((p["clamp_candidates"][i]["preload"], ids[i])
+                                            for i in meeting)[1]
+    else:
+        assert zone[ids.index(p["clamp"]["locator"])] == max(zone.values())
 
 
 def test_a_clamp_never_lands_on_a_keepout(solved):
@@ -365,7 +375,9 @@ def test_position_tolerance_keeps_every_contact_in_its_interval_nonlinear():
             ds = (ds + ring.length / 2) % ring.length - ring.length / 2
             assert abs(ds) <= budget[i], (i, ds, budget[i])
             worst = max(worst, abs(ds) / budget[i])
-    assert 0.05 < worst <= 0.5 * 1.1  # first order with its factor 2, and not vacuous
+    # inside (asserted above), the first order's share with a little for the
+    # higher order (zones.FIRST_ORDER), and not vacuous
+    assert 0.05 < worst <= FIRST_ORDER * 1.05
 
 
 def test_plate_is_core_no_file_formats():

@@ -36,8 +36,8 @@ def test_no_zone_requirement_still_keeps_the_contacts_inside_their_intervals_und
     which every pin has, then slid contacts out of their certified intervals.
     The design must take the play (pushed like any other), or say it cannot."""
     plate = PlateOptions(position_zone_required=0.0)
-    # a part whose intervals cannot take the play at all says so ...
-    stuck = solve(bar_chain(3), SolveOptions(), plate)
+    # a part whose intervals cannot take the play at all (a play of 0.5 mm) says so ...
+    stuck = solve(bar_chain(3), SolveOptions(), plate.with_changes(fit_play=0.5))
     assert not stuck.buildable.ok
     assert any("fit's play" in r for r in stuck.buildable.reasons), stuck.buildable.reasons
     # ... and one that can is moved until it does, and then does
@@ -94,3 +94,46 @@ def test_the_sensitivity_of_a_contact_is_what_the_part_does():
     big = (measured > 0.1) & straight[:, None]
     rel = measured[big] / A[big]
     assert 0.95 <= rel.min() and rel.max() <= 1.05, rel
+
+
+def test_holes_moved_the_worst_way_for_each_contact_keep_it_inside_its_interval(monkeypatch):
+    """The zones give the first-order slides up to 90 % of each interval and
+    measure the rest on the exact settling (fixturegen.settle); this checks
+    them where random directions rarely go: for each contact, every hole
+    moved by its radius (zone / 2 + the fit's play) in the direction that
+    slides that contact the farthest, either way. The directions come from
+    finite differences of this file's own settling (least squares on a
+    finely flattened outline, so that a pin rolling over the flattening's
+    vertices reads to a fraction of a micron), not from the zones' model."""
+    import test_21_buildable
+
+    monkeypatch.setattr(test_21_buildable, "_FINE", 1e-8)
+    result = solve(bar_chain(3), _FAST)
+    assert result.buildable.ok, result.buildable.reasons
+    locs = result.locators
+    clamp = [lc.id for lc in locs].index(result.plate.clamp.locator)
+    fixed = [i for i in range(len(locs)) if i != clamp]
+    radius = {h.locator: 0.5 * h.position_zone + result.plate.options.fit_play
+              for h in result.plate.holes}
+    base = {i: np.asarray(locs[i].pin_center, float) for i in fixed}
+    h = 1e-3
+    G = np.zeros((len(locs), len(fixed), 2))
+    for col, j in enumerate(fixed):
+        for ax in range(2):
+            plus, minus = dict(base), dict(base)
+            plus[j] = base[j] + h * np.eye(2)[ax]
+            minus[j] = base[j] - h * np.eye(2)[ax]
+            G[:, col, ax] = (_slides(result, plus) - _slides(result, minus)) / (2 * h)
+    worst = 0.0
+    for i, lc in enumerate(locs):
+        for sign in (1.0, -1.0):
+            moved = {j: base[j] + sign * radius[locs[j].id] * G[i, col]
+                     / max(np.linalg.norm(G[i, col]), 1e-12) for col, j in enumerate(fixed)}
+            ds = _slides(result, moved)
+            for d, other in zip(ds, locs, strict=True):
+                # the zones keep each slide within the shorter side of its
+                # interval (either way a hole may move), which is inside it
+                assert abs(d) <= min(other.tolerance_mm) + 2e-4, \
+                    (lc.id, other.id, d, other.tolerance_mm)
+            worst = max(worst, abs(ds[i]) / min(lc.tolerance_mm))
+    assert worst > 0.3  # the moves do use the zones: not a vacuous pass

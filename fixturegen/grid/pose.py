@@ -9,7 +9,6 @@ j+1 agree at hinge j by construction. Only numpy and shapely.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -18,28 +17,11 @@ import shapely
 from shapely import affinity
 
 from ..model import Part
+from ..settle import link_maps, rot
 
 __all__ = ["Chain", "rot", "link_maps"]
 
 _J90 = np.array([[0.0, -1.0], [1.0, 0.0]])
-
-
-def rot(a: float) -> np.ndarray:
-    c, s = math.cos(a), math.sin(a)
-    return np.array([[c, -s], [s, c]])
-
-
-def link_maps(q: np.ndarray, c: np.ndarray, hinges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Angles ``(n,)`` and offsets ``(n, 2)`` of every link's rigid map at ``q``."""
-    n = len(hinges) + 1
-    alpha = np.empty(n)
-    t = np.empty((n, 2))
-    alpha[0] = q[2]
-    t[0] = q[:2] - rot(q[2]) @ c
-    for j, h in enumerate(hinges):
-        alpha[j + 1] = alpha[j] + q[3 + j]
-        t[j + 1] = rot(alpha[j]) @ h + t[j] - rot(alpha[j + 1]) @ h
-    return alpha, t
 
 
 def _rotate(a: np.ndarray, p: np.ndarray) -> np.ndarray:

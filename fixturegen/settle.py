@@ -1,0 +1,189 @@
+"""Where a part settles when its pins are moved: the exact motion, not the first-order one.
+
+The hole zones (:mod:`fixturegen.zones`) bound the contacts' slides with a
+linear model. This module solves the same question exactly, so the zones can
+measure how far the linear model is off instead of assuming it: the pins'
+centres are moved, the part (rigid or hinged) is posed so that every fixed pin
+touches its link again, the clamp's pad slides along its own axis until it
+touches too, and the contacts' new arclengths are read off the outline.
+
+Configuration ``q = (x, y, theta, phi_1 .. phi_(n-1))``: link 1 is turned by
+``theta`` about the reference point ``c`` and moved so that ``c`` lands on
+``(x, y)``; hinge j turns the links beyond it by ``phi_j`` about the hinge.
+
+Core module: geometry and linear algebra only.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .result import Result
+
+__all__ = ["link_maps", "rot", "settle"]
+
+_TOL = 1e-9        # mm: gap at which the pose counts as settled
+_MAX_STEPS = 25    # Newton steps at most (it converges in three to five)
+_H = 1e-5          # mm: difference step of the foot's Newton
+_FOOT_NEWTON = 8   # Newton steps of a foot
+_BRACKET = 2.0     # mm: how far a foot is searched from where it was
+_BISECT = 40       # bisections of a foot at a vertex (to 2 mm / 2^40)
+
+
+def rot(a: float) -> np.ndarray:
+    c, s = math.cos(a), math.sin(a)
+    return np.array([[c, -s], [s, c]])
+
+
+def link_maps(q: np.ndarray, c: np.ndarray, hinges: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Angles ``(n,)`` and offsets ``(n, 2)`` of every link's rigid map at ``q``."""
+    n = len(hinges) + 1
+    alpha = np.empty(n)
+    t = np.empty((n, 2))
+    alpha[0] = q[2]
+    t[0] = q[:2] - rot(q[2]) @ c
+    for j, h in enumerate(hinges):
+        alpha[j + 1] = alpha[j] + q[3 + j]
+        t[j + 1] = rot(alpha[j]) @ h + t[j] - rot(alpha[j + 1]) @ h
+    return alpha, t
+
+
+def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
+    """Exact slides ``(C, k)`` (mm along each contact's loop, positive with
+    growing arclength) of the result's contacts when the fixed pins' centres
+    are moved by ``moved (C, k, 2)`` (the clamp's row is ignored: its pad
+    follows the part along its push direction). None when some
+    configuration does not settle (the pins no longer hold the part near its
+    place).
+
+    Per configuration: the pose q in which every fixed pin is one radius
+    from its loop (Newton on the m gap equations, every configuration at
+    once), then the pad's travel to touch the part. A gap is measured from
+    the pin centre's foot on the loop itself (arcs, splines and segments as
+    drawn, not flattened), found where the centre stops being ahead of the
+    loop's tangent, so a pin that rolls round a polyline's vertex keeps its
+    contact at the vertex.
+    """
+    part, locs = result.part, result.locators
+    k, m = len(locs), part.dof
+    c = np.asarray(result.reference_point, float)
+    hinges = part.hinge_points
+    link = np.array([lc.link - 1 for lc in locs])
+    r = np.array([0.5 * result.pin_diameter(lc) for lc in locs])
+    loops = [part.links[lc.link - 1].loops[lc.loop] for lc in locs]
+    centre0 = np.array([np.asarray(lc.point) - r[i] * np.asarray(lc.normal)
+                        for i, lc in enumerate(locs)])
+    fixed = np.array([i for i in range(k) if i != clamp])
+    # configuration 0 is the drawn one, settled too: the slides are measured
+    # from it, so a contact in a slight concave kink (where the drawn pin
+    # overlaps the outline by a little) is not read as a slide
+    C = len(moved) + 1
+    centres = np.repeat(centre0[None], C, axis=0)
+    centres[1:, fixed] += np.asarray(moved, float)[:, fixed]
+    q = np.tile(np.concatenate([c, np.zeros(m - 2)]), (C, 1))
+    s = np.tile(np.array([lc.s for lc in locs], float), (C, 1))
+    sub = [loops[i] for i in fixed]
+    for _ in range(_MAX_STEPS):
+        gaps, J, s[:, fixed] = _gaps(q, centres[:, fixed], s[:, fixed], link[fixed], sub, r[fixed],
+                                     c, hinges)
+        if not np.all(np.isfinite(gaps)):
+            return None
+        if np.max(np.abs(gaps)) < _TOL:
+            break
+        try:
+            q -= np.linalg.solve(J, gaps[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            return None
+    else:
+        return None
+    # the pad slides along its push direction n_c until it is one radius off
+    n_c = np.asarray(locs[clamp].normal, float)
+    travel = np.zeros(C)
+    for _ in range(_MAX_STEPS):
+        pad = (centre0[clamp] + travel[:, None] * n_c)[:, None]
+        gap, Jc, s[:, [clamp]] = _gaps(q, pad, s[:, [clamp]], link[[clamp]], [loops[clamp]],
+                                       r[[clamp]], c, hinges, along=n_c)
+        if not np.all(np.isfinite(gap)):
+            return None
+        if np.max(np.abs(gap)) < _TOL:
+            break
+        travel -= gap[:, 0] / np.where(np.abs(Jc[:, 0, 0]) > 1e-12, Jc[:, 0, 0], -1.0)
+    else:
+        return None
+    length = np.array([lp.length for lp in loops])
+    return (s[1:] - s[0] + 0.5 * length) % length - 0.5 * length
+
+
+def _foot(loop, b: np.ndarray, s: np.ndarray) -> np.ndarray:
+    """Arclengths ``(C,)`` near ``s`` of the feet of points ``b (C, 2)`` (in
+    the link's frame) on ``loop``: where ``(b - p(s)) . t(s)`` changes sign,
+    by Newton, and by bisection where Newton does not settle (a vertex)."""
+    x = s.copy()
+    step3 = np.array([-_H, 0.0, _H])
+    for _ in range(_FOOT_NEWTON):
+        g3 = _ahead(loop, np.repeat(b, 3, axis=0), (x[:, None] + step3).ravel()).reshape(-1, 3)
+        g, dg = g3[:, 1], (g3[:, 2] - g3[:, 0]) / (2.0 * _H)
+        if np.all(np.abs(g) <= _TOL):
+            return x
+        step = np.where(dg < -1e-9, -g / np.where(dg < -1e-9, dg, -1.0), 0.0)
+        x = x + np.clip(step, -_BRACKET, _BRACKET)
+    bad = np.abs(_ahead(loop, b, x)) > _TOL
+    if bad.any():  # a vertex: bisect on the sign of "ahead" in a bracket round s
+        lo, hi = s[bad] - _BRACKET, s[bad] + _BRACKET
+        for _ in range(_BISECT):
+            mid = 0.5 * (lo + hi)
+            fwd = _ahead(loop, b[bad], mid) > 0
+            lo, hi = np.where(fwd, mid, lo), np.where(fwd, hi, mid)
+        x[bad] = 0.5 * (lo + hi)
+    return x
+
+
+def _ahead(loop, b: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """How far ``b`` lies ahead of the loop's point at ``x`` along its tangent."""
+    p, t = loop.evaluate(x)
+    return np.einsum("cd,cd->c", b - p, t)
+
+
+def _gaps(q: np.ndarray, centres: np.ndarray, s: np.ndarray, link: np.ndarray, loops: list,
+          r: np.ndarray, c: np.ndarray, hinges: np.ndarray, along: np.ndarray | None = None
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Signed gaps ``(C, p)`` of pins at world ``centres (C, p, 2)`` to their
+    loops posed by ``q (C, m)`` (negative inside the material), their
+    Jacobian ``(C, p, m)`` in q (or, with ``along``, ``(C, p, 1)`` in a move
+    of the pins along it), and the feet's arclengths (searched near ``s``)."""
+    C, p = centres.shape[:2]
+    maps = [link_maps(qq, c, hinges) for qq in q]
+    alpha = np.array([a for a, _t in maps])[:, link]  # (C, p)
+    t = np.array([tt for _a, tt in maps])[:, link]    # (C, p, 2)
+    cs, sn = np.cos(alpha), np.sin(alpha)
+    d = centres - t
+    local = np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)
+    feet = np.column_stack([_foot(lp, local[:, i], s[:, i]) for i, lp in enumerate(loops)])
+    near = np.empty((C, p, 2))
+    inward = np.empty((C, p, 2))
+    for i, lp in enumerate(loops):
+        near[:, i], inward[:, i] = lp.normals(feet[:, i])
+    gv = local - near
+    dist = np.hypot(gv[..., 0], gv[..., 1])
+    sign = np.where(np.einsum("cpd,cpd->cp", gv, inward) > 0, -1.0, 1.0)
+    u_local = sign[..., None] * gv / np.maximum(dist, 1e-300)[..., None]
+    u = np.stack([cs * u_local[..., 0] - sn * u_local[..., 1],
+                  sn * u_local[..., 0] + cs * u_local[..., 1]], -1)  # outward, world
+    gaps = sign * dist - r[None]
+    if along is not None:
+        return gaps, (u @ along)[..., None], feet
+    posed = np.stack([cs * near[..., 0] - sn * near[..., 1],
+                      sn * near[..., 0] + cs * near[..., 1]], -1) + t
+    m = q.shape[1]
+    J = np.zeros((C, p, m))
+    J[..., :2] = -u
+    arm = posed - q[:, None, :2]
+    J[..., 2] = -(u[..., 1] * arm[..., 0] - u[..., 0] * arm[..., 1])
+    for j, h in enumerate(hinges):
+        H = np.array([rot(a[j]) @ h + tt[j] for a, tt in maps])  # (C, 2)
+        arm = posed - H[:, None, :]
+        col = -(u[..., 1] * arm[..., 0] - u[..., 0] * arm[..., 1])
+        J[..., 3 + j] = np.where((link > j)[None, :], col, 0.0)
+    return gaps, J, feet
