@@ -8,7 +8,7 @@ defaults: profile tolerance 0.1 mm, zone 0.05 mm, web 2 mm) and a table of
 - both as a share of the best known Q1 without any process rule
   (benchmarks/reference_q1.json, the same 6 mm pins, no clearance or web),
 - the smallest certified hole zone, whether the part is buildable, how many
-  searches it took and the whole solve's seconds.
+  searches it took, the whole solve's seconds and the first search's alone.
 
     python benchmarks/bench_buildable.py [--seed N] [--unseen]
 
@@ -32,6 +32,19 @@ from fixturegen import SolveOptions, solve
 HERE = Path(__file__).resolve().parent
 
 
+def search_seconds(part, options: SolveOptions) -> float:
+    """Seconds of the first search alone (frame, candidates, certificate, the
+    discrete search and its refinement), as solve() runs it first."""
+    from fixturegen.buildable import Process
+    from fixturegen.problem import Problem
+    from fixturegen.solver import certify, search
+
+    t = time.perf_counter()
+    problem = Problem.of(part, Process.of(None).rules(options))
+    search(problem, certify(problem), t)
+    return time.perf_counter() - t
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=0)
@@ -42,12 +55,14 @@ def main() -> None:
         return
     ref = json.loads((HERE / "reference_q1.json").read_text())
     print(f"{'part':14s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
-          f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s}")
-    ratios, best_ratios, secs, oks = [], [], [], 0
+          f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s} "
+          f"{'search':>6s}")
+    ratios, best_ratios, secs, oks, searches = [], [], [], 0, []
     for part in benchmark_parts():
         t = time.perf_counter()
         r = solve(part, SolveOptions(seed=args.seed))
         dt = time.perf_counter() - t
+        searches.append(search_seconds(part, SolveOptions(seed=args.seed)))
         z0 = dict(r.tradeoff).get(0.0, float("nan"))
         best = ref.get(part.name, {}).get("q1")
         zone = r.plate.min_zone if r.plate is not None else None
@@ -62,22 +77,25 @@ def main() -> None:
               f"{(z0 / best if best else float('nan')):8.3f} "
               f"{(r.quality_final / best if best else float('nan')):8.3f} "
               f"{zone if zone is not None else float('nan'):8.3f} {'yes' if ok else 'no':>3s} "
-              f"{dt:6.2f}")
+              f"{dt:6.2f} {searches[-1]:6.2f}")
     print(f"\nbuildable {oks}/{len(secs)}; Q1 at the requirement / zone-0 row: median "
           f"{statistics.median(ratios):.3f}, worst {min(ratios):.3f}; / best known without "
           f"rules: median {statistics.median(best_ratios):.3f}, worst {min(best_ratios):.3f}; "
-          f"solve seconds: median {statistics.median(secs):.2f}, slowest {max(secs):.2f}")
+          f"solve seconds: median {statistics.median(secs):.2f}, slowest {max(secs):.2f}; "
+          f"first search: median {statistics.median(searches):.2f}")
 
 
 def unseen(seed: int) -> None:
     ref = json.loads((HERE / "reference_q1.json").read_text())
     print(f"{'part':28s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
-          f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s}")
-    ratios, best_ratios, z0_ratios, secs = [], [], [], []
+          f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s} "
+          f"{'search':>6s}")
+    ratios, best_ratios, z0_ratios, secs, searches = [], [], [], [], []
     for part in unseen_parts():
         t = time.perf_counter()
         r = solve(part, SolveOptions(seed=seed))
         dt = time.perf_counter() - t
+        searches.append(search_seconds(part, SolveOptions(seed=seed)))
         z0 = dict(r.tradeoff).get(0.0, float("nan"))
         best = ref.get(part.name, {}).get("q1", float("nan"))
         zone = r.plate.min_zone if r.plate is not None else None
@@ -89,12 +107,12 @@ def unseen(seed: int) -> None:
         print(f"{part.name:28s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
               f"{r.quality_final / z0:7.3f} {z0 / best:8.3f} {r.quality_final / best:8.3f} "
               f"{zone if zone is not None else float('nan'):8.3f} {'yes' if ok else 'no':>3s} "
-              f"{dt:6.2f}")
+              f"{dt:6.2f} {searches[-1]:6.2f}")
     print(f"\nQ1 at the requirement / zone-0 row: median {statistics.median(ratios):.3f}, "
           f"worst {min(ratios):.3f}; / best known without rules: median "
           f"{statistics.median(best_ratios):.3f}, worst {min(best_ratios):.3f}; zone-0 row / "
           f"best known: median {statistics.median(z0_ratios):.3f}; solve seconds: median "
-          f"{statistics.median(secs):.2f}")
+          f"{statistics.median(secs):.2f}; first search: median {statistics.median(searches):.2f}")
 
 
 if __name__ == "__main__":

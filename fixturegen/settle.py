@@ -24,7 +24,7 @@ from .result import Result
 
 __all__ = ["link_maps", "rot", "settle"]
 
-_TOL = 1e-9        # mm: gap at which the pose counts as settled
+_TOL = 1e-9        # mm: gap at which the pose counts as settled, per metre from the origin
 _MAX_STEPS = 25    # Newton steps at most (it converges in three to five)
 _H = 1e-5          # mm: difference step of the foot's Newton
 _FOOT_NEWTON = 8   # Newton steps of a foot
@@ -76,6 +76,7 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     centre0 = np.array([np.asarray(lc.point) - r[i] * np.asarray(lc.normal)
                         for i, lc in enumerate(locs)])
     fixed = np.array([i for i in range(k) if i != clamp])
+    tol = _TOL * max(1.0, float(np.abs(centre0).max()) / 1000.0)  # far out, doubles round coarser
     # configuration 0 is the drawn one, settled too: the slides are measured
     # from it, so a contact in a slight concave kink (where the drawn pin
     # overlaps the outline by a little) is not read as a slide
@@ -87,10 +88,10 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     sub = [loops[i] for i in fixed]
     for _ in range(_MAX_STEPS):
         gaps, J, s[:, fixed] = _gaps(q, centres[:, fixed], s[:, fixed], link[fixed], sub, r[fixed],
-                                     c, hinges)
+                                     c, hinges, tol)
         if not np.all(np.isfinite(gaps)):
             return None
-        if np.max(np.abs(gaps)) < _TOL:
+        if np.max(np.abs(gaps)) < tol:
             break
         try:
             q -= np.linalg.solve(J, gaps[..., None])[..., 0]
@@ -104,10 +105,10 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     for _ in range(_MAX_STEPS):
         pad = (centre0[clamp] + travel[:, None] * n_c)[:, None]
         gap, Jc, s[:, [clamp]] = _gaps(q, pad, s[:, [clamp]], link[[clamp]], [loops[clamp]],
-                                       r[[clamp]], c, hinges, along=n_c)
+                                       r[[clamp]], c, hinges, tol, along=n_c)
         if not np.all(np.isfinite(gap)):
             return None
-        if np.max(np.abs(gap)) < _TOL:
+        if np.max(np.abs(gap)) < tol:
             break
         travel -= gap[:, 0] / np.where(np.abs(Jc[:, 0, 0]) > 1e-12, Jc[:, 0, 0], -1.0)
     else:
@@ -116,7 +117,7 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     return (s[1:] - s[0] + 0.5 * length) % length - 0.5 * length
 
 
-def _foot(loop, b: np.ndarray, s: np.ndarray) -> np.ndarray:
+def _foot(loop, b: np.ndarray, s: np.ndarray, tol: float) -> np.ndarray:
     """Arclengths ``(C,)`` near ``s`` of the feet of points ``b (C, 2)`` (in
     the link's frame) on ``loop``: where ``(b - p(s)) . t(s)`` changes sign,
     by Newton, and by bisection where Newton does not settle (a vertex)."""
@@ -125,11 +126,11 @@ def _foot(loop, b: np.ndarray, s: np.ndarray) -> np.ndarray:
     for _ in range(_FOOT_NEWTON):
         g3 = _ahead(loop, np.repeat(b, 3, axis=0), (x[:, None] + step3).ravel()).reshape(-1, 3)
         g, dg = g3[:, 1], (g3[:, 2] - g3[:, 0]) / (2.0 * _H)
-        if np.all(np.abs(g) <= _TOL):
+        if np.all(np.abs(g) <= tol):
             return x
         step = np.where(dg < -1e-9, -g / np.where(dg < -1e-9, dg, -1.0), 0.0)
         x = x + np.clip(step, -_BRACKET, _BRACKET)
-    bad = np.abs(_ahead(loop, b, x)) > _TOL
+    bad = np.abs(_ahead(loop, b, x)) > tol
     if bad.any():  # a vertex: bisect on the sign of "ahead" in a bracket round s
         lo, hi = s[bad] - _BRACKET, s[bad] + _BRACKET
         for _ in range(_BISECT):
@@ -147,8 +148,8 @@ def _ahead(loop, b: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def _gaps(q: np.ndarray, centres: np.ndarray, s: np.ndarray, link: np.ndarray, loops: list,
-          r: np.ndarray, c: np.ndarray, hinges: np.ndarray, along: np.ndarray | None = None
-          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+          r: np.ndarray, c: np.ndarray, hinges: np.ndarray, tol: float,
+          along: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Signed gaps ``(C, p)`` of pins at world ``centres (C, p, 2)`` to their
     loops posed by ``q (C, m)`` (negative inside the material), their
     Jacobian ``(C, p, m)`` in q (or, with ``along``, ``(C, p, 1)`` in a move
@@ -160,7 +161,7 @@ def _gaps(q: np.ndarray, centres: np.ndarray, s: np.ndarray, link: np.ndarray, l
     cs, sn = np.cos(alpha), np.sin(alpha)
     d = centres - t
     local = np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)
-    feet = np.column_stack([_foot(lp, local[:, i], s[:, i]) for i, lp in enumerate(loops)])
+    feet = np.column_stack([_foot(lp, local[:, i], s[:, i], tol) for i, lp in enumerate(loops)])
     near = np.empty((C, p, 2))
     inward = np.empty((C, p, 2))
     for i, lp in enumerate(loops):

@@ -168,11 +168,18 @@ def _roomy(design: tuple[Result, SearchResult, Problem], process: Process,
         pushed = _certified(problem, grasp, sr, plate)
         if pushed is None:
             break
+        gained = _zone(pushed) > _zone(result) + 1e-9
         result = pushed
         out.append((result, sr, problem))
-        if meets(result, process):
-            break
+        if meets(result, process) or not gained:
+            break  # met, or a larger margin no longer buys zone (another rule limits it)
     return out
+
+
+def _zone(result: Result) -> float:
+    """The smallest certified hole zone of a design (-1 without one)."""
+    z = result.plate.min_zone if result.plate is not None else None
+    return -1.0 if z is None else z
 
 
 def _pick(designs: list[tuple[Result, SearchResult, Problem]], process: Process
@@ -182,12 +189,7 @@ def _pick(designs: list[tuple[Result, SearchResult, Problem]], process: Process
     good = [d for d in designs if meets(d[0], process)]
     if good:
         return max(good, key=lambda d: d[0].quality_final)
-
-    def zone(d) -> float:
-        z = d[0].plate.min_zone if d[0].plate is not None else None
-        return -1.0 if z is None else z
-
-    return max(designs, key=lambda d: (zone(d), d[0].quality_final))
+    return max(designs, key=lambda d: (_zone(d[0]), d[0].quality_final))
 
 
 def _alternatives(problem: Problem, found: SearchResult, result: Result, plate: PlateOptions,
