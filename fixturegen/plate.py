@@ -19,8 +19,8 @@ This module turns a :class:`~fixturegen.result.Result` into that plate:
   (:mod:`fixturegen.hardware`);
 - the holes, each with a position tolerance that keeps every contact inside
   its certified tolerance interval (first-order sensitivity of the contacts
-  to pin displacements, half of each interval kept for higher-order terms;
-  docs/plate.md gives the argument).
+  to pin displacements, the higher-order slides measured on the exact
+  settling, :mod:`fixturegen.zones`; docs/plate.md gives the argument).
 
 Pure geometry and linear algebra: no DXF, PDF or YAML here.
 """
