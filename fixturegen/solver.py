@@ -119,9 +119,10 @@ def _room_searches(part: Part, rules: SolveOptions,
     def met(found: list[tuple[Result, SearchResult, Problem]]) -> bool:
         return any(meets(d[0], process) and d[0].quality_final >= bar for d in found)
 
-    for _ in range(1 if met(designs) else ROOM_TRIES):
-        try:
-            roomy = Problem.of(part, rules, room)
+    for attempt in range(1 if met(designs) else ROOM_TRIES):
+        try:  # each search its own seed: a room near the last one then finds another basin
+            roomy = Problem.of(part, rules.with_changes(seed=rules.seed + 1_000_003 * attempt),
+                               room)
             out.append(_design(roomy, certify(roomy), t0, plate))
         except SolverError:
             break  # the room leaves no force-closure grasp found: it only grows from here
