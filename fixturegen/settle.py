@@ -30,6 +30,10 @@ _H = 1e-5          # mm: difference step of the foot's Newton
 _FOOT_NEWTON = 8   # Newton steps of a foot
 _BRACKET = 2.0     # mm: how far a foot is searched from where it was
 _BISECT = 40       # bisections of a foot at a vertex (to 2 mm / 2^40)
+_JUMPS = 4         # times at most a contact may jump to a nearer point of its loop
+_SCAN = 3.0        # mm: how far along the loop a nearer point is looked for
+_SCAN_SAMPLES = 1201  # points of that look (every 5 µm)
+_SCAN_SLACK = 1e-7    # mm: nearer by less than this is the same contact
 
 
 def rot(a: float) -> np.ndarray:
@@ -64,7 +68,10 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     the pin centre's foot on the loop itself (arcs, splines and segments as
     drawn, not flattened), found where the centre stops being ahead of the
     loop's tangent, so a pin that rolls round a polyline's vertex keeps its
-    contact at the vertex.
+    contact at the vertex; when a nearer point of the loop lies within a few
+    millimetres of the foot (a slight concave kink, which the pin reaches
+    before its contact does), the contact jumps there and the part settles
+    again.
     """
     part, locs = result.part, result.locators
     k, m = len(locs), part.dof
@@ -85,6 +92,30 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     centres[1:, fixed] += np.asarray(moved, float)[:, fixed]
     q = np.tile(np.concatenate([c, np.zeros(m - 2)]), (C, 1))
     s = np.tile(np.array([lc.s for lc in locs], float), (C, 1))
+    n_c = np.asarray(locs[clamp].normal, float)
+    travel = np.zeros(C)
+    for _ in range(_JUMPS):
+        posed = _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp, n_c, travel)
+        if posed is None:
+            return None
+        q, travel = posed
+        centres[:, clamp] = centre0[clamp] + travel[:, None] * n_c
+        # a pin whose nearest point of the outline is not the foot followed
+        # (a concave kink: the contact jumps across it) touches there instead
+        jumped = _nearest(q, centres, s, link, loops, c, hinges, tol)
+        if jumped is None:
+            break
+        s = jumped
+    else:
+        return None
+    length = np.array([lp.length for lp in loops])
+    return (s[1:] - s[0] + 0.5 * length) % length - 0.5 * length
+
+
+def _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp, n_c, travel):
+    """Newton on the fixed pins' gaps (q), then on the pad's (its travel along
+    ``n_c``), from the feet ``s`` (updated in place); None when it does not
+    converge."""
     sub = [loops[i] for i in fixed]
     for _ in range(_MAX_STEPS):
         gaps, J, s[:, fixed] = _gaps(q, centres[:, fixed], s[:, fixed], link[fixed], sub, r[fixed],
@@ -94,27 +125,51 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
         if np.max(np.abs(gaps)) < tol:
             break
         try:
-            q -= np.linalg.solve(J, gaps[..., None])[..., 0]
+            q = q - np.linalg.solve(J, gaps[..., None])[..., 0]
         except np.linalg.LinAlgError:
             return None
     else:
         return None
-    # the pad slides along its push direction n_c until it is one radius off
-    n_c = np.asarray(locs[clamp].normal, float)
-    travel = np.zeros(C)
+    travel = travel.copy()
+    centre = centres[:, clamp] - travel[:, None] * n_c  # the pad's drawn place
     for _ in range(_MAX_STEPS):
-        pad = (centre0[clamp] + travel[:, None] * n_c)[:, None]
+        pad = (centre + travel[:, None] * n_c)[:, None]
         gap, Jc, s[:, [clamp]] = _gaps(q, pad, s[:, [clamp]], link[[clamp]], [loops[clamp]],
                                        r[[clamp]], c, hinges, tol, along=n_c)
         if not np.all(np.isfinite(gap)):
             return None
         if np.max(np.abs(gap)) < tol:
-            break
+            return q, travel
         travel -= gap[:, 0] / np.where(np.abs(Jc[:, 0, 0]) > 1e-12, Jc[:, 0, 0], -1.0)
-    else:
-        return None
-    length = np.array([lp.length for lp in loops])
-    return (s[1:] - s[0] + 0.5 * length) % length - 0.5 * length
+    return None
+
+
+def _nearest(q, centres, s, link, loops, c, hinges, tol) -> np.ndarray | None:
+    """The feet ``s`` with each one replaced by the nearest point of its loop
+    within ``_SCAN`` mm when that point is nearer to the pin centre than the
+    foot (by more than ``tol``); None when every foot is the nearest."""
+    C, k = s.shape
+    maps = [link_maps(qq, c, hinges) for qq in q]
+    alpha = np.array([a for a, _t in maps])[:, link]
+    t = np.array([tt for _a, tt in maps])[:, link]
+    cs, sn = np.cos(alpha), np.sin(alpha)
+    d = centres - t
+    local = np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)
+    out = s.copy()
+    moved = False
+    offsets = np.linspace(-_SCAN, _SCAN, _SCAN_SAMPLES)
+    for i, lp in enumerate(loops):
+        here, _t = lp.evaluate(s[:, i])
+        d0 = np.linalg.norm(local[:, i] - here, axis=1)
+        ss = s[:, i, None] + offsets[None, :]
+        pts, _tt = lp.evaluate(ss)
+        dist = np.linalg.norm(local[:, i, None, :] - pts, axis=2)
+        best = np.argmin(dist, axis=1)
+        nearer = dist[np.arange(C), best] < d0 - max(tol, _SCAN_SLACK)
+        if nearer.any():
+            out[nearer, i] = ss[nearer, best[nearer]]
+            moved = True
+    return out if moved else None
 
 
 def _foot(loop, b: np.ndarray, s: np.ndarray, tol: float) -> np.ndarray:

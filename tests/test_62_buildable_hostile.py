@@ -96,20 +96,13 @@ def test_the_sensitivity_of_a_contact_is_what_the_part_does():
     assert 0.95 <= rel.min() and rel.max() <= 1.05, rel
 
 
-def test_holes_moved_the_worst_way_for_each_contact_keep_it_inside_its_interval(monkeypatch):
-    """The zones give the first-order slides up to 90 % of each interval and
-    measure the rest on the exact settling (fixturegen.settle); this checks
-    them where random directions rarely go: for each contact, every hole
-    moved by its radius (zone / 2 + the fit's play) in the direction that
-    slides that contact the farthest, either way. The directions come from
-    finite differences of this file's own settling (least squares on a
-    finely flattened outline, so that a pin rolling over the flattening's
-    vertices reads to a fraction of a micron), not from the zones' model."""
-    import test_21_buildable
-
-    monkeypatch.setattr(test_21_buildable, "_FINE", 1e-8)
-    result = solve(bar_chain(3), _FAST)
-    assert result.buildable.ok, result.buildable.reasons
+def _worst_way(result) -> float:
+    """Move, for each contact and either way, every hole by its radius (zone
+    / 2 + the fit's play) in the direction that slides that contact the
+    farthest (finite differences of this file's own settling); assert every
+    contact stays within the shorter side of its interval (the zones keep it
+    there, whichever way a hole moves) and return the largest share of it
+    that a moved contact used."""
     locs = result.locators
     clamp = [lc.id for lc in locs].index(result.plate.clamp.locator)
     fixed = [i for i in range(len(locs)) if i != clamp]
@@ -131,9 +124,55 @@ def test_holes_moved_the_worst_way_for_each_contact_keep_it_inside_its_interval(
                      / max(np.linalg.norm(G[i, col]), 1e-12) for col, j in enumerate(fixed)}
             ds = _slides(result, moved)
             for d, other in zip(ds, locs, strict=True):
-                # the zones keep each slide within the shorter side of its
-                # interval (either way a hole may move), which is inside it
                 assert abs(d) <= min(other.tolerance_mm) + 2e-4, \
                     (lc.id, other.id, d, other.tolerance_mm)
-            worst = max(worst, abs(ds[i]) / min(lc.tolerance_mm))
+            worst = max(worst, abs(ds[i]) / max(min(lc.tolerance_mm), 1e-12))
+    return worst
+
+
+def test_holes_moved_the_worst_way_for_each_contact_keep_it_inside_its_interval(monkeypatch):
+    """The zones give the first-order slides up to 90 % of each interval and
+    measure the rest on the exact settling (fixturegen.settle); this checks
+    them where random directions rarely go: for each contact, every hole
+    moved by its radius (zone / 2 + the fit's play) in the direction that
+    slides that contact the farthest, either way. The directions come from
+    finite differences of this file's own settling (least squares on a
+    finely flattened outline, so that a pin rolling over the flattening's
+    vertices reads to a fraction of a micron), not from the zones' model."""
+    import test_21_buildable
+
+    monkeypatch.setattr(test_21_buildable, "_FINE", 1e-8)
+    result = solve(bar_chain(3), _FAST)
+    assert result.buildable.ok, result.buildable.reasons
+    worst = _worst_way(result)
     assert worst > 0.3  # the moves do use the zones: not a vacuous pass
+
+
+def test_a_contact_beside_a_slight_concave_kink_is_measured_across_it(monkeypatch):
+    """A contact just before a 3 degree concave kink of a polyline: its pin
+    reaches the next segment before the contact does and then rolls onto it,
+    so the contact jumps about r * 3 degrees across the kink. The exact
+    settling followed the foot on the first segment (the pin cutting 4 µm
+    into the second), measured no higher-order slide there, and holes moved
+    inside their zones slid the contact up to 2.4 times past its interval."""
+    import test_21_buildable
+
+    from fixturegen.model import Link, Part
+    from fixturegen.testing import polygon_loop
+
+    monkeypatch.setattr(test_21_buildable, "_FINE", 1e-8)
+    d = math.radians(3.0)
+    part = Part((Link("LINK-1", polygon_loop([(0, 0), (300, 0), (600, -300 * math.tan(d)),
+                                              (600, 400), (0, 400)])),), name="kink")
+
+    def box(x0, x1, y0, y1):
+        return ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
+
+    reach = (box(295, 300.005, -5, 5), box(-5, 5, 20, 380), box(595, 605, 20, 380),
+             box(20, 250, 395, 405))
+    result = solve(part, _FAST.with_changes(spacing=0.5, reachable=reach))
+    near_kink = [lc for lc in result.locators if abs(lc.point[0] - 300.0) < 1.0
+                 and abs(lc.point[1]) < 1e-6]
+    assert near_kink, "no contact beside the kink: the case is not built"
+    _worst_way(result)
+
