@@ -31,9 +31,9 @@ _FOOT_NEWTON = 8   # Newton steps of a foot
 _BRACKET = 2.0     # mm: how far a foot is searched from where it was
 _BISECT = 40       # bisections of a foot at a vertex (to 2 mm / 2^40)
 _JUMPS = 4         # times at most a contact may jump to a nearer point of its loop
-_SCAN = 3.0        # mm: how far along the loop a nearer point is looked for
-_SCAN_SAMPLES = 1201  # points of that look (every 5 µm)
-_SCAN_SLACK = 1e-7    # mm: nearer by less than this is the same contact
+_SCAN = 1.0        # mm: how far along the loop a concave joint may hide a nearer point
+_JOINT_STEP = 1e-6  # mm: a start just either side of a joint
+_SCAN_SLACK = 1e-7  # mm: nearer by less than this is the same contact
 
 
 def rot(a: float) -> np.ndarray:
@@ -62,6 +62,10 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     configuration does not settle (the pins no longer hold the part near its
     place).
 
+    The slides are measured from the drawn contacts: a drawn pin that the
+    part touches elsewhere first (beside a slight concave kink, within the
+    pin-fit rule's slack) slides by that jump even when nothing moves.
+
     Per configuration: the pose q in which every fixed pin is one radius
     from its loop (Newton on the m gap equations, every configuration at
     once), then the pad's travel to touch the part. A gap is measured from
@@ -84,12 +88,9 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
                         for i, lc in enumerate(locs)])
     fixed = np.array([i for i in range(k) if i != clamp])
     tol = _TOL * max(1.0, float(np.abs(centre0).max()) / 1000.0)  # far out, doubles round coarser
-    # configuration 0 is the drawn one, settled too: the slides are measured
-    # from it, so a contact in a slight concave kink (where the drawn pin
-    # overlaps the outline by a little) is not read as a slide
-    C = len(moved) + 1
+    C = len(moved)
     centres = np.repeat(centre0[None], C, axis=0)
-    centres[1:, fixed] += np.asarray(moved, float)[:, fixed]
+    centres[:, fixed] += np.asarray(moved, float)[:, fixed]
     q = np.tile(np.concatenate([c, np.zeros(m - 2)]), (C, 1))
     s = np.tile(np.array([lc.s for lc in locs], float), (C, 1))
     n_c = np.asarray(locs[clamp].normal, float)
@@ -109,7 +110,8 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     else:
         return None
     length = np.array([lp.length for lp in loops])
-    return (s[1:] - s[0] + 0.5 * length) % length - 0.5 * length
+    s0 = np.array([lc.s for lc in locs], float)
+    return (s - s0 + 0.5 * length) % length - 0.5 * length
 
 
 def _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp, n_c, travel):
@@ -145,9 +147,10 @@ def _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp, n_c, tra
 
 
 def _nearest(q, centres, s, link, loops, c, hinges, tol) -> np.ndarray | None:
-    """The feet ``s`` with each one replaced by the nearest point of its loop
-    within ``_SCAN`` mm when that point is nearer to the pin centre than the
-    foot (by more than ``tol``); None when every foot is the nearest."""
+    """The feet ``s`` with each one replaced by a nearer foot of its loop on
+    the far side of a concave piece joint within ``_SCAN`` mm (where the pin
+    touches first); None when every foot is the nearest. Only concave joints
+    can hide a nearer point next to a foot: elsewhere the outline turns away."""
     C, k = s.shape
     maps = [link_maps(qq, c, hinges) for qq in q]
     alpha = np.array([a for a, _t in maps])[:, link]
@@ -157,19 +160,39 @@ def _nearest(q, centres, s, link, loops, c, hinges, tol) -> np.ndarray | None:
     local = np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)
     out = s.copy()
     moved = False
-    offsets = np.linspace(-_SCAN, _SCAN, _SCAN_SAMPLES)
     for i, lp in enumerate(loops):
+        joints = _concave_joints(lp)
+        if not len(joints):
+            continue
+        ahead = (joints[None, :] - s[:, i, None] + 0.5 * lp.length) % lp.length - 0.5 * lp.length
+        near = np.nonzero((np.abs(ahead) <= _SCAN).any(axis=0))[0]
+        if not len(near):
+            continue
         here, _t = lp.evaluate(s[:, i])
-        d0 = np.linalg.norm(local[:, i] - here, axis=1)
-        ss = s[:, i, None] + offsets[None, :]
-        pts, _tt = lp.evaluate(ss)
-        dist = np.linalg.norm(local[:, i, None, :] - pts, axis=2)
-        best = np.argmin(dist, axis=1)
-        nearer = dist[np.arange(C), best] < d0 - max(tol, _SCAN_SLACK)
-        if nearer.any():
-            out[nearer, i] = ss[nearer, best[nearer]]
-            moved = True
+        best = np.linalg.norm(local[:, i] - here, axis=1)
+        for o in near:
+            for side in (-_JOINT_STEP, _JOINT_STEP):
+                x = _foot(lp, local[:, i], s[:, i] + ahead[:, o] + side, tol)
+                p, _tt = lp.evaluate(x)
+                dist = np.linalg.norm(local[:, i] - p, axis=1)
+                nearer = dist < best - max(tol, _SCAN_SLACK)
+                if nearer.any():
+                    out[nearer, i] = x[nearer]
+                    best = np.where(nearer, dist, best)
+                    moved = True
     return out if moved else None
+
+
+def _concave_joints(loop) -> np.ndarray:
+    """Arclengths of the loop's piece joints where it turns away from the
+    material (the tangent turns right: the inward normal is the left one)."""
+    o = np.asarray(loop.offsets[:-1], float) if len(loop.offsets) > 1 else np.zeros(0)
+    if not len(o):
+        return o
+    _p, before = loop.evaluate(o - _JOINT_STEP)
+    _p, after = loop.evaluate(o + _JOINT_STEP)
+    turn = before[:, 0] * after[:, 1] - before[:, 1] * after[:, 0]
+    return o[turn < -1e-9]
 
 
 def _foot(loop, b: np.ndarray, s: np.ndarray, tol: float) -> np.ndarray:

@@ -12,7 +12,7 @@ The first-order slides may use at most 90 % of each interval; what the
 linear model leaves out is measured, not assumed: the part is settled
 exactly (:func:`fixturegen.settle.settle`) on pins moved the worst way for
 each contact, and twice the largest difference from the linear slides must
-fit in the rest of the interval, or the budget shrinks until it does. Where
+fit in the rest of the interval on its side, or the budget shrinks until it does. Where
 the part cannot be settled (or the fixture is rigid) half of each interval
 is kept for the higher-order terms, as docs/plate.md argues.
 
@@ -114,15 +114,19 @@ def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0, measure
     if G is None or not measure:
         return zone_radii(W, N, T, Wt, ratio, FIRST_ORDER * room, clamp, fit_play)
     A = np.linalg.norm(G, axis=2)
+    sides = np.array([lc.tolerance_mm for lc in result.locators], float)  # (k, 2): minus, plus
     budget = FIRST_ORDER * room
     for _ in range(_ROUNDS):
         radii, limits, e = _radii(A, budget, clamp, fit_play)
         extra = _higher_order(result, clamp, G, e)
         if extra is None:  # the part does not settle: the argued share
             return zone_radii(W, N, T, Wt, ratio, _UNMEASURED * room, clamp, fit_play)
-        if np.all(A @ e + _SAFETY * extra <= room + 1e-12):
+        # each side takes the first-order slide and twice what was measured
+        # beyond it that way (a jump across a kink burdens one side only)
+        left = (sides - _SAFETY * extra).min(axis=1)
+        if np.all(A @ e <= left + 1e-12):
             return radii, limits
-        budget = np.minimum(budget, np.maximum(room - _SAFETY * extra, 0.0))
+        budget = np.minimum(budget, np.maximum(left, 0.0))
     # the higher-order slides do not fall as fast as the radii (a contact at
     # a slight concave kink jumps across it): the last budget, at most the
     # argued share
@@ -131,10 +135,11 @@ def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0, measure
 
 
 def _higher_order(result: Result, clamp: int, G: np.ndarray, e: np.ndarray) -> np.ndarray | None:
-    """Per contact, the largest difference (mm) between its exact slide and
-    the first-order one, over the pin moves that slide each contact the
-    farthest either way to first order (every hole by its radius e, in the
-    direction of its slide coefficient); None when the part does not settle."""
+    """``(k, 2)``: per contact, how far (mm) its exact slide went beyond the
+    first-order one backwards and forwards (0 when never), over the pin moves
+    that slide each contact the farthest either way to first order (every
+    hole by its radius e, in the direction of its slide coefficient); None
+    when the part does not settle."""
     k = len(G)
     fixed = [i for i in range(k) if i != clamp]
     unit = G / np.maximum(np.linalg.norm(G, axis=2, keepdims=True), 1e-300)  # (k, nf, 2)
@@ -144,8 +149,8 @@ def _higher_order(result: Result, clamp: int, G: np.ndarray, e: np.ndarray) -> n
     exact = settle(result, clamp, moves)
     if exact is None:
         return None
-    linear = np.einsum("ijd,cjd->ci", G, moves[:, fixed])
-    return np.abs(exact - linear).max(axis=0)
+    diff = exact - np.einsum("ijd,cjd->ci", G, moves[:, fixed])
+    return np.column_stack([np.maximum(-diff, 0.0).max(axis=0), np.maximum(diff, 0.0).max(axis=0)])
 
 
 def slide_map(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
