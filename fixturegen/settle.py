@@ -72,10 +72,9 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     the pin centre's foot on the loop itself (arcs, splines and segments as
     drawn, not flattened), found where the centre stops being ahead of the
     loop's tangent, so a pin that rolls round a polyline's vertex keeps its
-    contact at the vertex; when a nearer point of the loop lies within a few
-    millimetres of the foot (a slight concave kink, which the pin reaches
-    before its contact does), the contact jumps there and the part settles
-    again.
+    contact at the vertex; when a nearer foot lies beyond a concave piece
+    joint within 1 mm (a slight concave kink, which the pin reaches before
+    its contact does), the contact jumps there and the part settles again.
     """
     part, locs = result.part, result.locators
     k, m = len(locs), part.dof
