@@ -35,7 +35,7 @@ import shapely
 
 from .options import PlateOptions, SolveOptions
 from .result import Buildable, Result
-from .zones import FIRST_ORDER, _contact_frames, sensitivity
+from .zones import FIRST_ORDER, sensitivity_of
 
 __all__ = ["Process", "REPAIR_TRIES", "ROOM_TRIES", "check", "first_room", "meets",
            "next_room", "room_needed", "tradeoff_rows"]
@@ -147,11 +147,8 @@ def _row_sums(result: Result) -> np.ndarray | None:
     plate = result.plate
     if plate is None or plate.clamp is None:
         return None
-    ids = [lc.id for lc in result.locators]
-    clamp = ids.index(plate.clamp.locator)
-    N = np.array([lc.normal for lc in result.locators])
-    T, Wt, ratio = _contact_frames(result)
-    A = sensitivity(result.wrenches(), N, T, Wt, ratio, clamp)
+    clamp = [lc.id for lc in result.locators].index(plate.clamp.locator)
+    A = sensitivity_of(result, clamp)
     return None if A is None else A.sum(axis=1)
 
 

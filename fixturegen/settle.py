@@ -22,7 +22,7 @@ import numpy as np
 
 from .result import Result
 
-__all__ = ["link_maps", "rot", "settle"]
+__all__ = ["gap_jacobian", "link_maps", "link_maps_batch", "rot", "rotate", "settle"]
 
 _TOL = 1e-9        # mm: gap at which the pose counts as settled, per metre from the origin
 _MAX_STEPS = 25    # Newton steps at most (it converges in three to five)
@@ -52,6 +52,46 @@ def link_maps(q: np.ndarray, c: np.ndarray, hinges: np.ndarray) -> tuple[np.ndar
         alpha[j + 1] = alpha[j] + q[3 + j]
         t[j + 1] = rot(alpha[j]) @ h + t[j] - rot(alpha[j + 1]) @ h
     return alpha, t
+
+
+def rotate(a: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """``R(a_i) p`` for every angle of ``a (N,)``: ``(N, 2)``."""
+    c, s = np.cos(a), np.sin(a)
+    return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], -1)
+
+
+def link_maps_batch(q: np.ndarray, c: np.ndarray, hinges: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`link_maps` for ``q (N, m)``: angles ``(N, n)``, offsets ``(N, n, 2)``."""
+    N = len(q)
+    n = len(hinges) + 1
+    alpha = np.empty((N, n))
+    t = np.empty((N, n, 2))
+    alpha[:, 0] = q[:, 2]
+    t[:, 0] = q[:, :2] - rotate(q[:, 2], c)
+    for j, h in enumerate(hinges):
+        alpha[:, j + 1] = alpha[:, j] + q[:, 3 + j]
+        t[:, j + 1] = rotate(alpha[:, j], h) + t[:, j] - rotate(alpha[:, j + 1], h)
+    return alpha, t
+
+
+def gap_jacobian(u: np.ndarray, posed: np.ndarray, q: np.ndarray, alpha: np.ndarray,
+                 t: np.ndarray, link: np.ndarray, hinges: np.ndarray) -> np.ndarray:
+    """``(N, k, m)``: d gap / d q of pins whose outward unit vectors ``u (N, k, 2)``
+    point from the posed material points ``posed (N, k, 2)`` of 0-based links
+    ``link (k,)`` (the maps ``alpha, t`` of :func:`link_maps_batch` at ``q``):
+    a gap shrinks as the material point moves towards its pin."""
+    N, k = u.shape[:2]
+    J = np.zeros((N, k, q.shape[1]))
+    J[..., :2] = -u
+    r = posed - q[:, None, :2]
+    J[..., 2] = -(u[..., 1] * r[..., 0] - u[..., 0] * r[..., 1])
+    for j, h in enumerate(hinges):
+        H = rotate(alpha[:, j], h) + t[:, j]
+        r = posed - H[:, None, :]
+        col = -(u[..., 1] * r[..., 0] - u[..., 0] * r[..., 1])
+        J[..., 3 + j] = np.where(link[None, :] > j, col, 0.0)
+    return J
 
 
 def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
@@ -94,15 +134,17 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     s = np.tile(np.array([lc.s for lc in locs], float), (C, 1))
     n_c = np.asarray(locs[clamp].normal, float)
     travel = np.zeros(C)
+    joints = [_concave_joints(lp) for lp in loops]
     for _ in range(_JUMPS):
-        posed = _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp, n_c, travel)
+        posed = _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp,
+                       centre0[clamp], n_c, travel)
         if posed is None:
             return None
         q, travel = posed
         centres[:, clamp] = centre0[clamp] + travel[:, None] * n_c
         # a pin whose nearest point of the outline is not the foot followed
         # (a concave kink: the contact jumps across it) touches there instead
-        jumped = _nearest(q, centres, s, link, loops, c, hinges, tol)
+        jumped = _nearest(q, centres, s, link, loops, joints, c, hinges, tol)
         if jumped is None:
             break
         s = jumped
@@ -113,10 +155,10 @@ def settle(result: Result, clamp: int, moved: np.ndarray) -> np.ndarray | None:
     return (s - s0 + 0.5 * length) % length - 0.5 * length
 
 
-def _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp, n_c, travel):
-    """Newton on the fixed pins' gaps (q), then on the pad's (its travel along
-    ``n_c``), from the feet ``s`` (updated in place); None when it does not
-    converge."""
+def _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp, pad0, n_c, travel):
+    """Newton on the fixed pins' gaps (q), then on the pad's (its travel from
+    its drawn centre ``pad0`` along ``n_c``), from the feet ``s`` (updated in
+    place); None when it does not converge."""
     sub = [loops[i] for i in fixed]
     for _ in range(_MAX_STEPS):
         gaps, J, s[:, fixed] = _gaps(q, centres[:, fixed], s[:, fixed], link[fixed], sub, r[fixed],
@@ -132,9 +174,8 @@ def _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp, n_c, tra
     else:
         return None
     travel = travel.copy()
-    centre = centres[:, clamp] - travel[:, None] * n_c  # the pad's drawn place
     for _ in range(_MAX_STEPS):
-        pad = (centre + travel[:, None] * n_c)[:, None]
+        pad = (pad0 + travel[:, None] * n_c)[:, None]
         gap, Jc, s[:, [clamp]] = _gaps(q, pad, s[:, [clamp]], link[[clamp]], [loops[clamp]],
                                        r[[clamp]], c, hinges, tol, along=n_c)
         if not np.all(np.isfinite(gap)):
@@ -145,22 +186,15 @@ def _posed(q, centres, s, link, loops, r, c, hinges, tol, fixed, clamp, n_c, tra
     return None
 
 
-def _nearest(q, centres, s, link, loops, c, hinges, tol) -> np.ndarray | None:
+def _nearest(q, centres, s, link, loops, joints_of, c, hinges, tol) -> np.ndarray | None:
     """The feet ``s`` with each one replaced by a nearer foot of its loop on
     the far side of a concave piece joint within ``_SCAN`` mm (where the pin
     touches first); None when every foot is the nearest. Only concave joints
     can hide a nearer point next to a foot: elsewhere the outline turns away."""
-    C, k = s.shape
-    maps = [link_maps(qq, c, hinges) for qq in q]
-    alpha = np.array([a for a, _t in maps])[:, link]
-    t = np.array([tt for _a, tt in maps])[:, link]
-    cs, sn = np.cos(alpha), np.sin(alpha)
-    d = centres - t
-    local = np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)
+    _maps, local = _in_links(q, centres, link, c, hinges)
     out = s.copy()
     moved = False
-    for i, lp in enumerate(loops):
-        joints = _concave_joints(lp)
+    for i, (lp, joints) in enumerate(zip(loops, joints_of, strict=True)):
         if not len(joints):
             continue
         ahead = (joints[None, :] - s[:, i, None] + 0.5 * lp.length) % lp.length - 0.5 * lp.length
@@ -232,12 +266,8 @@ def _gaps(q: np.ndarray, centres: np.ndarray, s: np.ndarray, link: np.ndarray, l
     Jacobian ``(C, p, m)`` in q (or, with ``along``, ``(C, p, 1)`` in a move
     of the pins along it), and the feet's arclengths (searched near ``s``)."""
     C, p = centres.shape[:2]
-    maps = [link_maps(qq, c, hinges) for qq in q]
-    alpha = np.array([a for a, _t in maps])[:, link]  # (C, p)
-    t = np.array([tt for _a, tt in maps])[:, link]    # (C, p, 2)
-    cs, sn = np.cos(alpha), np.sin(alpha)
-    d = centres - t
-    local = np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)
+    maps, local = _in_links(q, centres, link, c, hinges)
+    cs, sn = np.cos(maps[0][:, link]), np.sin(maps[0][:, link])
     feet = np.column_stack([_foot(lp, local[:, i], s[:, i], tol) for i, lp in enumerate(loops)])
     near = np.empty((C, p, 2))
     inward = np.empty((C, p, 2))
@@ -253,15 +283,16 @@ def _gaps(q: np.ndarray, centres: np.ndarray, s: np.ndarray, link: np.ndarray, l
     if along is not None:
         return gaps, (u @ along)[..., None], feet
     posed = np.stack([cs * near[..., 0] - sn * near[..., 1],
-                      sn * near[..., 0] + cs * near[..., 1]], -1) + t
-    m = q.shape[1]
-    J = np.zeros((C, p, m))
-    J[..., :2] = -u
-    arm = posed - q[:, None, :2]
-    J[..., 2] = -(u[..., 1] * arm[..., 0] - u[..., 0] * arm[..., 1])
-    for j, h in enumerate(hinges):
-        H = np.array([rot(a[j]) @ h + tt[j] for a, tt in maps])  # (C, 2)
-        arm = posed - H[:, None, :]
-        col = -(u[..., 1] * arm[..., 0] - u[..., 0] * arm[..., 1])
-        J[..., 3 + j] = np.where((link > j)[None, :], col, 0.0)
-    return gaps, J, feet
+                      sn * near[..., 0] + cs * near[..., 1]], -1) + maps[1][:, link]
+    return gaps, gap_jacobian(u, posed, q, *maps, link, hinges), feet
+
+
+def _in_links(q: np.ndarray, centres: np.ndarray, link: np.ndarray, c: np.ndarray,
+              hinges: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
+    """The links' maps at ``q (C, m)`` (:func:`link_maps_batch`) and the
+    points ``centres (C, p, 2)`` in the frames of their links ``link (p,)``."""
+    maps = link_maps_batch(q, c, hinges)
+    a, t = maps[0][:, link], maps[1][:, link]
+    cs, sn = np.cos(a), np.sin(a)
+    d = centres - t
+    return maps, np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)

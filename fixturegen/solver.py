@@ -136,9 +136,17 @@ def _room_searches(part: Part, rules: SolveOptions,
             enough = min(enough, room)
         else:
             short = max(short, room)
-        room = math.sqrt(short * enough) if short > 0 and enough < math.inf else \
-            0.5 * enough if enough < math.inf else next_room(room, out[-1][0], process)
+        room = _between(short, enough) or next_room(room, out[-1][0], process)
     return out
+
+
+def _between(short: float, enough: float) -> float | None:
+    """The next room once one has met the zone (``enough``, the smallest):
+    the geometric mean with the largest that missed it (``short``), or half
+    of it when none missed; None while none has met."""
+    if enough == math.inf:
+        return None
+    return math.sqrt(short * enough) if short > 0 else 0.5 * enough
 
 
 #: a design that meets the zone with at least this share of the first

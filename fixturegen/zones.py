@@ -30,7 +30,8 @@ from .mechanics import wrenches
 from .result import Result
 from .settle import settle
 
-__all__ = ["position_tolerances", "hole_zones", "zone_radii", "sensitivity"]
+__all__ = ["position_tolerances", "hole_zones", "zone_radii", "sensitivity", "sensitivity_of",
+           "slide_map", "FIRST_ORDER"]
 
 #: share of each interval the first-order slides may use at most; the rest
 #: takes twice the measured higher-order slides
@@ -111,16 +112,18 @@ def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0, measure
     if clamp is None:
         return zone_radii(W, N, T, Wt, ratio, _UNMEASURED * room, clamp, fit_play)
     G = slide_map(W, N, T, Wt, ratio, clamp)
-    if G is None or not measure:
-        return zone_radii(W, N, T, Wt, ratio, FIRST_ORDER * room, clamp, fit_play)
+    if G is None:
+        return [0.0] * (len(W) - 1), [i for i in range(len(W)) if i != clamp]
     A = np.linalg.norm(G, axis=2)
+    if not measure:
+        return _radii(A, FIRST_ORDER * room, clamp, fit_play)[:2]
     sides = np.array([lc.tolerance_mm for lc in result.locators], float)  # (k, 2): minus, plus
     budget = FIRST_ORDER * room
     for _ in range(_ROUNDS):
         radii, limits, e = _radii(A, budget, clamp, fit_play)
         extra = _higher_order(result, clamp, G, e)
         if extra is None:  # the part does not settle: the argued share
-            return zone_radii(W, N, T, Wt, ratio, _UNMEASURED * room, clamp, fit_play)
+            return _radii(A, _UNMEASURED * room, clamp, fit_play)[:2]
         # each side takes the first-order slide and twice what was measured
         # beyond it that way (a jump across a kink burdens one side only)
         left = (sides - _SAFETY * extra).min(axis=1)
@@ -130,8 +133,7 @@ def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0, measure
     # the higher-order slides do not fall as fast as the radii (a contact at
     # a slight concave kink jumps across it): the last budget, at most the
     # argued share
-    radii, limits, _e = _radii(A, np.minimum(budget, _UNMEASURED * room), clamp, fit_play)
-    return radii, limits
+    return _radii(A, np.minimum(budget, _UNMEASURED * room), clamp, fit_play)[:2]
 
 
 def _higher_order(result: Result, clamp: int, G: np.ndarray, e: np.ndarray) -> np.ndarray | None:
@@ -181,6 +183,13 @@ def sensitivity(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
     return None if G is None else np.linalg.norm(G, axis=2)
 
 
+def sensitivity_of(result: Result, clamp: int) -> np.ndarray | None:
+    """:func:`sensitivity` of a result's contacts with locator ``clamp`` the clamp."""
+    T, Wt, ratio = _contact_frames(result)
+    N = np.array([lc.normal for lc in result.locators])
+    return sensitivity(result.wrenches(), N, T, Wt, ratio, clamp)
+
+
 def zone_radii(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
                ratio: np.ndarray, budget: np.ndarray, clamp: int | None, fit_play: float
                ) -> tuple[list[float], list[int]]:
@@ -191,14 +200,16 @@ def zone_radii(W: np.ndarray, N: np.ndarray, T: np.ndarray, Wt: np.ndarray,
         # all pins fixed: the part is held by any m of them; the motion of the
         # rigid fixture is not defined by a pin error, so each contact is bounded
         # by its own pin alone (a pin moving tangentially slides its contact)
-        e = budget * np.maximum(ratio, 1e-9)
-        return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e], \
-            list(range(k))
+        return _rounded(budget * np.maximum(ratio, 1e-9), fit_play), list(range(k))
     A = sensitivity(W, N, T, Wt, ratio, clamp)
     if A is None:
         return [0.0] * (k - 1), [i for i in range(k) if i != clamp]
-    radii, limits, _e = _radii(A, budget, clamp, fit_play)
-    return radii, limits
+    return _radii(A, budget, clamp, fit_play)[:2]
+
+
+def _rounded(e: np.ndarray, fit_play: float) -> list[float]:
+    """Radii with the fit's play taken off, rounded down to 0.001 mm."""
+    return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e]
 
 
 def _radii(A: np.ndarray, budget: np.ndarray, clamp: int, fit_play: float
@@ -222,5 +233,4 @@ def _radii(A: np.ndarray, budget: np.ndarray, clamp: int, fit_play: float
     share = np.where(tight[:, None] & (budget[:, None] <= 0), A, share)
     limits = [int(np.argmax(share[:, col])) if tight.any() else int(np.argmax(A[:, col]))
               for col in range(nf)]
-    return [max(0.0, math.floor((float(x) - fit_play) * 1000.0) / 1000.0) for x in e], \
-        limits, e
+    return _rounded(e, fit_play), limits, e

@@ -17,17 +17,11 @@ import shapely
 from shapely import affinity
 
 from ..model import Part
-from ..settle import link_maps, rot
+from ..settle import gap_jacobian, link_maps, link_maps_batch, rot
 
 __all__ = ["Chain", "rot", "link_maps"]
 
 _J90 = np.array([[0.0, -1.0], [1.0, 0.0]])
-
-
-def _rotate(a: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """``R(a_i) p`` for every angle of ``a (N,)``: ``(N, 2)``."""
-    c, s = np.cos(a), np.sin(a)
-    return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], -1)
 
 
 @dataclass(frozen=True)
@@ -115,16 +109,7 @@ class Chain:
 
     def maps_batch(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """:func:`link_maps` for ``q (N, m)``: angles ``(N, n)``, offsets ``(N, n, 2)``."""
-        N = len(q)
-        n = len(self.hinges) + 1
-        alpha = np.empty((N, n))
-        t = np.empty((N, n, 2))
-        alpha[:, 0] = q[:, 2]
-        t[:, 0] = q[:, :2] - _rotate(q[:, 2], self.c)
-        for j, h in enumerate(self.hinges):
-            alpha[:, j + 1] = alpha[:, j] + q[:, 3 + j]
-            t[:, j + 1] = _rotate(alpha[:, j], h) + t[:, j] - _rotate(alpha[:, j + 1], h)
-        return alpha, t
+        return link_maps_batch(q, self.c, self.hinges)
 
     def contacts_batch(self, q: np.ndarray, link: np.ndarray, centres: np.ndarray,
                        radius: float) -> tuple[np.ndarray, np.ndarray]:
@@ -132,7 +117,6 @@ class Chain:
         at once (pins ``centres (N, k, 2)``): what :meth:`contacts` gives row by
         row, in one shapely call."""
         N, k = centres.shape[:2]
-        m = q.shape[1]
         alpha, t = self.maps_batch(q)
         a, tt = alpha[:, link], t[:, link]  # (N, k), (N, k, 2)
         cs, sn = np.cos(a), np.sin(a)
@@ -150,16 +134,7 @@ class Chain:
         dist = np.hypot(gv[..., 0], gv[..., 1])
         sign = np.where(inside, -1.0, 1.0)
         u = sign[..., None] * gv / np.maximum(dist, 1e-300)[..., None]
-        J = np.zeros((N, k, m))
-        J[..., :2] = -u
-        r = posed - q[:, None, :2]
-        J[..., 2] = -(u[..., 1] * r[..., 0] - u[..., 0] * r[..., 1])
-        for j, h in enumerate(self.hinges):
-            H = _rotate(alpha[:, j], h) + t[:, j]
-            r = posed - H[:, None, :]
-            col = -(u[..., 1] * r[..., 0] - u[..., 0] * r[..., 1])
-            J[..., 3 + j] = np.where(link[None, :] > j, col, 0.0)
-        return sign * dist - radius, J
+        return sign * dist - radius, gap_jacobian(u, posed, q, alpha, t, link, self.hinges)
 
     def _jacobian(self, q, link, posed, u, H) -> np.ndarray:
         """d gap / d q: the gap shrinks as the material point moves towards the pin."""
