@@ -28,7 +28,7 @@ from .search import (
     stream,
 )
 
-__all__ = ["Effort", "default_search"]
+__all__ = ["Effort", "default_search", "merged"]
 
 
 def _distinct_best(ends: np.ndarray, qs: np.ndarray, count: int) -> np.ndarray:
@@ -173,3 +173,24 @@ def default_search(pool: Pool, k: int, effort: Effort) -> SearchResult:
     return SearchResult(idx, q_init, q, lineage, len(lineage) - 1, init_steps,
                         tuple((o[1], o[0], o[2]) for o in optima))
 
+
+
+def merged(results: list[SearchResult], polish: int) -> SearchResult:
+    """One result of several independent searches of the same pool: the best
+    ``polish`` of all their optima that differ from every better one in at
+    least three contacts, the best first; the initial grasp is the first
+    search's. Independent seeds fail independently, so two searches land in a
+    poor basin together far less often than one does alone."""
+    pooled = sorted((o for r in results for o in r.optima),
+                    key=lambda o: -float(snap(np.array(o[1]))))  # stable: ties keep the order
+    optima: list[tuple[np.ndarray, float, tuple[float, ...]]] = []
+    seen: list[frozenset[int]] = []
+    for o in pooled:
+        key = frozenset(o[0].tolist())
+        if len(optima) < polish and all(len(key - other) >= 3 for other in seen):
+            seen.append(key)
+            optima.append(o)
+    first = results[0]
+    idx, q, lineage = optima[0]
+    return SearchResult(idx, first.quality_initial, q, lineage, len(lineage) - 1,
+                        first.init_iterations, tuple(optima))

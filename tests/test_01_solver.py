@@ -255,3 +255,47 @@ def test_the_wide_climb_only_raises_the_ends_and_logs_their_path(monkeypatch):
     for _, q, hist in found.optima:
         assert np.all(np.diff(hist) >= 0) and hist[-1] == pytest.approx(q, rel=1e-9)
     assert found.optima[0][1] == pytest.approx(search_module._quality_of(pool, found.indices))
+
+
+def test_six_links_and_more_refine_the_optima_of_two_independent_searches(monkeypatch):
+    """A round of 6 to 10 links runs two discrete searches of their own seeds and
+    refines the best distinct optima of both: the merged best is the better of
+    the two, every merged optimum is one of theirs, best first, and no two of
+    them share all but two contacts."""
+    import fixturegen.climb as climb_module
+    import fixturegen.solver as solver_module
+
+    problem, pool = _pool_of(random_chain(6, np.random.default_rng(2)))
+    searches: list = []
+    real = climb_module.default_search
+
+    def spy(pool_, k, effort):
+        searches.append((effort.seed, real(pool_, k, effort)))
+        return searches[-1][1]
+
+    monkeypatch.setattr(solver_module, "default_search", spy)
+    merged_in: list = []
+    real_merged = climb_module.merged
+
+    def spy_merged(results, polish):
+        merged_in.append(real_merged(results, polish))
+        return merged_in[-1]
+
+    monkeypatch.setattr(solver_module, "merged", spy_merged)
+    solver_module._default_round(problem, pool, 5)
+    assert [s for s, _ in searches] == [5, 5 + solver_module._TWIN]
+    out = merged_in[0]
+    one, two = searches[0][1], searches[1][1]
+    assert out.quality == max(one.quality, two.quality)
+    assert out.quality_initial == one.quality_initial  # the first seed's paper start
+    theirs = {frozenset(o[0].tolist()): o[1] for o in one.optima + two.optima}
+    qs = [q for _, q, _ in out.optima]
+    assert qs == sorted(qs, reverse=True) and 1 < len(qs) <= 8
+    keys = [frozenset(o[0].tolist()) for o in out.optima]
+    assert all(theirs[key] == q for key, q in zip(keys, qs))
+    assert all(len(a - b) >= 3 for i, a in enumerate(keys) for b in keys[:i])
+    # fewer links: one search
+    searches.clear()
+    problem3, pool3 = _pool_of(random_chain(3, np.random.default_rng(2)))
+    solver_module._default_round(problem3, pool3, 5)
+    assert [s for s, _ in searches] == [5]
