@@ -177,18 +177,20 @@ def default_search(pool: Pool, k: int, effort: Effort) -> SearchResult:
 
 def merged(results: list[SearchResult], polish: int) -> SearchResult:
     """One result of several independent searches of the same pool: the best
-    ``polish`` of all their optima that differ from every better one in at
-    least three contacts, the best first; the initial grasp is the first
-    search's. Independent seeds fail independently, so two searches land in a
-    poor basin together far less often than one does alone."""
+    ``polish`` of all their optima, best first, each grasp once (ties keep the
+    order of the searches); the initial grasp is the first search's. One
+    search comes back as it is. Independent seeds fail independently, so two
+    searches end in a poor basin together far less often than one does."""
+    if len(results) == 1:
+        return results[0]
     pooled = sorted((o for r in results for o in r.optima),
-                    key=lambda o: -float(snap(np.array(o[1]))))  # stable: ties keep the order
+                    key=lambda o: -float(snap(np.array(o[1]))))  # stable
     optima: list[tuple[np.ndarray, float, tuple[float, ...]]] = []
-    seen: list[frozenset[int]] = []
+    seen: set[frozenset[int]] = set()
     for o in pooled:
         key = frozenset(o[0].tolist())
-        if len(optima) < polish and all(len(key - other) >= 3 for other in seen):
-            seen.append(key)
+        if len(optima) < polish and key not in seen:
+            seen.add(key)
             optima.append(o)
     first = results[0]
     idx, q, lineage = optima[0]

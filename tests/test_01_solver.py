@@ -259,9 +259,9 @@ def test_the_wide_climb_only_raises_the_ends_and_logs_their_path(monkeypatch):
 
 def test_six_links_and_more_refine_the_optima_of_two_independent_searches(monkeypatch):
     """A round of 6 to 10 links runs two discrete searches of their own seeds and
-    refines the best distinct optima of both: the merged best is the better of
-    the two, every merged optimum is one of theirs, best first, and no two of
-    them share all but two contacts."""
+    refines the best optima of both: the merged best is the better of the two,
+    every merged optimum is one of theirs, best first, each grasp once, and
+    none left out is better than one kept."""
     import fixturegen.climb as climb_module
     import fixturegen.solver as solver_module
 
@@ -292,8 +292,10 @@ def test_six_links_and_more_refine_the_optima_of_two_independent_searches(monkey
     qs = [q for _, q, _ in out.optima]
     assert qs == sorted(qs, reverse=True) and 1 < len(qs) <= 8
     keys = [frozenset(o[0].tolist()) for o in out.optima]
-    assert all(theirs[key] == q for key, q in zip(keys, qs))
-    assert all(len(a - b) >= 3 for i, a in enumerate(keys) for b in keys[:i])
+    assert all(theirs[key] == q for key, q in zip(keys, qs, strict=True))
+    assert len(set(keys)) == len(keys)
+    assert len(keys) == 8 or len(keys) == len(theirs)
+    assert all(q <= qs[-1] for key, q in theirs.items() if key not in keys)
     # fewer links: one search
     searches.clear()
     problem3, pool3 = _pool_of(random_chain(3, np.random.default_rng(2)))
