@@ -460,9 +460,16 @@ def epigraph_refine(problem: Problem, chosen: Candidates, rounds: int = 2,
 
 
 def _admitted(problem: Problem, trial: Candidates, pin_dist) -> bool:
-    """Do the rules admit every contact, and are the pins ``pin_dist`` apart
-    (one distance, or a ``(k, k)`` table per pair)?"""
-    if not problem.filt.mask(trial).all():
+    """Do the rules admit every contact, and are the pins ``pin_dist`` apart?
+
+    One distance: the problem's own rules, its filter's room included. A
+    ``(k, k)`` table per pair comes with a room per contact
+    (:func:`_pair_dist`), which replaces the filter's one room: the rules
+    without it, as the contacts' stretches already keep their own rooms (a
+    design of a search with room, pushed, may need less room for a contact
+    than that search kept)."""
+    filt = problem.filt if np.ndim(pin_dist) == 0 else problem.filt.without_room()
+    if not filt.mask(trial).all():
         return False
     c = trial.pin_centers(problem.options.pin_diameter)
     k = len(c)

@@ -122,4 +122,6 @@ def _push(problem: Problem, current: Candidates, room: np.ndarray, pin_dist: np.
     if x is None:
         return None  # the pins cannot be spread within the contacts' stretches
     trial = _contacts(filt, current, sense * np.round(x[:k], 12))
-    return trial if filt.mask(trial).all() else None
+    # the rooms are the stretches' bounds; the filter's own room (of a search
+    # with room) is not this push's
+    return trial if filt.without_room().mask(trial).all() else None
