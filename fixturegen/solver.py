@@ -317,7 +317,7 @@ def _default_round(problem: Problem, pool: Pool, seed: int) -> tuple[Candidates,
     found = merged([default_search(pool, k, Effort(seed + _TWIN * i, options.restarts,
                                                    options.max_iterations, kicks, options.starts,
                                                    polish=polish, rounds=rounds))
-                    for i in range(_searches(k))], polish)
+                    for i in range(_searches(k, problem.room > 0))], polish)
     if options.refine:
         return refine(problem, found, top=polish)
     return problem.candidates.take(found.indices), found
@@ -328,16 +328,21 @@ def _default_round(problem: Problem, pool: Pool, seed: int) -> tuple[Candidates,
 _TWIN = 7_777_777
 
 
-def _searches(k: int) -> int:
+def _searches(k: int, roomy: bool) -> int:
     """Independent discrete searches per round, their optima refined together.
 
     6 to 10 links get two: there one search lands in a poor basin on some
     seeds however long it climbs, and two seeds rarely both do (measured over
     6 seeds on five 6- to 8-link parts: 0.95 -> 0.97 of the best known on
     average, for 0.4-0.9 s more; twice the starts and restarts, or more
-    kicks, measured no better). One elsewhere: fewer links are found
-    reliably, and 11 or more would be too slow for two."""
-    return 2 if 9 <= k <= 13 else 1
+    kicks, measured no better). A search with room gets two on fewer links
+    too: the room narrows the basins, and one room search in a poor basin
+    sends the next room the wrong way (over seeds 0-2 on both benchmark
+    sets: Q1 at the zone 0.976 -> 0.978 of the best known on average, the
+    worst part 0.85 -> 0.89). One elsewhere: fewer links without room are
+    found reliably (a second search measured 0.1 % better), and 11 or more
+    links would be too slow for two."""
+    return 2 if k <= 13 and (k >= 9 or roomy) else 1
 
 
 def _ils(k: int, kicks: int) -> tuple[int, int]:

@@ -257,7 +257,7 @@ def test_the_wide_climb_only_raises_the_ends_and_logs_their_path(monkeypatch):
     assert found.optima[0][1] == pytest.approx(search_module._quality_of(pool, found.indices))
 
 
-def test_six_links_and_more_refine_the_optima_of_two_independent_searches(monkeypatch):
+def test_six_links_and_searches_with_room_refine_the_optima_of_two_searches(monkeypatch):
     """A round of 6 to 10 links runs two discrete searches of their own seeds and
     refines the best optima of both: the merged best is the better of the two,
     every merged optimum is one of theirs, best first, each grasp once, and
@@ -296,8 +296,12 @@ def test_six_links_and_more_refine_the_optima_of_two_independent_searches(monkey
     assert len(set(keys)) == len(keys)
     assert len(keys) == 8 or len(keys) == len(theirs)
     assert all(q <= qs[-1] for key, q in theirs.items() if key not in keys)
-    # fewer links: one search
-    searches.clear()
-    problem3, pool3 = _pool_of(random_chain(3, np.random.default_rng(2)))
-    solver_module._default_round(problem3, pool3, 5)
-    assert [s for s, _ in searches] == [5]
+    # fewer links: one search, two with room
+    from fixturegen.problem import Problem
+
+    part3 = random_chain(3, np.random.default_rng(2))
+    for room, count in ((0.0, 1), (0.1, 2)):
+        searches.clear()
+        problem3 = Problem.of(part3, SolveOptions(tolerances=False, candidates=800), room)
+        solver_module._default_round(problem3, problem3.pool(problem3.candidates), 5)
+        assert len(searches) == count
