@@ -87,7 +87,7 @@ def main() -> None:
 
 def unseen(seed: int) -> None:
     ref = json.loads((HERE / "reference_q1.json").read_text())
-    print(f"{'part':28s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
+    print(f"{'part':44s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
           f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s} "
           f"{'search':>6s}")
     ratios, best_ratios, z0_ratios, secs, searches = [], [], [], [], []
@@ -104,7 +104,7 @@ def unseen(seed: int) -> None:
         best_ratios.append(r.quality_final / best)
         z0_ratios.append(z0 / best)
         secs.append(dt)
-        print(f"{part.name:28s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
+        print(f"{part.name:44s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
               f"{r.quality_final / z0:7.3f} {z0 / best:8.3f} {r.quality_final / best:8.3f} "
               f"{zone if zone is not None else float('nan'):8.3f} {'yes' if ok else 'no':>3s} "
               f"{dt:6.2f} {searches[-1]:6.2f}")

@@ -10,6 +10,8 @@ bar chain scaled to inches and back (the same part in other units). All with
 from __future__ import annotations
 
 import dataclasses
+import math
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -42,12 +44,61 @@ def benchmark_parts() -> list[Part]:
 #: (links, random_chain seed, size in mm) of the parts the solver was never tuned on
 UNSEEN = [(1, 3, 80.0), (2, 13, 30.0), (3, 21, 120.0), (4, 7, 60.0), (5, 12, 160.0),
           (6, 5, 160.0), (7, 9, 200.0), (8, 11, 200.0)]
+#: the same, drawn to a DXF and read back: (links, seed, size in mm, units, keep-out);
+#: each seed the first from 31 whose drawing the importer accepts (random_chain
+#: puts a hinge inside only one of its links on most seeds, a point the drawing
+#: convention refuses: a hinge joins the two links whose outlines hold it)
+UNSEEN_DRAWN = [(3, 37, 90.0, "in", False), (4, 39, 140.0, "mm", True)]
 
 
 def unseen_parts() -> list[Part]:
     """Random chains never tuned on (n = 1..8, 30 to 200 mm across, arc edges),
-    each named by how it is made."""
-    return [dataclasses.replace(random_chain(n, np.random.default_rng(seed), scale=size),
-                                name=f"random_chain({n}, {seed}, {size:g} mm)")
-            for n, seed, size in UNSEEN]
+    each named by how it is made; then two of them drawn to a DXF and read by
+    the importer: one in inches, one with a keep-out over a stretch of its
+    outline."""
+    out = [dataclasses.replace(random_chain(n, np.random.default_rng(seed), scale=size),
+                               name=f"random_chain({n}, {seed}, {size:g} mm)")
+           for n, seed, size in UNSEEN]
+    for n, seed, size, units, keepout in UNSEEN_DRAWN:
+        name = f"random_chain({n}, {seed}, {size:g} mm)" + (
+            " in inches" if units == "in" else "") + (" with a keep-out" if keepout else "")
+        part = random_chain(n, np.random.default_rng(seed), scale=size)
+        with tempfile.TemporaryDirectory() as tmp:
+            file = Path(tmp) / "part.dxf"
+            _draw(part, file, units, keepout)
+            out.append(dataclasses.replace(load_part(file), name=name))
+    return out
 
+
+def _draw(part: Part, file: Path, units: str, keepout: bool) -> None:
+    """``part`` as a drawing of the input convention: LINEs and ARCs on a
+    layer per link, POINTs on HINGE; in inches ($INSUNITS 1) or mm (4); with
+    ``keepout``, a circle on KEEPOUT over a vertex of the second link (a
+    fifth of a link across), so the contacts must keep off that stretch."""
+    import ezdxf
+
+    f = 1.0 / 25.4 if units == "in" else 1.0
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 1 if units == "in" else 4
+    msp = doc.modelspace()
+    for link in part.links:
+        for loop in link.loops:
+            for piece in loop.pieces:
+                attrs = {"layer": link.name}
+                if hasattr(piece, "radius"):
+                    a0, a1 = piece.start_angle, piece.start_angle + piece.sweep
+                    if piece.sweep < 0:
+                        a0, a1 = a1, a0
+                    msp.add_arc(tuple(piece.center * f), piece.radius * f, math.degrees(a0),
+                                math.degrees(a1), dxfattribs=attrs)
+                else:
+                    msp.add_line(tuple(piece.start * f), tuple(piece.end * f), dxfattribs=attrs)
+    for hinge in part.hinges:
+        msp.add_point(tuple(hinge.point * f), dxfattribs={"layer": "HINGE"})
+    if keepout:
+        link = part.links[1] if len(part.links) > 1 else part.links[0]
+        corner = link.loops[0].pieces[2].start
+        size = float(np.ptp(np.array([p.start for p in link.loops[0].pieces if
+                                      hasattr(p, "start")]), axis=0).max())
+        msp.add_circle(tuple(corner * f), 0.1 * size * f, dxfattribs={"layer": "KEEPOUT"})
+    doc.saveas(file)
