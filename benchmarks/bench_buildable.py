@@ -13,8 +13,9 @@ defaults: profile tolerance 0.1 mm, zone 0.05 mm, web 2 mm) and a table of
     python benchmarks/bench_buildable.py [--seed N] [--unseen]
 
 ``--unseen``: instead, random chains the solver was never tuned on (n = 1..8,
-drawn 30 to 200 mm across, arc edges); their best known Q1 without rules
-comes from ``reference.py --unseen``.
+30 to 200 mm across, arc edges), built in code and drawn to DXF files read by
+the importer (in inches, with keep-outs), a summary for each; their best
+known Q1 without rules comes from ``reference.py --unseen``.
 """
 
 from __future__ import annotations
@@ -87,32 +88,38 @@ def main() -> None:
 
 def unseen(seed: int) -> None:
     ref = json.loads((HERE / "reference_q1.json").read_text())
-    print(f"{'part':44s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
+    print(f"{'part':52s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
           f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s} "
           f"{'search':>6s}")
-    ratios, best_ratios, z0_ratios, secs, searches = [], [], [], [], []
+    rows: dict[str, list[tuple[float, ...]]] = {"built in code": [], "drawings": []}
     for part in unseen_parts():
         t = time.perf_counter()
         r = solve(part, SolveOptions(seed=seed))
         dt = time.perf_counter() - t
-        searches.append(search_seconds(part, SolveOptions(seed=seed)))
+        search = search_seconds(part, SolveOptions(seed=seed))
         z0 = dict(r.tradeoff).get(0.0, float("nan"))
         best = ref.get(part.name, {}).get("q1", float("nan"))
         zone = r.plate.min_zone if r.plate is not None else None
         ok = bool(r.buildable and r.buildable.ok)
-        ratios.append(r.quality_final / z0)
-        best_ratios.append(r.quality_final / best)
-        z0_ratios.append(z0 / best)
-        secs.append(dt)
-        print(f"{part.name:44s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
+        group = "drawings" if part.name.startswith("drawn") else "built in code"
+        rows[group].append((r.quality_final / z0, r.quality_final / best, z0 / best, dt, search,
+                            float(ok), zone if zone is not None else 0.0))
+        print(f"{part.name:52s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
               f"{r.quality_final / z0:7.3f} {z0 / best:8.3f} {r.quality_final / best:8.3f} "
               f"{zone if zone is not None else float('nan'):8.3f} {'yes' if ok else 'no':>3s} "
-              f"{dt:6.2f} {searches[-1]:6.2f}")
-    print(f"\nQ1 at the requirement / zone-0 row: median {statistics.median(ratios):.3f}, "
-          f"worst {min(ratios):.3f}; / best known without rules: median "
-          f"{statistics.median(best_ratios):.3f}, worst {min(best_ratios):.3f}; zone-0 row / "
-          f"best known: median {statistics.median(z0_ratios):.3f}; solve seconds: median "
-          f"{statistics.median(secs):.2f}; first search: median {statistics.median(searches):.2f}")
+              f"{dt:6.2f} {search:6.2f}")
+    for group, got in rows.items():
+        if not got:
+            continue
+        cols = [list(c) for c in zip(*got, strict=True)]
+        req_z0, req_best, z0_best, secs, searches, oks, zones = cols
+        print(f"\n{group}: buildable {int(sum(oks))}/{len(got)}, smallest zone "
+              f"{min(zones):.3f}; Q1 at the requirement / zone-0 row: median "
+              f"{statistics.median(req_z0):.3f}, worst {min(req_z0):.3f}; / best known without "
+              f"rules: median {statistics.median(req_best):.3f}, worst {min(req_best):.3f}; "
+              f"zone-0 row / best known: median {statistics.median(z0_best):.3f}; solve "
+              f"seconds: median {statistics.median(secs):.2f}; first search: median "
+              f"{statistics.median(searches):.2f}")
 
 
 if __name__ == "__main__":

@@ -44,23 +44,28 @@ def benchmark_parts() -> list[Part]:
 #: (links, random_chain seed, size in mm) of the parts the solver was never tuned on
 UNSEEN = [(1, 3, 80.0), (2, 13, 30.0), (3, 21, 120.0), (4, 7, 60.0), (5, 12, 160.0),
           (6, 5, 160.0), (7, 9, 200.0), (8, 11, 200.0)]
-#: the same, drawn to a DXF and read back: (links, seed, size in mm, units, keep-out);
-#: each seed the first from 31 whose drawing the importer accepts (random_chain
-#: puts a hinge inside only one of its links on most seeds, a point the drawing
-#: convention refuses: a hinge joins the two links whose outlines hold it)
-UNSEEN_DRAWN = [(3, 37, 90.0, "in", False), (4, 39, 140.0, "mm", True)]
+#: random chains drawn to a DXF file and read back by the importer, never tuned
+#: on: (links, seed, size in mm, units, keep-out). Each seed is the first from
+#: 31 whose drawing the importer accepts (random_chain puts a hinge inside only
+#: one of its links on most seeds, which a drawing may not: a hinge joins the
+#: two links whose outlines hold it); for 8 links the next after 332, whose
+#: first seven links are the 7-link part's.
+UNSEEN_DRAWN = [(1, 31, 80.0, "mm", False), (2, 31, 30.0, "mm", False),
+                (3, 37, 90.0, "in", False), (4, 39, 140.0, "mm", True),
+                (5, 91, 160.0, "mm", False), (6, 96, 160.0, "in", False),
+                (7, 332, 200.0, "mm", True), (8, 1858, 200.0, "mm", False)]
 
 
 def unseen_parts() -> list[Part]:
     """Random chains never tuned on (n = 1..8, 30 to 200 mm across, arc edges),
-    each named by how it is made; then two of them drawn to a DXF and read by
-    the importer: one in inches, one with a keep-out over a stretch of its
-    outline."""
+    each named by how it is made: first built in code, then the drawings of
+    :data:`UNSEEN_DRAWN` read by the importer (two in inches, two with a
+    keep-out over a stretch of an outline)."""
     out = [dataclasses.replace(random_chain(n, np.random.default_rng(seed), scale=size),
                                name=f"random_chain({n}, {seed}, {size:g} mm)")
            for n, seed, size in UNSEEN]
     for n, seed, size, units, keepout in UNSEEN_DRAWN:
-        name = f"random_chain({n}, {seed}, {size:g} mm)" + (
+        name = f"drawn random_chain({n}, {seed}, {size:g} mm)" + (
             " in inches" if units == "in" else "") + (" with a keep-out" if keepout else "")
         part = random_chain(n, np.random.default_rng(seed), scale=size)
         with tempfile.TemporaryDirectory() as tmp:
