@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import time
 from pathlib import Path
@@ -86,11 +87,29 @@ def main() -> None:
           f"first search: median {statistics.median(searches):.2f}")
 
 
+def measured_rules(part, result, zone: float) -> tuple[float, float]:
+    """The smallest gap (mm) from a pin to a link it does not touch, and the
+    smallest web between two pin holes drilled ``zone`` apart off their
+    places, measured here from the part's own outlines (shapely), not by the
+    solver's check."""
+    from shapely import Point
+
+    gaps, webs = [math.inf], [math.inf]
+    for a, lc in enumerate(result.locators):
+        pin = Point(lc.pin_center)
+        gaps += [link.polygon.distance(pin) - 0.5 * lc.pin_diameter
+                 for i, link in enumerate(part.links) if i != lc.link - 1]
+        webs += [math.dist(lc.pin_center, other.pin_center)
+                 - 0.5 * (lc.pin_diameter + other.pin_diameter) - zone
+                 for other in result.locators[a + 1:]]
+    return min(gaps), min(webs)
+
+
 def unseen(seed: int) -> None:
     ref = json.loads((HERE / "reference_q1.json").read_text())
     print(f"{'part':52s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
-          f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s} "
-          f"{'search':>6s}")
+          f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'gap':>6s} {'web':>6s} "
+          f"{'ok':>3s} {'s':>6s} {'search':>6s}")
     rows: dict[str, list[tuple[float, ...]]] = {"built in code": [], "drawings": []}
     for part in unseen_parts():
         t = time.perf_counter()
@@ -102,19 +121,21 @@ def unseen(seed: int) -> None:
         zone = r.plate.min_zone if r.plate is not None else None
         ok = bool(r.buildable and r.buildable.ok)
         group = "drawings" if part.name.startswith("drawn") else "built in code"
+        gap, web = measured_rules(part, r, 0.05)
         rows[group].append((r.quality_final / z0, r.quality_final / best, z0 / best, dt, search,
-                            float(ok), zone if zone is not None else 0.0))
+                            float(ok), zone if zone is not None else 0.0, gap, web))
         print(f"{part.name:52s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
               f"{r.quality_final / z0:7.3f} {z0 / best:8.3f} {r.quality_final / best:8.3f} "
-              f"{zone if zone is not None else float('nan'):8.3f} {'yes' if ok else 'no':>3s} "
-              f"{dt:6.2f} {search:6.2f}")
+              f"{zone if zone is not None else float('nan'):8.3f} {gap:6.2f} {web:6.2f} "
+              f"{'yes' if ok else 'no':>3s} {dt:6.2f} {search:6.2f}")
     for group, got in rows.items():
         if not got:
             continue
         cols = [list(c) for c in zip(*got, strict=True)]
-        req_z0, req_best, z0_best, secs, searches, oks, zones = cols
+        req_z0, req_best, z0_best, secs, searches, oks, zones, gaps, webs = cols
         print(f"\n{group}: buildable {int(sum(oks))}/{len(got)}, smallest zone "
-              f"{min(zones):.3f}; Q1 at the requirement / zone-0 row: median "
+              f"{min(zones):.3f}, pin gap {min(gaps):.2f} mm, web {min(webs):.2f} mm; Q1 at "
+              f"the requirement / zone-0 row: median "
               f"{statistics.median(req_z0):.3f}, worst {min(req_z0):.3f}; / best known without "
               f"rules: median {statistics.median(req_best):.3f}, worst {min(req_best):.3f}; "
               f"zone-0 row / best known: median {statistics.median(z0_best):.3f}; solve "
