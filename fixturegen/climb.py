@@ -174,7 +174,6 @@ def default_search(pool: Pool, k: int, effort: Effort) -> SearchResult:
                         tuple((o[1], o[0], o[2]) for o in optima))
 
 
-
 def merged(results: list[SearchResult], polish: int) -> SearchResult:
     """One result of several independent searches of the same pool: the best
     ``polish`` of all their optima, best first, each grasp once (ties keep the

@@ -340,7 +340,7 @@ def _searches(k: int, roomy: bool) -> int:
     sends the next room the wrong way (over seeds 0-2 on both benchmark
     sets: Q1 at the zone 0.976 -> 0.978 of the best known on average, the
     worst part 0.85 -> 0.89). One elsewhere: fewer links without room are
-    found reliably (a second search measured 0.1 % better), and 11 or more
+    found reliably (a second search measured under 0.1 % better), and 11 or more
     links would be too slow for two."""
     return 2 if k <= 13 and (k >= 9 or roomy) else 1
 
