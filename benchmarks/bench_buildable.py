@@ -47,6 +47,27 @@ def search_seconds(part, options: SolveOptions) -> float:
     return time.perf_counter() - t
 
 
+def measure(part, seed: int, ref: dict) -> dict:
+    """One part's default solve: Q1 of the zone-0 row and at the requirement,
+    the best known without rules (nan when none), the smallest zone, whether
+    it is buildable, the solve's and the first search's seconds."""
+    t = time.perf_counter()
+    r = solve(part, SolveOptions(seed=seed))
+    dt = time.perf_counter() - t
+    return {"result": r, "z0": dict(r.tradeoff).get(0.0, float("nan")), "q": r.quality_final,
+            "best": ref.get(part.name, {}).get("q1") or float("nan"),
+            "zone": r.plate.min_zone if r.plate is not None else None,
+            "ok": bool(r.buildable and r.buildable.ok), "s": dt,
+            "search": search_seconds(part, SolveOptions(seed=seed))}
+
+
+def _columns(m: dict) -> str:
+    """The table's columns after the part's name and n."""
+    zone = m["zone"] if m["zone"] is not None else float("nan")
+    return (f"{m['z0']:10.5f} {m['q']:10.5f} {m['q'] / m['z0']:7.3f} "
+            f"{m['z0'] / m['best']:8.3f} {m['q'] / m['best']:8.3f} {zone:8.3f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=0)
@@ -59,32 +80,21 @@ def main() -> None:
     print(f"{'part':14s} {'n':>2s} {'Q1 zone 0':>10s} {'Q1 req':>10s} {'req/z0':>7s} "
           f"{'z0/best':>8s} {'req/best':>8s} {'min zone':>8s} {'ok':>3s} {'s':>6s} "
           f"{'search':>6s}")
-    ratios, best_ratios, secs, oks, searches = [], [], [], 0, []
+    got = []
     for part in benchmark_parts():
-        t = time.perf_counter()
-        r = solve(part, SolveOptions(seed=args.seed))
-        dt = time.perf_counter() - t
-        searches.append(search_seconds(part, SolveOptions(seed=args.seed)))
-        z0 = dict(r.tradeoff).get(0.0, float("nan"))
-        best = ref.get(part.name, {}).get("q1")
-        zone = r.plate.min_zone if r.plate is not None else None
-        ok = bool(r.buildable and r.buildable.ok)
-        oks += ok
-        ratios.append(r.quality_final / z0)
-        secs.append(dt)
-        if best:
-            best_ratios.append(r.quality_final / best)
-        print(f"{part.name:14s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
-              f"{r.quality_final / z0:7.3f} "
-              f"{(z0 / best if best else float('nan')):8.3f} "
-              f"{(r.quality_final / best if best else float('nan')):8.3f} "
-              f"{zone if zone is not None else float('nan'):8.3f} {'yes' if ok else 'no':>3s} "
-              f"{dt:6.2f} {searches[-1]:6.2f}")
-    print(f"\nbuildable {oks}/{len(secs)}; Q1 at the requirement / zone-0 row: median "
-          f"{statistics.median(ratios):.3f}, worst {min(ratios):.3f}; / best known without "
-          f"rules: median {statistics.median(best_ratios):.3f}, worst {min(best_ratios):.3f}; "
-          f"solve seconds: median {statistics.median(secs):.2f}, slowest {max(secs):.2f}; "
-          f"first search: median {statistics.median(searches):.2f}")
+        m = measure(part, args.seed, ref)
+        got.append(m)
+        print(f"{part.name:14s} {part.n:2d} {_columns(m)} {'yes' if m['ok'] else 'no':>3s} "
+              f"{m['s']:6.2f} {m['search']:6.2f}")
+    ratios = [m["q"] / m["z0"] for m in got]
+    best_ratios = [m["q"] / m["best"] for m in got if not math.isnan(m["best"])]
+    secs = [m["s"] for m in got]
+    print(f"\nbuildable {sum(m['ok'] for m in got)}/{len(got)}; Q1 at the requirement / "
+          f"zone-0 row: median {statistics.median(ratios):.3f}, worst {min(ratios):.3f}; / best "
+          f"known without rules: median {statistics.median(best_ratios):.3f}, worst "
+          f"{min(best_ratios):.3f}; solve seconds: median {statistics.median(secs):.2f}, "
+          f"slowest {max(secs):.2f}; first search: median "
+          f"{statistics.median(m['search'] for m in got):.2f}")
 
 
 def measured_rules(part, result, zone: float) -> tuple[float, float]:
@@ -112,22 +122,14 @@ def unseen(seed: int) -> None:
           f"{'ok':>3s} {'s':>6s} {'search':>6s}")
     rows: dict[str, list[tuple[float, ...]]] = {"built in code": [], "drawings": []}
     for part in unseen_parts():
-        t = time.perf_counter()
-        r = solve(part, SolveOptions(seed=seed))
-        dt = time.perf_counter() - t
-        search = search_seconds(part, SolveOptions(seed=seed))
-        z0 = dict(r.tradeoff).get(0.0, float("nan"))
-        best = ref.get(part.name, {}).get("q1", float("nan"))
-        zone = r.plate.min_zone if r.plate is not None else None
-        ok = bool(r.buildable and r.buildable.ok)
+        m = measure(part, seed, ref)
         group = "drawings" if part.name.startswith("drawn") else "built in code"
-        gap, web = measured_rules(part, r, 0.05)
-        rows[group].append((r.quality_final / z0, r.quality_final / best, z0 / best, dt, search,
-                            float(ok), zone if zone is not None else 0.0, gap, web))
-        print(f"{part.name:52s} {part.n:2d} {z0:10.5f} {r.quality_final:10.5f} "
-              f"{r.quality_final / z0:7.3f} {z0 / best:8.3f} {r.quality_final / best:8.3f} "
-              f"{zone if zone is not None else float('nan'):8.3f} {gap:6.2f} {web:6.2f} "
-              f"{'yes' if ok else 'no':>3s} {dt:6.2f} {search:6.2f}")
+        gap, web = measured_rules(part, m["result"], 0.05)
+        rows[group].append((m["q"] / m["z0"], m["q"] / m["best"], m["z0"] / m["best"], m["s"],
+                            m["search"], float(m["ok"]),
+                            m["zone"] if m["zone"] is not None else 0.0, gap, web))
+        print(f"{part.name:52s} {part.n:2d} {_columns(m)} {gap:6.2f} {web:6.2f} "
+              f"{'yes' if m['ok'] else 'no':>3s} {m['s']:6.2f} {m['search']:6.2f}")
     for group, got in rows.items():
         if not got:
             continue

@@ -22,7 +22,7 @@ import numpy as np
 
 from .result import Result
 
-__all__ = ["gap_jacobian", "link_maps", "link_maps_batch", "rot", "rotate", "settle"]
+__all__ = ["gap_jacobian", "link_maps", "link_maps_batch", "rot", "rotate", "settle", "turn"]
 
 _TOL = 1e-9        # mm: gap at which the pose counts as settled, per metre from the origin
 _MAX_STEPS = 25    # Newton steps at most (it converges in three to five)
@@ -56,8 +56,13 @@ def link_maps(q: np.ndarray, c: np.ndarray, hinges: np.ndarray) -> tuple[np.ndar
 
 def rotate(a: np.ndarray, p: np.ndarray) -> np.ndarray:
     """``R(a_i) p`` for every angle of ``a (N,)``: ``(N, 2)``."""
-    c, s = np.cos(a), np.sin(a)
-    return np.stack([c * p[0] - s * p[1], s * p[0] + c * p[1]], -1)
+    return turn(np.cos(a), np.sin(a), p)
+
+
+def turn(cs: np.ndarray, sn: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Vectors ``v (..., 2)`` turned by the angles whose cosines and sines are
+    ``cs, sn`` (broadcast against ``v``'s leading axes; ``-sn`` turns back)."""
+    return np.stack([cs * v[..., 0] - sn * v[..., 1], sn * v[..., 0] + cs * v[..., 1]], -1)
 
 
 def link_maps_batch(q: np.ndarray, c: np.ndarray, hinges: np.ndarray
@@ -277,13 +282,11 @@ def _gaps(q: np.ndarray, centres: np.ndarray, s: np.ndarray, link: np.ndarray, l
     dist = np.hypot(gv[..., 0], gv[..., 1])
     sign = np.where(np.einsum("cpd,cpd->cp", gv, inward) > 0, -1.0, 1.0)
     u_local = sign[..., None] * gv / np.maximum(dist, 1e-300)[..., None]
-    u = np.stack([cs * u_local[..., 0] - sn * u_local[..., 1],
-                  sn * u_local[..., 0] + cs * u_local[..., 1]], -1)  # outward, world
+    u = turn(cs, sn, u_local)  # outward, world
     gaps = sign * dist - r[None]
     if along is not None:
         return gaps, (u @ along)[..., None], feet
-    posed = np.stack([cs * near[..., 0] - sn * near[..., 1],
-                      sn * near[..., 0] + cs * near[..., 1]], -1) + maps[1][:, link]
+    posed = turn(cs, sn, near) + maps[1][:, link]
     return gaps, gap_jacobian(u, posed, q, *maps, link, hinges), feet
 
 
@@ -293,6 +296,4 @@ def _in_links(q: np.ndarray, centres: np.ndarray, link: np.ndarray, c: np.ndarra
     points ``centres (C, p, 2)`` in the frames of their links ``link (p,)``."""
     maps = link_maps_batch(q, c, hinges)
     a, t = maps[0][:, link], maps[1][:, link]
-    cs, sn = np.cos(a), np.sin(a)
-    d = centres - t
-    return maps, np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)
+    return maps, turn(np.cos(a), -np.sin(a), centres - t)

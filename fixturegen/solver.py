@@ -121,7 +121,7 @@ def _room_searches(part: Part, rules: SolveOptions,
 
     for attempt in range(1 if met(designs) else ROOM_TRIES):
         try:  # each search its own seed: a room near the last one then finds another basin
-            roomy = Problem.of(part, rules.with_changes(seed=rules.seed + 1_000_003 * attempt),
+            roomy = Problem.of(part, rules.with_changes(seed=rules.seed + _ROUND_SEED * attempt),
                                room)
             out.append(_design(roomy, certify(roomy), t0, plate))
         except SolverError:
@@ -323,8 +323,11 @@ def _default_round(problem: Problem, pool: Pool, seed: int) -> tuple[Candidates,
     return problem.candidates.take(found.indices), found
 
 
-#: seed offset of a round's second discrete search (not a multiple of the
-#: rounds' own offset 1_000_003, so no two searches of a solve share a seed)
+#: seed offset of each further round of the anytime search and of each
+#: further search with room
+_ROUND_SEED = 1_000_003
+#: seed offset of a round's second discrete search (not a multiple of
+#: ``_ROUND_SEED``, so no two searches of a solve share a seed)
 _TWIN = 7_777_777
 
 
@@ -377,7 +380,7 @@ def _anytime(problem: Problem, pool: Pool, t0: float) -> tuple[Candidates, Searc
     r = 0
     while True:
         t = time.perf_counter()
-        seed = options.seed if r == 0 else options.seed + 1_000_003 * r
+        seed = options.seed if r == 0 else options.seed + _ROUND_SEED * r
         chosen, found = _default_round(problem, pool, seed)
         spent.append(time.perf_counter() - t)
         if r == 0:

@@ -108,16 +108,14 @@ def hole_zones(result: Result, clamp: int | None, fit_play: float = 0.0, measure
     W = result.wrenches()
     N = np.array([lc.normal for lc in result.locators])
     T, Wt, ratio = _contact_frames(result)
-    room = np.array([min(lc.tolerance_mm) for lc in result.locators])  # type: ignore[arg-type]
-    if clamp is None:
+    sides = np.array([lc.tolerance_mm for lc in result.locators], float)  # (k, 2): minus, plus
+    room = sides.min(axis=1)
+    if clamp is None or (G := slide_map(W, N, T, Wt, ratio, clamp)) is None:
+        # no clamp, or singular fixed wrenches: zone_radii's own answer
         return zone_radii(W, N, T, Wt, ratio, _UNMEASURED * room, clamp, fit_play)
-    G = slide_map(W, N, T, Wt, ratio, clamp)
-    if G is None:
-        return [0.0] * (len(W) - 1), [i for i in range(len(W)) if i != clamp]
     A = np.linalg.norm(G, axis=2)
     if not measure:
         return _radii(A, FIRST_ORDER * room, clamp, fit_play)[:2]
-    sides = np.array([lc.tolerance_mm for lc in result.locators], float)  # (k, 2): minus, plus
     budget = FIRST_ORDER * room
     for _ in range(_ROUNDS):
         radii, limits, e = _radii(A, budget, clamp, fit_play)

@@ -17,7 +17,7 @@ import shapely
 from shapely import affinity
 
 from ..model import Part
-from ..settle import gap_jacobian, link_maps, link_maps_batch, rot
+from ..settle import gap_jacobian, link_maps, link_maps_batch, rot, turn
 
 __all__ = ["Chain", "rot", "link_maps"]
 
@@ -120,16 +120,14 @@ class Chain:
         alpha, t = self.maps_batch(q)
         a, tt = alpha[:, link], t[:, link]  # (N, k), (N, k, 2)
         cs, sn = np.cos(a), np.sin(a)
-        d = centres - tt
-        local = np.stack([cs * d[..., 0] + sn * d[..., 1], -sn * d[..., 0] + cs * d[..., 1]], -1)
+        local = turn(cs, -sn, centres - tt)
         flat = local.reshape(-1, 2)
         lk = np.broadcast_to(link, (N, k)).ravel()
         near = shapely.get_coordinates(shapely.shortest_line(self.boundaries[lk],
                                                              shapely.points(flat))
                                        ).reshape(-1, 2, 2)[:, 0].reshape(N, k, 2)
         inside = shapely.contains_xy(self.polygons[lk], flat[:, 0], flat[:, 1]).reshape(N, k)
-        posed = np.stack([cs * near[..., 0] - sn * near[..., 1],
-                          sn * near[..., 0] + cs * near[..., 1]], -1) + tt
+        posed = turn(cs, sn, near) + tt
         gv = centres - posed
         dist = np.hypot(gv[..., 0], gv[..., 1])
         sign = np.where(inside, -1.0, 1.0)
