@@ -314,10 +314,19 @@ def _default_round(problem: Problem, pool: Pool, seed: int) -> tuple[Candidates,
     options, k = problem.options, problem.k
     polish = 8 if k <= 13 else 2
     rounds, kicks = _ils(k, options.kicks)
-    found = merged([default_search(pool, k, Effort(seed + _TWIN * i, options.restarts,
-                                                   options.max_iterations, kicks, options.starts,
-                                                   polish=polish, rounds=rounds))
-                    for i in range(_searches(k, problem.room > 0))], polish)
+    results: list[SearchResult] = []
+    failed: SolverError | None = None
+    for i in range(_searches(k, problem.room > 0)):
+        try:  # a search that finds no spaced force-closure grasp leaves it to the other
+            results.append(default_search(pool, k, Effort(
+                seed + _TWIN * i, options.restarts, options.max_iterations, kicks,
+                options.starts, polish=polish, rounds=rounds)))
+        except SolverError as err:
+            failed = failed or err
+    if not results:
+        assert failed is not None
+        raise failed
+    found = merged(results, polish)
     if options.refine:
         return refine(problem, found, top=polish)
     return problem.candidates.take(found.indices), found

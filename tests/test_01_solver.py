@@ -296,6 +296,25 @@ def test_six_links_and_searches_with_room_refine_the_optima_of_two_searches(monk
     assert len(set(keys)) == len(keys)
     assert len(keys) == 8 or len(keys) == len(theirs)
     assert all(q <= qs[-1] for key, q in theirs.items() if key not in keys)
+    # a second search that finds no spaced grasp leaves the round to the first
+    from fixturegen.errors import SolverError
+
+    def second_fails(pool_, k, effort):
+        if effort.seed != 5:
+            raise SolverError("no force-closure grasp found whose pins keep the spacing")
+        return real(pool_, k, effort)
+
+    monkeypatch.setattr(solver_module, "default_search", second_fails)
+    merged_in.clear()
+    solver_module._default_round(problem, pool, 5)
+    assert merged_in[0].quality == one.quality
+    def both_fail(pool_, k, effort):
+        raise SolverError("none spaced")
+
+    monkeypatch.setattr(solver_module, "default_search", both_fail)
+    with pytest.raises(SolverError, match="none spaced"):
+        solver_module._default_round(problem, pool, 5)
+    monkeypatch.setattr(solver_module, "default_search", spy)
     # fewer links: one search, two with room
     from fixturegen.problem import Problem
 
